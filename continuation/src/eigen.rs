@@ -1,0 +1,72 @@
+//! Eigenvalues and eigenvectors of a real square matrix, by faer's real Schur-based
+//! eigensolver (nalgebra gives eigenvalues of general matrices but no eigenvectors).
+
+use crate::error::{Error, Result};
+use nalgebra::{Complex, DMatrix};
+
+/// One eigenvalue with its right eigenvector (unit 2-norm).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EigenPair {
+    /// The eigenvalue.
+    pub value: Complex<f64>,
+    /// Its right eigenvector.
+    pub vector: Vec<Complex<f64>>,
+}
+
+fn to_faer(m: &DMatrix<f64>) -> faer::Mat<f64> {
+    faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+/// The eigenvalues of a real square matrix.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
+    let n = m.nrows();
+    to_faer(m)
+        .eigenvalues()
+        .map(|v| v.into_iter().map(|c| Complex::new(c.re, c.im)).collect())
+        .map_err(|_| Error::EigenFailed { n })
+}
+
+/// The eigenvalues and right eigenvectors of a real square matrix.
+pub fn eigenpairs(m: &DMatrix<f64>) -> Result<Vec<EigenPair>> {
+    let n = m.nrows();
+    let evd = to_faer(m).eigen().map_err(|_| Error::EigenFailed { n })?;
+    let (s, u) = (evd.S(), evd.U());
+    Ok((0..n)
+        .map(|k| {
+            let mut vector: Vec<Complex<f64>> = (0..n)
+                .map(|i| Complex::new(u[(i, k)].re, u[(i, k)].im))
+                .collect();
+            let norm = vector.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+            if norm > 0.0 {
+                vector.iter_mut().for_each(|c| *c /= norm);
+            }
+            let v = s.column_vector()[k];
+            EigenPair {
+                value: Complex::new(v.re, v.im),
+                vector,
+            }
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rotation-dilation block has eigenvalues a +- i b; the eigenpairs satisfy
+    /// M v = lambda v to round-off.
+    #[test]
+    fn eigenpairs_satisfy_definition() {
+        let m = DMatrix::from_row_slice(3, 3, &[0.5, -2.0, 0.0, 2.0, 0.5, 0.0, 1.0, 1.0, -3.0]);
+        let mut vals = eigenvalues(&m).unwrap();
+        vals.sort_by(|a, b| a.im.total_cmp(&b.im));
+        assert!((vals[0] - Complex::new(0.5, -2.0)).norm() < 1e-14);
+        assert!((vals[2] - Complex::new(0.5, 2.0)).norm() < 1e-14);
+        for pair in eigenpairs(&m).unwrap() {
+            let mc = m.map(|x| Complex::new(x, 0.0));
+            let v = nalgebra::DVector::from_vec(pair.vector.clone());
+            let res = (&mc * &v - &v * pair.value).norm();
+            assert!(res < 1e-13, "residual {res}");
+        }
+    }
+}

@@ -1,0 +1,212 @@
+//! Hopf points of equilibria: the parameter where a complex pair of eigenvalues of the
+//! Jacobian crosses the imaginary axis, with the crossing frequency and the critical
+//! eigenvector (the start of the periodic branch).
+//!
+//! Method: continue the equilibrium over a grid of the interval (Newton, warm-started),
+//! track g(p) = the largest real part among the non-real eigenvalues, take the first
+//! sign change and refine it with Brent's method. g is continuous (a maximum of
+//! continuous functions), and its zero is where the first complex pair crosses. Brent
+//! converges to the floating-point resolution of g: with eigenvalues accurate to
+//! eps |J| the parameter is accurate to eps |J| / |dg/dp|, far inside 1e-10 relative
+//! for well-scaled problems.
+
+use crate::eigen::eigenpairs;
+use crate::equilibrium::{Equilibrium, solve_equilibrium};
+use crate::error::{Error, Result};
+use crate::newton::NewtonOptions;
+use crate::roots::brent;
+use crate::system::VectorField;
+use nalgebra::Complex;
+use serde::{Deserialize, Serialize};
+
+/// Options of the Hopf search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HopfOptions {
+    /// Number of grid intervals over [p_lo, p_hi] scanned for a sign change.
+    pub scan_intervals: usize,
+    /// Relative tolerance on p for Brent's refinement.
+    pub p_rel_tol: f64,
+    /// An eigenvalue counts as non-real when |Im| > `imag_tol` (1 + |lambda|).
+    pub imag_tol: f64,
+    /// Newton options of the equilibrium solves.
+    pub newton: NewtonOptions,
+}
+
+impl Default for HopfOptions {
+    fn default() -> Self {
+        Self {
+            scan_intervals: 40,
+            p_rel_tol: 1e-14,
+            imag_tol: 1e-9,
+            newton: NewtonOptions::default(),
+        }
+    }
+}
+
+/// A located Hopf point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HopfPoint {
+    /// Parameter value.
+    pub p: f64,
+    /// The equilibrium there.
+    pub x: Vec<f64>,
+    /// Crossing frequency omega > 0 (the imaginary part of the critical eigenvalue).
+    pub omega: f64,
+    /// Period 2 pi / omega of the emerging oscillation.
+    pub period: f64,
+    /// Real part of the critical eigenvalue at the returned p (zero up to round-off).
+    pub real_part: f64,
+    /// Right eigenvector of i omega (unit 2-norm, largest component real).
+    pub eigenvector: Vec<Complex<f64>>,
+    /// Whether the pair crosses from left to right as p increases.
+    pub destabilizing_with_increasing_p: bool,
+}
+
+fn leading_complex_real_part(eq: &Equilibrium, imag_tol: f64) -> f64 {
+    eq.eigenvalues
+        .iter()
+        .filter(|l| l.im.abs() > imag_tol * (1.0 + l.norm()))
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Locates the first Hopf point of the equilibrium branch through `x_guess` in the
+/// interval from `p_lo` to `p_hi` (scanned in that order).
+pub fn locate_hopf<F: VectorField>(
+    field: &F,
+    x_guess: &[f64],
+    p_lo: f64,
+    p_hi: f64,
+    opts: &HopfOptions,
+) -> Result<HopfPoint> {
+    if !(p_lo.is_finite() && p_hi.is_finite()) || p_lo == p_hi || opts.scan_intervals == 0 {
+        return Err(Error::InvalidArgument(format!(
+            "Hopf search interval [{p_lo}, {p_hi}] with {} scan intervals",
+            opts.scan_intervals
+        )));
+    }
+    let g_of = |eq: &Equilibrium| leading_complex_real_part(eq, opts.imag_tol);
+    let mut eq = solve_equilibrium(field, x_guess, p_lo, &opts.newton)?;
+    let (first_eq, mut g_prev) = (eq.clone(), g_of(&eq));
+    let mut bracket = None;
+    for i in 1..=opts.scan_intervals {
+        let p = p_lo + (p_hi - p_lo) * i as f64 / opts.scan_intervals as f64;
+        let next = solve_equilibrium(field, &eq.x, p, &opts.newton)?;
+        let g = g_of(&next);
+        if g_prev.is_finite() && g.is_finite() && g_prev.signum() != g.signum() {
+            bracket = Some((eq.clone(), g_prev, next, g));
+            break;
+        }
+        eq = next;
+        g_prev = g;
+    }
+    let Some((eq_a, ga, eq_b, gb)) = bracket else {
+        return Err(Error::NoHopfInInterval {
+            p_lo,
+            p_hi,
+            re_lo: g_of(&first_eq),
+            re_hi: g_prev,
+        });
+    };
+    let mut x_warm = eq_a.x.clone();
+    let xtol = opts.p_rel_tol * eq_a.p.abs().max(eq_b.p.abs()).max(f64::MIN_POSITIVE);
+    let p_star = brent(
+        |p| {
+            let e = solve_equilibrium(field, &x_warm, p, &opts.newton)?;
+            x_warm.clone_from(&e.x);
+            Ok(g_of(&e))
+        },
+        eq_a.p,
+        eq_b.p,
+        ga,
+        gb,
+        xtol,
+    )?;
+    let eq = solve_equilibrium(field, &x_warm, p_star, &opts.newton)?;
+    let jac = field.jacobian_mat(&eq.x, p_star);
+    let critical = eigenpairs(&jac)?
+        .into_iter()
+        .filter(|e| e.value.im > opts.imag_tol * (1.0 + e.value.norm()))
+        .max_by(|a, b| a.value.re.total_cmp(&b.value.re))
+        .ok_or(Error::EigenFailed { n: field.dim() })?;
+    let omega = critical.value.im;
+    Ok(HopfPoint {
+        p: p_star,
+        x: eq.x,
+        omega,
+        period: 2.0 * std::f64::consts::PI / omega,
+        real_part: critical.value.re,
+        eigenvector: normalize_phase(critical.vector),
+        destabilizing_with_increasing_p: (gb > ga) == (eq_b.p > eq_a.p),
+    })
+}
+
+/// Rotates a complex vector so that its largest component is real and positive.
+fn normalize_phase(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+    if let Some(big) = v
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+    {
+        if big.norm() > 0.0 {
+            let rot = big.conj() / big.norm();
+            v.iter_mut().for_each(|c| *c *= rot);
+        }
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_problems::{Brusselator, HopfNormalForm};
+
+    /// Brusselator: Hopf at b = 1 + a^2 with omega = a (closed form).
+    #[test]
+    fn brusselator_hopf_in_closed_form() {
+        for a in [1.0, 2.0, 0.7] {
+            let sys = Brusselator { a };
+            let h = locate_hopf(&sys, &[a, 1.0], 0.5, 8.0, &HopfOptions::default()).unwrap();
+            let b_exact = 1.0 + a * a;
+            assert!(
+                (h.p - b_exact).abs() <= 1e-10 * b_exact,
+                "a = {a}: b = {} vs {b_exact}",
+                h.p
+            );
+            assert!((h.omega - a).abs() <= 1e-10 * a, "omega {} vs {a}", h.omega);
+            assert!(h.destabilizing_with_increasing_p);
+            assert!(h.real_part.abs() < 1e-12);
+        }
+    }
+
+    /// Shifted Hopf normal form: eigenvalues (p - p0) +- i omega at the origin. The
+    /// eigenvector of i omega is (1, -i)/sqrt 2 in these coordinates.
+    #[test]
+    fn normal_form_hopf_and_eigenvector() {
+        let sys = HopfNormalForm {
+            p0: 1.7,
+            omega: 3.0,
+            c3: 1.0,
+            c5: -1.0,
+        };
+        let h = locate_hopf(&sys, &[0.0, 0.0], 0.3, 5.0, &HopfOptions::default()).unwrap();
+        assert!((h.p - 1.7).abs() < 1e-10 * 1.7);
+        assert!((h.omega - 3.0).abs() < 1e-10 * 3.0);
+        let v = &h.eigenvector;
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let ok = |c: Complex<f64>, e: Complex<f64>| (c - e).norm() < 1e-12;
+        assert!(
+            (ok(v[0], Complex::new(s, 0.0)) && ok(v[1], Complex::new(0.0, -s)))
+                || (ok(v[1], Complex::new(s, 0.0)) && ok(v[0], Complex::new(0.0, s))),
+            "{v:?}"
+        );
+    }
+
+    #[test]
+    fn no_hopf_is_an_error_with_the_numbers() {
+        let sys = Brusselator { a: 1.0 };
+        let e = locate_hopf(&sys, &[1.0, 1.0], 0.5, 1.5, &HopfOptions::default()).unwrap_err();
+        assert!(matches!(e, Error::NoHopfInInterval { .. }), "{e}");
+    }
+}

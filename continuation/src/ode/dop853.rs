@@ -1,0 +1,615 @@
+//! The Dormand-Prince 8(5,3) stepper: Hairer's error estimator and step-size controller,
+//! first-same-as-last derivative reuse and the 7th-order continuous extension.
+
+use super::Ode;
+use super::dop853_tableau::{A, C, D, E3, E5, STAGES, STAGES_DENSE};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Tolerances and limits of the integrator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct IntegratorOptions {
+    /// Relative tolerance per component.
+    pub rtol: f64,
+    /// Absolute tolerance per component.
+    pub atol: f64,
+    /// First step size; 0 chooses one from the problem (Hairer's `hinit`). With
+    /// `fixed_step` this is the constant step.
+    pub h_init: f64,
+    /// Largest step size allowed.
+    pub h_max: f64,
+    /// Largest number of accepted steps in one call.
+    pub max_steps: usize,
+    /// Take constant steps of `h_init` without error control (for convergence studies).
+    pub fixed_step: bool,
+    /// Only the first `error_components` components enter the error norm; 0 means all.
+    /// Used to let the state alone, not its variational matrix, choose the step sequence.
+    pub error_components: usize,
+}
+
+impl Default for IntegratorOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-10,
+            atol: 1e-12,
+            h_init: 0.0,
+            h_max: f64::INFINITY,
+            max_steps: 200_000,
+            fixed_step: false,
+            error_components: 0,
+        }
+    }
+}
+
+impl IntegratorOptions {
+    /// Options with the given tolerances and all else default.
+    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol,
+            ..Self::default()
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        let ok = self.rtol > 0.0
+            && self.rtol.is_finite()
+            && self.atol >= 0.0
+            && self.atol.is_finite()
+            && self.h_init >= 0.0
+            && self.h_max > 0.0
+            && self.max_steps > 0
+            && (!self.fixed_step || self.h_init > 0.0);
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::InvalidArgument(format!(
+                "integrator options out of range: {self:?}"
+            )))
+        }
+    }
+}
+
+/// Work counters of an integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Right-hand-side evaluations.
+    pub evaluations: usize,
+}
+
+/// An adaptive Dormand-Prince 8(5,3) integrator. It owns all its work arrays, so a step
+/// allocates nothing. Use [`Dop853::start`] and then [`Dop853::step`] for full control
+/// (dense output of the last step via [`Dop853::dense`]), or the one-call helpers
+/// [`Dop853::integrate`], [`Dop853::sample`] and [`Dop853::integrate_until`].
+#[derive(Debug, Clone)]
+pub struct Dop853 {
+    opts: IntegratorOptions,
+    n: usize,
+    t: f64,
+    y: Vec<f64>,
+    /// g(t, y) at the current point (first same as last).
+    f: Vec<f64>,
+    /// Proposed size of the next step, signed in the direction of integration.
+    h: f64,
+    dir: f64,
+    last_rejected: bool,
+    t_old: f64,
+    h_old: f64,
+    y_old: Vec<f64>,
+    k: Vec<Vec<f64>>,
+    ytmp: Vec<f64>,
+    dense: Vec<Vec<f64>>,
+    dense_ready: bool,
+    steps_this_call: usize,
+    stats: Stats,
+}
+
+impl Dop853 {
+    /// A new integrator with the given options.
+    pub fn new(opts: IntegratorOptions) -> Self {
+        Self {
+            opts,
+            n: 0,
+            t: 0.0,
+            y: Vec::new(),
+            f: Vec::new(),
+            h: 0.0,
+            dir: 1.0,
+            last_rejected: false,
+            t_old: 0.0,
+            h_old: 0.0,
+            y_old: Vec::new(),
+            k: Vec::new(),
+            ytmp: Vec::new(),
+            dense: Vec::new(),
+            dense_ready: false,
+            steps_this_call: 0,
+            stats: Stats::default(),
+        }
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> &IntegratorOptions {
+        &self.opts
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Start time of the last accepted step.
+    pub fn t_prev(&self) -> f64 {
+        self.t_old
+    }
+
+    /// State at the start of the last accepted step.
+    pub fn y_prev(&self) -> &[f64] {
+        &self.y_old
+    }
+
+    /// Work counters since the last [`Dop853::start`].
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Sets the initial value y(t0) = y0 for an integration toward `t_end` (which fixes the
+    /// direction and, with automatic `h_init`, the scale of the first step).
+    pub fn start<O: Ode + ?Sized>(
+        &mut self,
+        ode: &mut O,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+    ) -> Result<()> {
+        self.opts.validate()?;
+        let n = ode.dim();
+        if y0.len() != n {
+            return Err(Error::InvalidArgument(format!(
+                "initial state has {} components, the system {n}",
+                y0.len()
+            )));
+        }
+        if !t0.is_finite() || !t_end.is_finite() {
+            return Err(Error::InvalidArgument(format!(
+                "integration interval [{t0}, {t_end}] is not finite"
+            )));
+        }
+        if y0.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteState { t: t0 });
+        }
+        if self.n != n || self.k.len() != STAGES_DENSE {
+            self.n = n;
+            self.y = vec![0.0; n];
+            self.f = vec![0.0; n];
+            self.y_old = vec![0.0; n];
+            self.ytmp = vec![0.0; n];
+            self.k = vec![vec![0.0; n]; STAGES_DENSE];
+            self.dense = vec![vec![0.0; n]; 8];
+        }
+        self.t = t0;
+        self.y.copy_from_slice(y0);
+        self.t_old = t0;
+        self.h_old = 0.0;
+        self.y_old.copy_from_slice(y0);
+        self.dir = if t_end >= t0 { 1.0 } else { -1.0 };
+        self.stats = Stats::default();
+        self.last_rejected = false;
+        self.dense_ready = false;
+        self.steps_this_call = 0;
+        ode.rhs(t0, &self.y, &mut self.f);
+        self.stats.evaluations += 1;
+        let span = (t_end - t0).abs();
+        self.h = if self.opts.fixed_step {
+            self.opts.h_init
+        } else if self.opts.h_init > 0.0 {
+            self.opts.h_init
+        } else {
+            self.initial_step(ode, span)
+        };
+        self.h = self.dir * self.h.min(self.opts.h_max).min(span.max(f64::MIN_POSITIVE));
+        Ok(())
+    }
+
+    /// Error scale of a component whose values at the step's ends are `a` and `b`.
+    fn scale(&self, a: f64, b: f64) -> f64 {
+        self.opts.atol + self.opts.rtol * a.abs().max(b.abs())
+    }
+
+    fn error_dim(&self) -> usize {
+        match self.opts.error_components {
+            0 => self.n,
+            m => m.min(self.n),
+        }
+    }
+
+    /// Hairer's starting step: a step whose explicit-Euler error estimate meets the tolerance.
+    fn initial_step<O: Ode + ?Sized>(&mut self, ode: &mut O, span: f64) -> f64 {
+        let m = self.error_dim();
+        let (mut d0, mut d1) = (0.0, 0.0);
+        for i in 0..m {
+            let sk = self.scale(self.y[i], self.y[i]);
+            d0 += (self.y[i] / sk).powi(2);
+            d1 += (self.f[i] / sk).powi(2);
+        }
+        let (d0, d1) = ((d0 / m as f64).sqrt(), (d1 / m as f64).sqrt());
+        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(self.opts.h_max).min(span.max(1e-300));
+        for i in 0..self.n {
+            self.ytmp[i] = self.y[i] + self.dir * h0 * self.f[i];
+        }
+        let k = &mut self.k[1];
+        ode.rhs(self.t + self.dir * h0, &self.ytmp, k);
+        self.stats.evaluations += 1;
+        let mut d2 = 0.0;
+        for i in 0..m {
+            let sk = self.opts.atol + self.opts.rtol * self.y[i].abs();
+            d2 += ((self.k[1][i] - self.f[i]) / sk).powi(2);
+        }
+        let d2 = (d2 / m as f64).sqrt() / h0;
+        let dmax = d1.max(d2);
+        let h1 = if dmax <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dmax).powf(1.0 / 8.0)
+        };
+        (100.0 * h0).min(h1).min(self.opts.h_max)
+    }
+
+    /// Computes stages 1..=11 and the 8th-order solution for step `h` into `self.ytmp`.
+    fn try_step<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) {
+        let n = self.n;
+        self.k[0].copy_from_slice(&self.f);
+        for s in 1..=STAGES {
+            // Stage s < 12 is a Runge-Kutta stage; s == 12 forms the new solution.
+            for i in 0..n {
+                let mut acc = 0.0;
+                for (j, a) in A[s][..s].iter().enumerate() {
+                    if *a != 0.0 {
+                        acc += a * self.k[j][i];
+                    }
+                }
+                self.ytmp[i] = self.y[i] + h * acc;
+            }
+            if s < STAGES {
+                let (_, rest) = self.k.split_at_mut(s);
+                ode.rhs(self.t + C[s] * h, &self.ytmp, &mut rest[0]);
+                self.stats.evaluations += 1;
+            }
+        }
+    }
+
+    /// Hairer's combined 5th/3rd-order error estimate, scaled by the tolerances.
+    fn error_norm(&self, h: f64) -> f64 {
+        let m = self.error_dim();
+        let (mut err5, mut err3) = (0.0, 0.0);
+        for i in 0..m {
+            let sk = self.scale(self.y[i], self.ytmp[i]);
+            let (mut e5, mut e3) = (0.0, 0.0);
+            for j in 0..STAGES {
+                e5 += E5[j] * self.k[j][i];
+                e3 += E3[j] * self.k[j][i];
+            }
+            err5 += (e5 / sk).powi(2);
+            err3 += (e3 / sk).powi(2);
+        }
+        let mut deno = err5 + 0.01 * err3;
+        if deno <= 0.0 {
+            deno = 1.0;
+        }
+        h.abs() * err5 / (deno * m as f64).sqrt()
+    }
+
+    /// Takes one accepted step that does not pass `t_stop` (which must lie ahead in the
+    /// direction of integration, or equal t). Returns the new time.
+    pub fn step<O: Ode + ?Sized>(&mut self, ode: &mut O, t_stop: f64) -> Result<f64> {
+        const SAFE: f64 = 0.9;
+        loop {
+            if self.steps_this_call >= self.opts.max_steps {
+                return Err(Error::TooManySteps {
+                    t: self.t,
+                    t_end: t_stop,
+                    max_steps: self.opts.max_steps,
+                });
+            }
+            let remaining = t_stop - self.t;
+            if remaining.abs() <= 4.0 * f64::EPSILON * self.t.abs() {
+                // t_stop is within rounding of t: arrive without a step.
+                self.t = t_stop;
+                return Ok(self.t);
+            }
+            let mut h = self.dir * self.h.abs().min(self.opts.h_max);
+            // Stretch a step that would end a hair short of t_stop, so that no
+            // rounding-sized step remains.
+            let last = self.dir * (self.t + h * (1.0 + 1e-8) - t_stop) >= 0.0;
+            if last {
+                h = remaining;
+            }
+            if h.abs() <= 4.0 * f64::EPSILON * self.t.abs().max(1e-300) {
+                return Err(Error::StepSizeTooSmall { t: self.t, h });
+            }
+            self.try_step(ode, h);
+            let finite = self.ytmp.iter().all(|v| v.is_finite());
+            let err = if self.opts.fixed_step && finite {
+                0.0
+            } else if finite {
+                self.error_norm(h)
+            } else {
+                f64::INFINITY
+            };
+            if !err.is_finite() || err > 1.0 {
+                self.stats.rejected += 1;
+                self.last_rejected = true;
+                if self.opts.fixed_step {
+                    return Err(Error::NonFiniteState { t: self.t + h });
+                }
+                let fac = if err.is_finite() {
+                    (err.powf(1.0 / 8.0) / SAFE).min(3.0)
+                } else {
+                    10.0
+                };
+                self.h = h / fac;
+                continue;
+            }
+            // Accept: the derivative at the new point is stage 12 (also the next step's k0).
+            let t_new = if last { t_stop } else { self.t + h };
+            {
+                let (_, rest) = self.k.split_at_mut(STAGES);
+                ode.rhs(t_new, &self.ytmp, &mut rest[0]);
+            }
+            self.stats.evaluations += 1;
+            self.stats.steps += 1;
+            self.steps_this_call += 1;
+            self.t_old = self.t;
+            self.h_old = h;
+            std::mem::swap(&mut self.y_old, &mut self.y);
+            self.y.copy_from_slice(&self.ytmp);
+            self.f.copy_from_slice(&self.k[STAGES]);
+            self.t = t_new;
+            self.dense_ready = false;
+            if !self.opts.fixed_step {
+                let fac = (err.powf(1.0 / 8.0) / SAFE).clamp(1.0 / 6.0, 3.0);
+                let mut h_new = h.abs() / fac;
+                if self.last_rejected {
+                    h_new = h_new.min(h.abs());
+                }
+                self.h = self.dir * h_new;
+            }
+            self.last_rejected = false;
+            return Ok(self.t);
+        }
+    }
+
+    /// Prepares the continuous extension of the last accepted step (three extra stages).
+    fn prepare_dense<O: Ode + ?Sized>(&mut self, ode: &mut O) {
+        if self.dense_ready {
+            return;
+        }
+        let (n, h) = (self.n, self.h_old);
+        for s in 13..STAGES_DENSE {
+            for i in 0..n {
+                let mut acc = 0.0;
+                for (j, a) in A[s][..s].iter().enumerate() {
+                    if *a != 0.0 {
+                        acc += a * self.k[j][i];
+                    }
+                }
+                self.ytmp[i] = self.y_old[i] + h * acc;
+            }
+            let (_, rest) = self.k.split_at_mut(s);
+            ode.rhs(self.t_old + C[s] * h, &self.ytmp, &mut rest[0]);
+            self.stats.evaluations += 1;
+        }
+        for i in 0..n {
+            let ydiff = self.y[i] - self.y_old[i];
+            let bspl = h * self.k[0][i] - ydiff;
+            self.dense[0][i] = self.y_old[i];
+            self.dense[1][i] = ydiff;
+            self.dense[2][i] = bspl;
+            self.dense[3][i] = ydiff - h * self.k[STAGES][i] - bspl;
+            for (r, drow) in D.iter().enumerate() {
+                let mut acc = 0.0;
+                for (j, d) in drow.iter().enumerate() {
+                    if *d != 0.0 {
+                        acc += d * self.k[j][i];
+                    }
+                }
+                self.dense[4 + r][i] = h * acc;
+            }
+        }
+        self.dense_ready = true;
+    }
+
+    /// Writes the 7th-order interpolant of the last accepted step at time `t` (which should
+    /// lie in that step) into `out`.
+    pub fn dense<O: Ode + ?Sized>(&mut self, ode: &mut O, t: f64, out: &mut [f64]) {
+        if self.h_old == 0.0 {
+            out.copy_from_slice(&self.y);
+            return;
+        }
+        self.prepare_dense(ode);
+        let s = (t - self.t_old) / self.h_old;
+        let s1 = 1.0 - s;
+        let d = &self.dense;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = d[0][i]
+                + s * (d[1][i]
+                    + s1 * (d[2][i]
+                        + s * (d[3][i]
+                            + s1 * (d[4][i] + s * (d[5][i] + s1 * (d[6][i] + s * d[7][i]))))));
+        }
+    }
+
+    /// Integrates from (t0, y0) to `t_end` and returns y(t_end).
+    pub fn integrate<O: Ode + ?Sized>(
+        &mut self,
+        ode: &mut O,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+    ) -> Result<Vec<f64>> {
+        self.start(ode, t0, y0, t_end)?;
+        while self.t != t_end {
+            self.step(ode, t_end)?;
+        }
+        Ok(self.y.clone())
+    }
+
+    /// Integrates from (t0, y0) and returns the solution at each of `times` (monotone in
+    /// the direction of integration, none before t0), from the dense output.
+    pub fn sample<O: Ode + ?Sized>(
+        &mut self,
+        ode: &mut O,
+        t0: f64,
+        y0: &[f64],
+        times: &[f64],
+    ) -> Result<Vec<Vec<f64>>> {
+        let Some(&t_end) = times.last() else {
+            return Ok(Vec::new());
+        };
+        let dir = if t_end >= t0 { 1.0 } else { -1.0 };
+        if times
+            .windows(2)
+            .any(|w| dir * (w[1] - w[0]) < 0.0 || !w[1].is_finite())
+            || times.first().is_some_and(|&t| dir * (t - t0) < 0.0)
+        {
+            return Err(Error::InvalidArgument(
+                "sample times must be finite, monotone and not before t0".into(),
+            ));
+        }
+        self.start(ode, t0, y0, t_end)?;
+        let mut out = Vec::with_capacity(times.len());
+        let mut next = 0;
+        let mut buf = vec![0.0; self.n];
+        while next < times.len() && times[next] == t0 {
+            out.push(y0.to_vec());
+            next += 1;
+        }
+        while next < times.len() {
+            self.step(ode, t_end)?;
+            while next < times.len() && dir * (times[next] - self.t) <= 0.0 {
+                if times[next] == self.t {
+                    out.push(self.y.clone());
+                } else {
+                    self.dense(ode, times[next], &mut buf);
+                    out.push(buf.clone());
+                }
+                next += 1;
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = y cos t, y(0) = 1: y = exp(sin t).
+    struct ExpSin;
+    impl Ode for ExpSin {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = y[0] * t.cos();
+        }
+    }
+
+    fn fixed_step_error(h: f64) -> f64 {
+        let opts = IntegratorOptions {
+            h_init: h,
+            fixed_step: true,
+            ..Default::default()
+        };
+        let y = Dop853::new(opts)
+            .integrate(&mut ExpSin, 0.0, &[1.0], 4.0)
+            .expect("fixed-step integration");
+        (y[0] - 4.0f64.sin().exp()).abs()
+    }
+
+    /// Halving a constant step divides the global error by 2^8: the method has order 8.
+    /// Observed orders within 0.5 of 8 pass (the asymptotic regime before round-off).
+    #[test]
+    fn convergence_order_is_eight() {
+        let hs = [0.4, 0.2, 0.1];
+        let errs: Vec<f64> = hs.iter().map(|&h| fixed_step_error(h)).collect();
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(
+                (order - 8.0).abs() < 0.5,
+                "observed order {order}, errors {errs:?}"
+            );
+        }
+    }
+
+    /// With error control the global error tracks the tolerance: within a factor 100
+    /// of rtol over a range of tolerances (the controller bounds the local error only).
+    #[test]
+    fn adaptive_error_follows_tolerance() {
+        for rtol in [1e-6, 1e-9, 1e-12] {
+            let mut s = Dop853::new(IntegratorOptions::with_tolerances(rtol, rtol));
+            let y = s.integrate(&mut ExpSin, 0.0, &[1.0], 10.0).unwrap();
+            let err = (y[0] - 10.0f64.sin().exp()).abs();
+            assert!(err < 100.0 * rtol, "rtol {rtol}: error {err}");
+        }
+    }
+
+    /// The dense output is accurate to the tolerance between the steps, also backward.
+    #[test]
+    fn dense_output_matches_closed_form() {
+        let times: Vec<f64> = (0..=200).map(|i| 0.037 * i as f64).collect();
+        let mut s = Dop853::new(IntegratorOptions::with_tolerances(1e-11, 1e-13));
+        let ys = s.sample(&mut ExpSin, 0.0, &[1.0], &times).unwrap();
+        for (t, y) in times.iter().zip(&ys) {
+            let e = (y[0] - t.sin().exp()).abs();
+            assert!(e < 1e-9, "t = {t}: dense error {e}");
+        }
+        let back: Vec<f64> = times.iter().rev().map(|t| t - 7.4).collect();
+        let y7 = 7.4f64.sin().exp();
+        let yb = s.sample(&mut ExpSin, 7.4, &[y7], &back).unwrap();
+        for (t, y) in back.iter().zip(&yb) {
+            let e = (y[0] - t.sin().exp()).abs();
+            assert!(e < 1e-9, "t = {t}: backward dense error {e}");
+        }
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let mut s = Dop853::new(IntegratorOptions::default());
+        assert!(s.integrate(&mut ExpSin, 0.0, &[f64::NAN], 1.0).is_err());
+        assert!(s.integrate(&mut ExpSin, 0.0, &[1.0, 2.0], 1.0).is_err());
+        let mut bad = Dop853::new(IntegratorOptions::with_tolerances(-1.0, 0.0));
+        assert!(bad.integrate(&mut ExpSin, 0.0, &[1.0], 1.0).is_err());
+    }
+
+    /// y' = y^2 blows up at t = 1: the integrator reports it instead of looping.
+    #[test]
+    fn blow_up_is_an_error() {
+        struct Blow;
+        impl Ode for Blow {
+            fn dim(&self) -> usize {
+                1
+            }
+            fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+                dy[0] = y[0] * y[0];
+            }
+        }
+        let r = Dop853::new(IntegratorOptions::default()).integrate(&mut Blow, 0.0, &[1.0], 2.0);
+        assert!(r.is_err(), "{r:?}");
+    }
+}

@@ -1,0 +1,26 @@
+//! Time integration: the [`Ode`] interface, an adaptive Dormand-Prince 8(5,3) integrator
+//! with 7th-order dense output, and event location on the dense output.
+//!
+//! Why a hand-written integrator rather than a crate: shooting needs (i) the state, the
+//! state-transition matrix and d/dp integrated on one step sequence, so that the matrix is
+//! the derivative of the very map Newton solves, (ii) dense output on every step for
+//! Poincare sections and threshold crossings, and (iii) no allocation per step. The Rust
+//! ODE crates checked for this project (`ode_solvers`, `differential-equations`,
+//! `diffsol`, `russell_ode`) each miss one of these; see the README.
+
+mod dop853;
+mod dop853_tableau;
+mod events;
+
+pub use dop853::{Dop853, IntegratorOptions, Stats};
+pub use events::{Crossing, EventHit};
+
+/// A first-order system y' = g(t, y) as the integrator sees it. Any vector field, an
+/// augmented system with variational equations, or a Galerkin system is an `Ode`.
+pub trait Ode {
+    /// Number of components of y.
+    fn dim(&self) -> usize;
+    /// Writes g(t, y) into `dy` (same length as `y`). Takes `&mut self` so that an
+    /// implementation may keep scratch space and allocate nothing per call.
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+}

@@ -1,0 +1,88 @@
+//! The dynamical-system interface: a smooth vector field x' = f(x, p) with one scalar
+//! parameter p (the continuation parameter) and its analytic derivatives.
+
+use nalgebra::DMatrix;
+
+/// A vector field x' = f(x, p) of run-time dimension with analytic derivatives.
+///
+/// The dimension is a run-time value because the same code serves the 4-state bogie and
+/// Galerkin systems of hundreds of states; the hot paths write into caller-owned buffers,
+/// so nothing is allocated per evaluation. Methods take `&self`: a field is immutable
+/// data, safe to share between threads.
+pub trait VectorField {
+    /// Number of state components n.
+    fn dim(&self) -> usize;
+    /// Writes f(x, p) into `f` (length n).
+    fn eval(&self, x: &[f64], p: f64, f: &mut [f64]);
+    /// Writes the Jacobian df/dx (n x n) at (x, p) into `jac`.
+    fn jacobian(&self, x: &[f64], p: f64, jac: &mut DMatrix<f64>);
+    /// Writes df/dp (length n) at (x, p) into `fp`.
+    fn dfdp(&self, x: &[f64], p: f64, fp: &mut [f64]);
+
+    /// f(x, p) as a new vector (convenience for tests and set-up code).
+    fn eval_vec(&self, x: &[f64], p: f64) -> Vec<f64> {
+        let mut f = vec![0.0; self.dim()];
+        self.eval(x, p, &mut f);
+        f
+    }
+
+    /// df/dx as a new matrix (convenience for tests and set-up code).
+    fn jacobian_mat(&self, x: &[f64], p: f64) -> DMatrix<f64> {
+        let n = self.dim();
+        let mut j = DMatrix::zeros(n, n);
+        self.jacobian(x, p, &mut j);
+        j
+    }
+}
+
+impl<F: VectorField + ?Sized> VectorField for &F {
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn eval(&self, x: &[f64], p: f64, f: &mut [f64]) {
+        (**self).eval(x, p, f)
+    }
+    fn jacobian(&self, x: &[f64], p: f64, jac: &mut DMatrix<f64>) {
+        (**self).jacobian(x, p, jac)
+    }
+    fn dfdp(&self, x: &[f64], p: f64, fp: &mut [f64]) {
+        (**self).dfdp(x, p, fp)
+    }
+}
+
+/// Central-difference Jacobian of `field` at (x, p) with relative step `rel_step`
+/// (absolute for components near zero). For tests of analytic Jacobians.
+pub fn jacobian_fd<F: VectorField + ?Sized>(
+    field: &F,
+    x: &[f64],
+    p: f64,
+    rel_step: f64,
+) -> DMatrix<f64> {
+    let n = field.dim();
+    let mut j = DMatrix::zeros(n, n);
+    let mut xp = x.to_vec();
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    for c in 0..n {
+        let h = rel_step * x[c].abs().max(1.0);
+        xp[c] = x[c] + h;
+        field.eval(&xp, p, &mut fp);
+        xp[c] = x[c] - h;
+        field.eval(&xp, p, &mut fm);
+        xp[c] = x[c];
+        for r in 0..n {
+            j[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
+        }
+    }
+    j
+}
+
+/// Central-difference df/dp of `field` at (x, p) with relative step `rel_step`.
+pub fn dfdp_fd<F: VectorField + ?Sized>(field: &F, x: &[f64], p: f64, rel_step: f64) -> Vec<f64> {
+    let h = rel_step * p.abs().max(1.0);
+    let fp = field.eval_vec(x, p + h);
+    let fm = field.eval_vec(x, p - h);
+    fp.iter()
+        .zip(&fm)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect()
+}

@@ -1,0 +1,146 @@
+//! Reference systems with answers in closed form, shared by the tests and benchmarks of
+//! this crate and of its users.
+
+use crate::system::VectorField;
+use nalgebra::{DMatrix, DVector, DVectorView};
+
+/// The Brusselator x' = a - (b + 1) x + x^2 y, y' = b x - x^2 y with parameter p = b.
+/// Equilibrium (a, b/a); Hopf point at b = 1 + a^2 with frequency omega = a.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Brusselator {
+    /// The constant a > 0.
+    pub a: f64,
+}
+
+impl VectorField for Brusselator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn eval(&self, x: &[f64], b: f64, f: &mut [f64]) {
+        let (u, v) = (x[0], x[1]);
+        f[0] = self.a - (b + 1.0) * u + u * u * v;
+        f[1] = b * u - u * u * v;
+    }
+    fn jacobian(&self, x: &[f64], b: f64, j: &mut DMatrix<f64>) {
+        let (u, v) = (x[0], x[1]);
+        j[(0, 0)] = -(b + 1.0) + 2.0 * u * v;
+        j[(0, 1)] = u * u;
+        j[(1, 0)] = b - 2.0 * u * v;
+        j[(1, 1)] = -u * u;
+    }
+    fn dfdp(&self, x: &[f64], _b: f64, fp: &mut [f64]) {
+        fp[0] = -x[0];
+        fp[1] = x[0];
+    }
+}
+
+/// The Hopf normal form with a quintic term, shifted to p0: in polar coordinates
+/// r' = r (mu + c3 r^2 + c5 r^4), theta' = omega, with mu = p - p0.
+/// The origin has eigenvalues mu +- i omega (Hopf at p = p0, subcritical when c3 > 0).
+/// Periodic orbits are circles with mu + c3 r^2 + c5 r^4 = 0; for c3 > 0 > c5 the fold
+/// of cycles is at r^2 = -c3 / (2 c5), mu = c3^2 / (4 c5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HopfNormalForm {
+    /// Parameter value of the Hopf point.
+    pub p0: f64,
+    /// Angular frequency.
+    pub omega: f64,
+    /// Cubic coefficient (first Lyapunov coefficient up to a positive factor).
+    pub c3: f64,
+    /// Quintic coefficient.
+    pub c5: f64,
+}
+
+impl VectorField for HopfNormalForm {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn eval(&self, x: &[f64], p: f64, f: &mut [f64]) {
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let g = p - self.p0 + self.c3 * r2 + self.c5 * r2 * r2;
+        f[0] = g * x[0] - self.omega * x[1];
+        f[1] = self.omega * x[0] + g * x[1];
+    }
+    fn jacobian(&self, x: &[f64], p: f64, j: &mut DMatrix<f64>) {
+        let r2 = x[0] * x[0] + x[1] * x[1];
+        let g = p - self.p0 + self.c3 * r2 + self.c5 * r2 * r2;
+        let dg = 2.0 * self.c3 + 4.0 * self.c5 * r2; // dg/dx_i = dg * x_i
+        j[(0, 0)] = g + dg * x[0] * x[0];
+        j[(0, 1)] = -self.omega + dg * x[0] * x[1];
+        j[(1, 0)] = self.omega + dg * x[0] * x[1];
+        j[(1, 1)] = g + dg * x[1] * x[1];
+    }
+    fn dfdp(&self, x: &[f64], _p: f64, fp: &mut [f64]) {
+        fp[0] = x[0];
+        fp[1] = x[1];
+    }
+}
+
+/// The linear system x' = (A + p B) x: its flow is the matrix exponential.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearSystem {
+    /// The matrix A.
+    pub a: DMatrix<f64>,
+    /// The parameter direction B.
+    pub b: DMatrix<f64>,
+}
+
+impl LinearSystem {
+    /// x' = (A + p B) x; A and B square of equal size.
+    pub fn new(a: DMatrix<f64>, b: DMatrix<f64>) -> Self {
+        assert!(
+            a.is_square() && a.shape() == b.shape(),
+            "A and B must be square and equal in size"
+        );
+        Self { a, b }
+    }
+}
+
+impl VectorField for LinearSystem {
+    fn dim(&self) -> usize {
+        self.a.nrows()
+    }
+    fn eval(&self, x: &[f64], p: f64, f: &mut [f64]) {
+        let x = DVectorView::from_slice(x, self.dim());
+        let fx: DVector<f64> = &self.a * x + p * (&self.b * x);
+        f.copy_from_slice(fx.as_slice());
+    }
+    fn jacobian(&self, _x: &[f64], p: f64, j: &mut DMatrix<f64>) {
+        j.copy_from(&(&self.a + p * &self.b));
+    }
+    fn dfdp(&self, x: &[f64], _p: f64, fp: &mut [f64]) {
+        let fx = &self.b * DVectorView::from_slice(x, self.dim());
+        fp.copy_from_slice(fx.as_slice());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::{dfdp_fd, jacobian_fd};
+
+    fn check<F: VectorField>(f: &F, x: &[f64], p: f64) {
+        let (ja, jn) = (f.jacobian_mat(x, p), jacobian_fd(f, x, p, 1e-6));
+        assert!((&ja - &jn).abs().max() < 1e-7 * ja.abs().max().max(1.0));
+        let mut fp = vec![0.0; f.dim()];
+        f.dfdp(x, p, &mut fp);
+        for (a, b) in fp.iter().zip(dfdp_fd(f, x, p, 1e-6)) {
+            assert!((a - b).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn analytic_derivatives_match_differences() {
+        check(&Brusselator { a: 1.5 }, &[0.7, 2.3], 2.9);
+        check(
+            &HopfNormalForm {
+                p0: 0.4,
+                omega: 2.0,
+                c3: 1.0,
+                c5: -0.8,
+            },
+            &[0.3, -0.6],
+            0.1,
+        );
+    }
+}
