@@ -77,9 +77,8 @@ impl<F: VectorField> Ode for VariationalOde<F> {
         let x = &y[..n];
         let (dx, rest) = dy.split_at_mut(n);
         let (dphi, ds) = rest.split_at_mut(n2);
-        self.field.eval(x, self.p, dx);
-        self.field.jacobian(x, self.p, &mut self.jac);
-        self.field.dfdp(x, self.p, &mut self.fp);
+        self.field
+            .eval_with_derivatives(x, self.p, dx, &mut self.jac, &mut self.fp);
         let phi = DMatrixView::from_slice(&y[n..n + n2], n, n);
         DMatrixViewMut::from_slice(dphi, n, n).gemm(1.0, &self.jac, &phi, 0.0);
         let s = DVectorView::from_slice(&y[n + n2..], n);

@@ -19,6 +19,22 @@ pub trait VectorField {
     /// Writes df/dp (length n) at (x, p) into `fp`.
     fn dfdp(&self, x: &[f64], p: f64, fp: &mut [f64]);
 
+    /// Writes f, df/dx and df/dp at once. The default calls the three methods; a field
+    /// whose derivatives share work with f should override it (the variational
+    /// equations call this once per stage).
+    fn eval_with_derivatives(
+        &self,
+        x: &[f64],
+        p: f64,
+        f: &mut [f64],
+        jac: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) {
+        self.eval(x, p, f);
+        self.jacobian(x, p, jac);
+        self.dfdp(x, p, fp);
+    }
+
     /// f(x, p) as a new vector (convenience for tests and set-up code).
     fn eval_vec(&self, x: &[f64], p: f64) -> Vec<f64> {
         let mut f = vec![0.0; self.dim()];
@@ -47,6 +63,16 @@ impl<F: VectorField + ?Sized> VectorField for &F {
     }
     fn dfdp(&self, x: &[f64], p: f64, fp: &mut [f64]) {
         (**self).dfdp(x, p, fp)
+    }
+    fn eval_with_derivatives(
+        &self,
+        x: &[f64],
+        p: f64,
+        f: &mut [f64],
+        jac: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) {
+        (**self).eval_with_derivatives(x, p, f, jac, fp)
     }
 }
 

@@ -210,9 +210,7 @@ impl Dop853 {
         ode.rhs(t0, &self.y, &mut self.f);
         self.stats.evaluations += 1;
         let span = (t_end - t0).abs();
-        self.h = if self.opts.fixed_step {
-            self.opts.h_init
-        } else if self.opts.h_init > 0.0 {
+        self.h = if self.opts.fixed_step || self.opts.h_init > 0.0 {
             self.opts.h_init
         } else {
             self.initial_step(ode, span)

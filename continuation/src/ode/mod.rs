@@ -9,6 +9,8 @@
 //! `diffsol`, `russell_ode`) each miss one of these; see the README.
 
 mod dop853;
+// The tableau keeps the published 30 digits (rounded by the compiler).
+#[allow(clippy::excessive_precision)]
 mod dop853_tableau;
 mod events;
 

@@ -1,0 +1,175 @@
+//! User input shared by the subcommands: parameter overrides (`--set NAME=VALUE`,
+//! `--params FILE.toml`) and checked numbers. Every failure is an [`InputError`], which
+//! the binary reports on one line with exit code 2.
+
+use crate::model::BogieParams;
+use clap::Args;
+use std::fmt;
+use std::path::PathBuf;
+
+/// Bad user input: the message names the offending value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError(pub String);
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Parameter overrides: a TOML file first, then each `--set` in order.
+#[derive(Debug, Clone, Default, Args)]
+pub struct ParamArgs {
+    /// Override a model parameter by its MODEL.md name, e.g. --set k4=2e5 (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// TOML file of parameter overrides, one `name = value` per line, e.g. `k6 = 2.6e6`.
+    #[arg(long = "params", value_name = "FILE.toml")]
+    pub params: Option<PathBuf>,
+}
+
+impl ParamArgs {
+    /// The default parameters with the overrides applied and the result validated.
+    pub fn resolve(&self) -> Result<BogieParams, InputError> {
+        let mut p = BogieParams::default();
+        if let Some(path) = &self.params {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                InputError(format!(
+                    "cannot read parameter file '{}': {e}",
+                    path.display()
+                ))
+            })?;
+            apply_toml(&mut p, &text)
+                .map_err(|e| InputError(format!("parameter file '{}': {e}", path.display())))?;
+        }
+        for item in &self.set {
+            let (name, value) = parse_assignment(item)?;
+            p.set(name, value)
+                .map_err(|e| InputError(format!("--set {item}: {e}")))?;
+        }
+        p.validate().map_err(|e| InputError(e.to_string()))?;
+        Ok(p)
+    }
+}
+
+/// Splits `NAME=VALUE` and parses VALUE as a finite number.
+pub fn parse_assignment(item: &str) -> Result<(&str, f64), InputError> {
+    let (name, value) = item.split_once('=').ok_or_else(|| {
+        InputError(format!(
+            "--set '{item}' is not of the form NAME=VALUE (e.g. --set k4=2e5)"
+        ))
+    })?;
+    let name = name.trim();
+    let value = parse_number(value.trim())
+        .map_err(|why| InputError(format!("--set {item}: value '{}' {why}", value.trim())))?;
+    Ok((name, value))
+}
+
+/// Parses a finite number, or says why not.
+pub fn parse_number(s: &str) -> Result<f64, &'static str> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err("is not finite"),
+        Err(_) => Err("is not a number"),
+    }
+}
+
+/// Applies a flat TOML table of `name = number` overrides.
+pub fn apply_toml(p: &mut BogieParams, text: &str) -> Result<(), String> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| format!("malformed TOML: {}", e.message()))?;
+    for (name, value) in &table {
+        let v = match value {
+            toml::Value::Float(f) => *f,
+            toml::Value::Integer(i) => *i as f64,
+            other => {
+                return Err(format!(
+                    "'{name}' must be a number, found {}",
+                    other.type_str()
+                ));
+            }
+        };
+        p.set(name, v).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// A checked positive, finite number for a flag (`--v`, `--t-end`, ...).
+pub fn positive(flag: &str, value: f64) -> Result<f64, InputError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(InputError(format!(
+            "{flag} {value} is invalid: it must be finite and positive"
+        )))
+    }
+}
+
+/// Parses a comma-separated list of `N` finite numbers (e.g. `--x0 0.005,0,0,0`).
+pub fn parse_vector<const N: usize>(flag: &str, s: &str) -> Result<[f64; N], InputError> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        return Err(InputError(format!(
+            "{flag} '{s}' must have {N} comma-separated numbers, found {}",
+            parts.len()
+        )));
+    }
+    let mut out = [0.0; N];
+    for (o, part) in out.iter_mut().zip(&parts) {
+        *o = parse_number(part)
+            .map_err(|why| InputError(format!("{flag} '{s}': '{part}' {why}")))?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assignments_and_numbers() {
+        assert_eq!(parse_assignment("k4=2e5").unwrap(), ("k4", 2e5));
+        assert!(parse_assignment("k4").is_err());
+        assert!(parse_assignment("k4=abc").unwrap_err().0.contains("abc"));
+        assert!(
+            parse_assignment("k4=inf")
+                .unwrap_err()
+                .0
+                .contains("not finite")
+        );
+        assert!(parse_assignment("k4=NaN").is_err());
+        assert_eq!(
+            parse_vector::<4>("--x0", "1,2,3,4").unwrap(),
+            [1.0, 2.0, 3.0, 4.0]
+        );
+        assert!(parse_vector::<4>("--x0", "1,2,3").is_err());
+        assert!(positive("--v", 0.0).is_err());
+        assert!(positive("--v", -3.0).unwrap_err().0.contains("-3"));
+    }
+
+    #[test]
+    fn toml_overrides() {
+        let mut p = BogieParams::default();
+        apply_toml(&mut p, "k4 = 2.0e5\nm = 5000\n").unwrap();
+        assert_eq!((p.k4, p.m), (2.0e5, 5000.0));
+        assert!(apply_toml(&mut p, "k7 = 1.0").unwrap_err().contains("k7"));
+        assert!(
+            apply_toml(&mut p, "k4 = \"x\"")
+                .unwrap_err()
+                .contains("number")
+        );
+        assert!(
+            apply_toml(&mut p, "k4 = ")
+                .unwrap_err()
+                .contains("malformed")
+        );
+        assert!(
+            apply_toml(&mut p, "m = -5.0")
+                .unwrap_err()
+                .contains("m = -5")
+        );
+    }
+}

@@ -1,0 +1,17 @@
+//! # bifur
+//!
+//! Critical speeds of the Cooperrider bogie (Bigoni, Engsig-Karup and True 2012) by
+//! numerical continuation, built on the railway-agnostic `continuation` crate.
+//!
+//! - [`model`]: the bogie (parameters, creep and flange laws, vector field);
+//! - [`critical`]: the linear critical speed v_L (Hopf point of the trivial solution);
+//! - [`simulate`]: time series at constant speed;
+//! - [`plot`]: SVG figures;
+//! - [`cli`]: the command-line interface (one file per subcommand).
+
+pub mod cli;
+pub mod critical;
+pub mod model;
+pub mod output;
+pub mod plot;
+pub mod simulate;

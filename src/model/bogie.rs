@@ -1,0 +1,183 @@
+//! The Cooperrider bogie as a vector field x' = f(x, v) with the running speed v [m/s]
+//! as parameter (MODEL.md, "State and equations"; the paper's eq. 1):
+//!
+//! ```text
+//! m q1'' = -2 D2 q1' - 2 k4 q1 - 2 [Fx(w1) + Fx(w2)] - FT(q1 + h a q2) - FT(q1 - h a q2)
+//! I q2'' = -k6 q2 - 2 h a [Fx(w1) - Fx(w2)] - 2 a [Fy(w1) + Fy(w2)]
+//!          - h a [FT(q1 + h a q2) - FT(q1 - h a q2)]
+//! ```
+//!
+//! State x = (q1 [m], q2 [rad], q1' [m/s], q2' [rad/s]). The Jacobian and df/dv are
+//! analytic: one pass computes the forces and their gradients with respect to
+//! z = (q1, q2, q1', q2', v) by the chain rule through the creepages.
+
+use super::creep::{CreepForce, creep_force};
+use super::flange::flange_force;
+use super::params::BogieParams;
+use continuation::VectorField;
+use nalgebra::DMatrix;
+
+/// Gradient with respect to z = (q1, q2, q1', q2', v).
+type Grad = [f64; 5];
+
+/// The bogie model at given parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bogie {
+    /// The parameters.
+    pub params: BogieParams,
+}
+
+/// The contact quantities at one state, for inspection and tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Creepages (xi_x1, xi_y1, xi_x2, xi_y2) of the front (1) and rear (2) wheelsets.
+    pub creepages: [f64; 4],
+    /// Creep forces of the front wheelset.
+    pub creep1: CreepForce,
+    /// Creep forces of the rear wheelset.
+    pub creep2: CreepForce,
+    /// (F_T, F_T') at the front wheelset, argument q1 + h a q2.
+    pub flange_front: (f64, f64),
+    /// (F_T, F_T') at the rear wheelset, argument q1 - h a q2.
+    pub flange_rear: (f64, f64),
+}
+
+impl Bogie {
+    /// The model with the given parameters.
+    pub fn new(params: BogieParams) -> Self {
+        Self { params }
+    }
+
+    /// Creepages with their gradients.
+    fn creepages(&self, x: &[f64], v: f64) -> ([f64; 4], [Grad; 4]) {
+        let p = &self.params;
+        let (q1, q2, q1d, q2d) = (x[0], x[1], x[2], x[3]);
+        let ha = p.h * p.a;
+        let lr = p.lambda / p.r0;
+        let vv = v * v;
+        let xi = [
+            q1d / v + ha * q2d / v - q2,
+            p.a * q2d / v + lr * (q1 + ha * q2),
+            q1d / v - ha * q2d / v - q2,
+            p.a * q2d / v + lr * (q1 - ha * q2),
+        ];
+        let grad = [
+            [0.0, -1.0, 1.0 / v, ha / v, -(q1d + ha * q2d) / vv],
+            [lr, lr * ha, 0.0, p.a / v, -p.a * q2d / vv],
+            [0.0, -1.0, 1.0 / v, -ha / v, -(q1d - ha * q2d) / vv],
+            [lr, -lr * ha, 0.0, p.a / v, -p.a * q2d / vv],
+        ];
+        (xi, grad)
+    }
+
+    /// Creepages, creep and flange forces at state x and speed v.
+    pub fn contact(&self, x: &[f64], v: f64) -> Contact {
+        let p = &self.params;
+        let ha = p.h * p.a;
+        let (xi, _) = self.creepages(x, v);
+        Contact {
+            creepages: xi,
+            creep1: creep_force(xi[0], xi[1], p),
+            creep2: creep_force(xi[2], xi[3], p),
+            flange_front: flange_force(x[0] + ha * x[1], p),
+            flange_rear: flange_force(x[0] - ha * x[1], p),
+        }
+    }
+
+    /// f(x, v) and, if `grad` is given, its rows' gradients with respect to z.
+    fn evaluate(&self, x: &[f64], v: f64, f: &mut [f64], grad: Option<&mut [Grad; 4]>) {
+        let p = &self.params;
+        let ha = p.h * p.a;
+        let (q1, q2, q1d, q2d) = (x[0], x[1], x[2], x[3]);
+        let (xi, dxi) = self.creepages(x, v);
+        let c1 = creep_force(xi[0], xi[1], p);
+        let c2 = creep_force(xi[2], xi[3], p);
+        let (ft1, dft1) = flange_force(q1 + ha * q2, p);
+        let (ft2, dft2) = flange_force(q1 - ha * q2, p);
+        f[0] = q1d;
+        f[1] = q2d;
+        f[2] = (-2.0 * p.d2 * q1d - 2.0 * p.k4 * q1 - 2.0 * (c1.fx + c2.fx) - ft1 - ft2) / p.m;
+        f[3] = (-p.k6 * q2
+            - 2.0 * ha * (c1.fx - c2.fx)
+            - 2.0 * p.a * (c1.fy + c2.fy)
+            - ha * (ft1 - ft2))
+            / p.inertia;
+        let Some(g) = grad else { return };
+        let chain = |d: [f64; 2], gx: &Grad, gy: &Grad| -> Grad {
+            std::array::from_fn(|k| d[0] * gx[k] + d[1] * gy[k])
+        };
+        let (dfx1, dfy1) = (
+            chain(c1.dfx, &dxi[0], &dxi[1]),
+            chain(c1.dfy, &dxi[0], &dxi[1]),
+        );
+        let (dfx2, dfy2) = (
+            chain(c2.dfx, &dxi[2], &dxi[3]),
+            chain(c2.dfy, &dxi[2], &dxi[3]),
+        );
+        // d(q1 +- h a q2)/dz
+        let darg1: Grad = [1.0, ha, 0.0, 0.0, 0.0];
+        let darg2: Grad = [1.0, -ha, 0.0, 0.0, 0.0];
+        g[0] = [0.0, 0.0, 1.0, 0.0, 0.0];
+        g[1] = [0.0, 0.0, 0.0, 1.0, 0.0];
+        for k in 0..5 {
+            let spring_q1 = if k == 0 { 2.0 * p.k4 } else { 0.0 };
+            let damper = if k == 2 { 2.0 * p.d2 } else { 0.0 };
+            let spring_q2 = if k == 1 { p.k6 } else { 0.0 };
+            let (ft1k, ft2k) = (dft1 * darg1[k], dft2 * darg2[k]);
+            g[2][k] = (-damper - spring_q1 - 2.0 * (dfx1[k] + dfx2[k]) - ft1k - ft2k) / p.m;
+            g[3][k] = (-spring_q2
+                - 2.0 * ha * (dfx1[k] - dfx2[k])
+                - 2.0 * p.a * (dfy1[k] + dfy2[k])
+                - ha * (ft1k - ft2k))
+                / p.inertia;
+        }
+    }
+}
+
+impl VectorField for Bogie {
+    fn dim(&self) -> usize {
+        4
+    }
+
+    fn eval(&self, x: &[f64], v: f64, f: &mut [f64]) {
+        self.evaluate(x, v, f, None);
+    }
+
+    fn jacobian(&self, x: &[f64], v: f64, jac: &mut DMatrix<f64>) {
+        let mut f = [0.0; 4];
+        let mut g = [[0.0; 5]; 4];
+        self.evaluate(x, v, &mut f, Some(&mut g));
+        for r in 0..4 {
+            for c in 0..4 {
+                jac[(r, c)] = g[r][c];
+            }
+        }
+    }
+
+    fn dfdp(&self, x: &[f64], v: f64, fp: &mut [f64]) {
+        let mut f = [0.0; 4];
+        let mut g = [[0.0; 5]; 4];
+        self.evaluate(x, v, &mut f, Some(&mut g));
+        for r in 0..4 {
+            fp[r] = g[r][4];
+        }
+    }
+
+    fn eval_with_derivatives(
+        &self,
+        x: &[f64],
+        v: f64,
+        f: &mut [f64],
+        jac: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) {
+        let mut g = [[0.0; 5]; 4];
+        self.evaluate(x, v, f, Some(&mut g));
+        for r in 0..4 {
+            for c in 0..4 {
+                jac[(r, c)] = g[r][c];
+            }
+            fp[r] = g[r][4];
+        }
+    }
+}

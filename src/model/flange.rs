@@ -1,0 +1,79 @@
+//! The flange force F_T: a stiff spring with a dead band, odd in the lateral wheel
+//! displacement (MODEL.md, with typo 1 resolved):
+//!
+//! ```text
+//! F_T(x) = exp(-alpha/(x - x_f)) - beta - kappa x   for 0 <= x < b
+//! F_T(x) = k0 (x - delta)                             for b <= x
+//! F_T(x) = -F_T(-x)                                   for x < 0
+//! ```
+//!
+//! With the printed constants F_T(0) = exp(alpha/x_f) - beta = 3.05e-10 N, not exactly
+//! 0 (beta is printed to ten digits); the model is implemented as printed.
+
+use super::params::BogieParams;
+
+/// F_T(x) [N] and dF_T/dx [N/m] at lateral displacement x [m].
+pub fn flange_force(x: f64, p: &BogieParams) -> (f64, f64) {
+    let ax = x.abs();
+    let (f, df) = if ax < p.b {
+        let d = ax - p.x_f;
+        let e = (-p.alpha / d).exp();
+        (e - p.beta - p.kappa * ax, e * p.alpha / (d * d) - p.kappa)
+    } else {
+        (p.k0 * (ax - p.delta), p.k0)
+    };
+    if x >= 0.0 { (f, df) } else { (-f, df) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// F_T(0) = 0 and F_T'(0) = 0 up to the printing precision of beta and kappa (ten
+    /// significant digits: |F_T(0)| < 1e-9 N, |F_T'(0)| < 1e-8 N/m, against forces of
+    /// 1e2..1e5 N in contact).
+    #[test]
+    fn vanishes_with_zero_slope_at_origin() {
+        let p = BogieParams::default();
+        let (f, df) = flange_force(0.0, &p);
+        assert!(f.abs() < 1e-9, "F_T(0) = {f}");
+        assert!(df.abs() < 1e-8, "F_T'(0) = {df}");
+    }
+
+    /// Continuity at b: value to 1e-6 relative (MODEL.md: 100.010 N on both sides), slope
+    /// to 0.02 % (MODEL.md: equal to k0 within 0.014 %).
+    #[test]
+    fn continuous_at_clearance() {
+        let p = BogieParams::default();
+        let below = flange_force(p.b * (1.0 - 1e-12), &p);
+        let above = flange_force(p.b, &p);
+        assert!(
+            (below.0 - above.0).abs() < 1e-6 * above.0,
+            "{below:?} vs {above:?}"
+        );
+        assert!((above.0 - 100.010).abs() < 5e-4, "F_T(b) = {}", above.0);
+        assert!(
+            (below.1 - above.1).abs() < 2e-4 * p.k0,
+            "slopes {} vs {}",
+            below.1,
+            above.1
+        );
+    }
+
+    #[test]
+    fn odd_and_monotone() {
+        let p = BogieParams::default();
+        let mut last = f64::NEG_INFINITY;
+        for i in -200..=200 {
+            let x = 1.2e-2 * i as f64 / 200.0;
+            let (f, df) = flange_force(x, &p);
+            if x != 0.0 {
+                let (g, dg) = flange_force(-x, &p);
+                assert_eq!(f, -g);
+                assert_eq!(df, dg);
+            }
+            assert!(f >= last - 1e-9, "not monotone at {x}");
+            last = f;
+        }
+    }
+}

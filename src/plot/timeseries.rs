@@ -1,0 +1,54 @@
+//! The `simulate` figure: q1 [mm] and q2 [mrad] against time, in two stacked panels.
+
+use super::{LABEL_FONT, TICK_FONT, TITLE_FONT};
+use crate::simulate::TimeSeries;
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+
+/// Renders the time series as an SVG document.
+pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("drawing: {e}"))?;
+        let (top, bottom) = root.split_vertically(320);
+        let t_end = ts.t.last().copied().unwrap_or(1.0).max(1e-9);
+        let panels = [
+            (top, 0usize, 1e3, "lateral displacement q1 [mm]", "mm"),
+            (bottom, 1usize, 1e3, "yaw angle q2 [mrad]", "mrad"),
+        ];
+        for (i, (area, comp, scale, label, _unit)) in panels.into_iter().enumerate() {
+            let ys: Vec<f64> = ts.x.iter().map(|x| x[comp] * scale).collect();
+            let ymax = ys.iter().fold(0.0f64, |m, y| m.max(y.abs())).max(1e-6) * 1.1;
+            let caption = if i == 0 {
+                format!("Cooperrider bogie at v = {} m/s", ts.v)
+            } else {
+                String::new()
+            };
+            let mut chart = ChartBuilder::on(&area)
+                .margin(12)
+                .caption(caption, ("sans-serif", TITLE_FONT))
+                .x_label_area_size(46)
+                .y_label_area_size(80)
+                .build_cartesian_2d(0.0..t_end, -ymax..ymax)
+                .map_err(|e| anyhow!("drawing: {e}"))?;
+            chart
+                .configure_mesh()
+                .x_desc("time t [s]")
+                .y_desc(label)
+                .label_style(("sans-serif", TICK_FONT))
+                .axis_desc_style(("sans-serif", LABEL_FONT))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(|e| anyhow!("drawing: {e}"))?;
+            chart
+                .draw_series(LineSeries::new(
+                    ts.t.iter().copied().zip(ys.iter().copied()),
+                    BLUE.stroke_width(1),
+                ))
+                .map_err(|e| anyhow!("drawing: {e}"))?;
+        }
+        root.present().map_err(|e| anyhow!("drawing: {e}"))?;
+    }
+    Ok(svg)
+}

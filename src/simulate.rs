@@ -1,0 +1,56 @@
+//! Time series of the bogie at constant speed, sampled on a uniform output grid from the
+//! integrator's dense output.
+
+use crate::model::{Bogie, BogieParams};
+use anyhow::{Context, Result};
+use continuation::flow::FieldOde;
+use continuation::{Dop853, IntegratorOptions};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// A sampled trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TimeSeries {
+    /// Running speed [m/s].
+    pub v: f64,
+    /// Sample times [s].
+    pub t: Vec<f64>,
+    /// States (q1 [m], q2 [rad], q1' [m/s], q2' [rad/s]) at the sample times.
+    pub x: Vec<[f64; 4]>,
+}
+
+impl TimeSeries {
+    /// The samples as CSV with a header naming the units.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("t_s,q1_m,q2_rad,q1dot_m_per_s,q2dot_rad_per_s\n");
+        for (t, x) in self.t.iter().zip(&self.x) {
+            let _ = writeln!(s, "{t},{},{},{},{}", x[0], x[1], x[2], x[3]);
+        }
+        s
+    }
+}
+
+/// Integrates the bogie from x0 at speed v for t_end seconds, sampled every dt seconds.
+pub fn simulate(
+    params: &BogieParams,
+    v: f64,
+    x0: [f64; 4],
+    t_end: f64,
+    dt: f64,
+) -> Result<TimeSeries> {
+    let n = (t_end / dt).round() as usize;
+    let mut t: Vec<f64> = (0..=n)
+        .map(|i| i as f64 * dt)
+        .filter(|&t| t < t_end)
+        .collect();
+    t.push(t_end);
+    let mut ode = FieldOde {
+        field: Bogie::new(params.clone()),
+        p: v,
+    };
+    let ys = Dop853::new(IntegratorOptions::with_tolerances(1e-10, 1e-13))
+        .sample(&mut ode, 0.0, &x0, &t)
+        .with_context(|| format!("integrating the bogie at v = {v} m/s from x0 = {x0:?}"))?;
+    let x = ys.into_iter().map(|y| [y[0], y[1], y[2], y[3]]).collect();
+    Ok(TimeSeries { v, t, x })
+}
