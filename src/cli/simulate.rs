@@ -24,7 +24,12 @@ pub struct Args {
     #[arg(long = "t-end")]
     t_end: f64,
     /// Initial state q1 [m], q2 [rad], q1' [m/s], q2' [rad/s].
-    #[arg(long, default_value = "0.005,0,0,0", value_name = "q1,q2,q1d,q2d")]
+    #[arg(
+        long,
+        default_value = "0.005,0,0,0",
+        value_name = "q1,q2,q1d,q2d",
+        allow_hyphen_values = true
+    )]
     x0: String,
     /// Output sampling interval [s].
     #[arg(long, default_value_t = 0.01)]

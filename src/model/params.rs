@@ -282,7 +282,11 @@ mod tests {
         assert_eq!(p.k4, 2.0e5);
         p.set("I", 9000.0).unwrap();
         assert_eq!(p.inertia, 9000.0);
-        let q = BogieParams { k4: 2.0e5, inertia: 9000.0, ..Default::default() };
+        let q = BogieParams {
+            k4: 2.0e5,
+            inertia: 9000.0,
+            ..Default::default()
+        };
         assert_eq!(p, q);
     }
 

@@ -1,0 +1,193 @@
+//! The `bifur` binary as a user meets it: JSON keys, files written, and bad input
+//! answered by one line naming the bad value, with exit code 2 and no output file.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bifur(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .args(args)
+        .output()
+        .expect("run bifur")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bifur-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn critical_json_has_the_documented_keys() {
+    let out = bifur(&["critical", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let vl = v["v_linear"].as_f64().unwrap();
+    let omega = v["hopf_omega"].as_f64().unwrap();
+    let period = v["hopf_period"].as_f64().unwrap();
+    assert!((vl - 66.746).abs() < 1e-3, "{vl}");
+    assert!((period * omega - 2.0 * std::f64::consts::PI).abs() < 1e-12);
+    assert_eq!(v["params"]["k4"].as_f64(), Some(182300.0));
+    assert_eq!(v["params"]["I"].as_f64(), Some(8135.0));
+}
+
+#[test]
+fn overrides_reach_the_model() {
+    let base = bifur(&["critical", "--json"]);
+    let stiff = bifur(&["critical", "--json", "--set", "k6=2.9e6"]);
+    let f = tmp("soft.toml");
+    std::fs::write(&f, "k6 = 2.5e6\n").unwrap();
+    let soft = bifur(&["critical", "--json", "--params", f.to_str().unwrap()]);
+    let get = |o: &Output| {
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["v_linear"]
+            .as_f64()
+            .unwrap()
+    };
+    let (b, s, w) = (get(&base), get(&stiff), get(&soft));
+    assert!(
+        s != b && w != b && (s - b).signum() == -(w - b).signum(),
+        "{w} {b} {s}"
+    );
+    let later = bifur(&[
+        "critical",
+        "--json",
+        "--params",
+        f.to_str().unwrap(),
+        "--set",
+        "k6=2.9e6",
+    ]);
+    assert_eq!(get(&later), s, "--set applies after --params");
+}
+
+fn assert_input_error(args: &[&str], must_name: &str) {
+    let out = bifur(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {stderr}"
+    );
+    assert!(
+        stderr.contains(must_name),
+        "{args:?}: '{stderr}' does not name '{must_name}'"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn bad_input_is_one_line_with_exit_code_2() {
+    let bad_toml = tmp("bad.toml");
+    std::fs::write(&bad_toml, "k4 = [1, 2\n").unwrap();
+    let unknown_toml = tmp("unknown.toml");
+    std::fs::write(&unknown_toml, "k44 = 1.0\n").unwrap();
+    let b = bad_toml.to_str().unwrap();
+    let u = unknown_toml.to_str().unwrap();
+    assert_input_error(&["critical", "--set", "k7=1"], "k7");
+    assert_input_error(&["critical", "--set", "k7=1"], "k4, k6");
+    assert_input_error(&["critical", "--set", "k4=abc"], "abc");
+    assert_input_error(&["critical", "--set", "k4=inf"], "inf");
+    assert_input_error(&["critical", "--set", "k4=NaN"], "NaN");
+    assert_input_error(&["critical", "--set", "m=-4963"], "-4963");
+    assert_input_error(&["critical", "--set", "k4"], "k4");
+    assert_input_error(&["critical", "--params", b], "bad.toml");
+    assert_input_error(&["critical", "--params", u], "k44");
+    assert_input_error(
+        &["critical", "--params", "/nonexistent/p.toml"],
+        "/nonexistent/p.toml",
+    );
+    assert_input_error(&["simulate", "--v", "0", "--t-end", "1"], "--v 0");
+    assert_input_error(&["simulate", "--v", "-5", "--t-end", "1"], "-5");
+    assert_input_error(&["simulate", "--v", "abc", "--t-end", "1"], "abc");
+    assert_input_error(&["simulate", "--v", "60", "--t-end", "0"], "--t-end");
+    assert_input_error(
+        &["simulate", "--v", "60", "--t-end", "1", "--x0", "1,2"],
+        "--x0",
+    );
+    assert_input_error(
+        &["simulate", "--v", "60", "--t-end", "1", "--x0", "0,0,x,0"],
+        "'x'",
+    );
+    assert_input_error(
+        &["simulate", "--v", "60", "--t-end", "1", "--dt", "2"],
+        "--dt",
+    );
+    assert_input_error(&["frobnicate"], "frobnicate");
+}
+
+#[test]
+fn bad_input_leaves_no_output_file() {
+    let svg = tmp("never.svg");
+    let _ = std::fs::remove_file(&svg);
+    let out = bifur(&[
+        "simulate",
+        "--v",
+        "-1",
+        "--t-end",
+        "1",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!svg.exists());
+}
+
+#[test]
+fn simulate_writes_csv_and_a_labelled_svg() {
+    let (svg, csv) = (tmp("ts.svg"), tmp("ts.csv"));
+    let out = bifur(&[
+        "simulate",
+        "--v",
+        "70",
+        "--t-end",
+        "2",
+        "--dt",
+        "0.05",
+        "--out",
+        svg.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,q1_m,q2_rad,q1dot_m_per_s,q2dot_rad_per_s")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 41);
+    assert_eq!(rows[0], vec![0.0, 0.005, 0.0, 0.0, 0.0]);
+    assert!((rows[40][0] - 2.0).abs() < 1e-12);
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "time t [s]",
+        "lateral displacement q1 [mm]",
+        "yaw angle q2 [mrad]",
+        "v = 70 m/s",
+    ] {
+        assert!(svg_text.contains(label), "SVG lacks '{label}'");
+    }
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in ["critical", "simulate"] {
+        let out = bifur(&[sub, "--help"]);
+        assert!(out.status.success());
+        assert!(
+            String::from_utf8_lossy(&out.stdout).contains("--set"),
+            "{sub} --help"
+        );
+    }
+}
