@@ -53,6 +53,14 @@ pub enum Error {
         b: f64,
         reason: &'static str,
     },
+    /// A continuation step failed for good (after cutting the step to its minimum).
+    #[error("continuation failed at step {step} (p = {p}, ds = {ds:e}): {reason}")]
+    ContinuationFailed {
+        step: usize,
+        p: f64,
+        ds: f64,
+        reason: String,
+    },
     /// An argument a caller passed is out of its domain.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),

@@ -9,8 +9,11 @@
 //! - [`flow`]: the flow map with its state-transition matrix and parameter sensitivity;
 //! - [`newton`], [`eigen`], [`roots`]: the dense linear algebra and scalar solvers;
 //! - [`equilibrium`], [`hopf`]: equilibria, their stability and Hopf points;
+//! - [`periodic`]: periodic orbits by shooting, Floquet multipliers, start at a Hopf point;
+//! - [`branch`]: pseudo-arclength continuation with special points;
 //! - [`test_problems`]: reference systems with closed-form answers.
 
+pub mod branch;
 pub mod eigen;
 pub mod equilibrium;
 pub mod error;
@@ -18,6 +21,7 @@ pub mod flow;
 pub mod hopf;
 pub mod newton;
 pub mod ode;
+pub mod periodic;
 pub mod roots;
 pub mod system;
 pub mod test_problems;

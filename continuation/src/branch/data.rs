@@ -1,0 +1,77 @@
+//! Branches as plain data: points, special points and why the continuation stopped.
+
+use super::problem::Spectrum;
+use serde::{Deserialize, Serialize};
+
+/// One accepted point of a branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchPoint {
+    /// Parameter value.
+    pub p: f64,
+    /// The unknowns.
+    pub u: Vec<f64>,
+    /// The unit tangent (du, dp) in the scaled norm; its last entry is dp/ds.
+    pub tangent: Vec<f64>,
+    /// Spectrum, when the problem has one.
+    pub spectrum: Option<Spectrum>,
+    /// Whether the solution is stable (None without a spectrum).
+    pub stable: Option<bool>,
+    /// Newton iterations of the corrector.
+    pub newton_iterations: usize,
+    /// The arclength step that reached this point.
+    pub step_size: f64,
+}
+
+/// The kind of a special point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SpecialKind {
+    /// Limit point: the branch turns back in the parameter.
+    Fold,
+    /// Hopf point of an equilibrium: a complex pair of eigenvalues crosses the imaginary axis.
+    Hopf,
+    /// Period doubling: a Floquet multiplier crosses -1.
+    PeriodDoubling,
+    /// Neimark-Sacker: a complex pair of multipliers crosses the unit circle.
+    NeimarkSacker,
+}
+
+/// A located special point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpecialPoint {
+    /// Its kind.
+    pub kind: SpecialKind,
+    /// Parameter value.
+    pub p: f64,
+    /// The unknowns there.
+    pub u: Vec<f64>,
+    /// Spectrum there, when the problem has one.
+    pub spectrum: Option<Spectrum>,
+    /// It lies between branch points `after` and `after + 1`.
+    pub after: usize,
+    /// The test function's value at the located point (zero up to the tolerance).
+    pub test_value: f64,
+    /// Parameter change in the last refinement step (an error estimate of p).
+    pub p_uncertainty: f64,
+}
+
+/// Why a continuation ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StopReason {
+    /// The parameter left [p_min, p_max].
+    ParameterBound,
+    /// `max_steps` steps were taken.
+    MaxSteps,
+    /// A fold was located and `stop_at_fold` was set.
+    Fold,
+}
+
+/// A computed branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Branch {
+    /// The accepted points in order.
+    pub points: Vec<BranchPoint>,
+    /// Located special points, in order along the branch.
+    pub special_points: Vec<SpecialPoint>,
+    /// Why it stopped.
+    pub stop_reason: StopReason,
+}

@@ -1,0 +1,15 @@
+//! Pseudo-arclength continuation of any one-parameter problem, with special points
+//! (fold; Hopf for equilibria; period doubling and Neimark-Sacker for periodic orbits)
+//! detected and located along the branch.
+
+mod data;
+mod detect;
+mod params;
+mod problem;
+mod solver;
+
+pub use data::{Branch, BranchPoint, SpecialKind, SpecialPoint, StopReason};
+pub use detect::SpectralTest;
+pub use params::ContinuationParams;
+pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};
+pub use solver::{Continuation, continuation};

@@ -1,0 +1,75 @@
+//! The knobs of pseudo-arclength continuation, with defaults that suit problems whose
+//! unknowns the problem has scaled to order one (see [`ContinuationProblem::scales`]).
+//!
+//! [`ContinuationProblem::scales`]: super::ContinuationProblem::scales
+
+use serde::{Deserialize, Serialize};
+
+/// Pseudo-arclength continuation parameters (BifurcationKit's names where they exist).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ContinuationParams {
+    /// Initial step in the scaled arclength.
+    pub ds: f64,
+    /// Smallest step before the continuation gives up.
+    pub ds_min: f64,
+    /// Largest step.
+    pub ds_max: f64,
+    /// Stop when the parameter leaves [p_min, p_max].
+    pub p_min: f64,
+    /// See `p_min`.
+    pub p_max: f64,
+    /// Largest number of continuation steps.
+    pub max_steps: usize,
+    /// The parameter's typical size in the arclength norm: the norm of a step (du, dp) is
+    /// sqrt(sum (du_i / scale_i)^2 + (dp / param_scale)^2). Larger values let the state
+    /// dominate the step (useful where the branch turns sharply in the state while the
+    /// parameter barely moves, as at a fold).
+    pub param_scale: f64,
+    /// Newton iterations of the corrector before the step is cut.
+    pub newton_max_iter: usize,
+    /// The corrector has converged when max |R| is at most this ...
+    pub newton_tol: f64,
+    /// ... or the scaled update is at most this.
+    pub newton_step_tol: f64,
+    /// The step grows by this factor after an easy step (at most `easy_iterations`).
+    pub grow: f64,
+    /// Newton iterations that count as easy.
+    pub easy_iterations: usize,
+    /// The step shrinks by this factor after a failure.
+    pub shrink: f64,
+    /// A step whose tangent turns by more than this angle [rad] is cut (keeps the
+    /// continuation from cutting corners or jumping branches).
+    pub max_turn: f64,
+    /// Locate special points (folds; Hopf for equilibria; period doubling and
+    /// Neimark-Sacker for periodic orbits) along the branch.
+    pub detect: bool,
+    /// Relative tolerance on the parameter of a located special point.
+    pub locate_tol: f64,
+    /// Stop at the first located fold.
+    pub stop_at_fold: bool,
+}
+
+impl Default for ContinuationParams {
+    fn default() -> Self {
+        Self {
+            ds: 0.05,
+            ds_min: 1e-9,
+            ds_max: 0.5,
+            p_min: f64::NEG_INFINITY,
+            p_max: f64::INFINITY,
+            max_steps: 500,
+            param_scale: 1.0,
+            newton_max_iter: 8,
+            newton_tol: 1e-10,
+            newton_step_tol: 1e-12,
+            grow: 1.5,
+            easy_iterations: 3,
+            shrink: 0.5,
+            max_turn: 0.3,
+            detect: true,
+            locate_tol: 1e-10,
+            stop_at_fold: false,
+        }
+    }
+}

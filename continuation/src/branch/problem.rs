@@ -1,0 +1,103 @@
+//! The interface between a continuation algorithm and what it continues: a problem
+//! R(u, p) = 0 of N equations in N unknowns u and one parameter p, with its Jacobian, its
+//! scaling and its stability data.
+
+use crate::error::Result;
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// What kind of spectrum decides stability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SpectrumKind {
+    /// Eigenvalues of a Jacobian (equilibria): stable when all real parts are negative.
+    Eigenvalues,
+    /// Floquet multipliers (periodic orbits): stable when all but the trivial multiplier
+    /// lie inside the unit circle.
+    Multipliers,
+}
+
+/// The spectrum of a solution, for stability verdicts and bifurcation test functions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spectrum {
+    /// Eigenvalues or multipliers.
+    pub kind: SpectrumKind,
+    /// The values (for multipliers: including the trivial one).
+    pub values: Vec<Complex<f64>>,
+}
+
+impl Spectrum {
+    /// The index of the trivial multiplier (closest to 1), for multipliers.
+    pub fn trivial_index(&self) -> Option<usize> {
+        match self.kind {
+            SpectrumKind::Eigenvalues => None,
+            SpectrumKind::Multipliers => {
+                crate::periodic::trivial_multiplier(&self.values).map(|(i, _)| i)
+            }
+        }
+    }
+
+    /// The values without the trivial multiplier.
+    pub fn nontrivial(&self) -> Vec<Complex<f64>> {
+        let skip = self.trivial_index();
+        self.values
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| Some(*i) != skip)
+            .map(|(_, v)| *v)
+            .collect()
+    }
+
+    /// Number of unstable directions (eigenvalues with positive real part, or
+    /// non-trivial multipliers outside the unit circle).
+    pub fn unstable_dimension(&self) -> usize {
+        match self.kind {
+            SpectrumKind::Eigenvalues => self.values.iter().filter(|l| l.re > 0.0).count(),
+            SpectrumKind::Multipliers => {
+                self.nontrivial().iter().filter(|m| m.norm() > 1.0).count()
+            }
+        }
+    }
+
+    /// Whether the solution is linearly stable.
+    pub fn is_stable(&self) -> bool {
+        self.unstable_dimension() == 0
+    }
+}
+
+/// A problem R(u, p) = 0 to continue in p.
+pub trait ContinuationProblem {
+    /// Number of unknowns N (and of equations), not counting the parameter.
+    fn dim(&self) -> usize;
+
+    /// Writes R(u, p) (length N) and the Jacobian [dR/du | dR/dp] (N x (N + 1)).
+    fn residual_jacobian(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<()>;
+
+    /// The typical size of each unknown: the arclength norm measures u_i / scale_i, so
+    /// that unknowns of different units weigh alike. Default: all 1.
+    fn scales(&self) -> DVector<f64> {
+        DVector::from_element(self.dim(), 1.0)
+    }
+
+    /// Rejects a wild Newton iterate before it is evaluated (return the reason); the
+    /// continuation then cuts its step. Default: everything is admissible.
+    fn check_iterate(&self, _u: &DVector<f64>, _p: f64) -> std::result::Result<(), String> {
+        Ok(())
+    }
+
+    /// Called once a point is accepted on the branch (e.g. to move a phase-condition
+    /// reference to it).
+    fn accept(&mut self, _u: &DVector<f64>, _p: f64) -> Result<()> {
+        Ok(())
+    }
+
+    /// The spectrum at a solution (u, p), if the problem has one.
+    fn spectrum(&mut self, _u: &DVector<f64>, _p: f64) -> Result<Option<Spectrum>> {
+        Ok(None)
+    }
+}

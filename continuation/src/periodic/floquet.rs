@@ -1,0 +1,144 @@
+//! Floquet multipliers from the transition matrices of the shooting segments, without
+//! forming their product.
+//!
+//! The product P = A_m ... A_1 of m segment matrices can lose the small multipliers (and
+//! with them, in unlucky cases, the stability verdict) to round-off: every entry of a
+//! formed product carries an error of eps |A_m| ... |A_1|. The careful way is the
+//! periodic Schur decomposition; this module uses its equivalent (Kressner, "The periodic
+//! QR algorithm is a disguised QR algorithm", 2006): the eigenvalues of the block-cyclic
+//! matrix
+//!
+//! ```text
+//!     [ 0              A_m ]
+//! C = [ A_1  0             ]      eig(C)^m = eig(A_m ... A_1),
+//!     [      ...   0       ]
+//!     [         A_{m-1}  0 ]
+//! ```
+//!
+//! whose backward error is a perturbation of each factor on its own. Each multiplier
+//! appears as m roots lambda with lambda^m = mu; the m-th powers are grouped back into n
+//! multipliers.
+
+use crate::eigen::eigenvalues;
+use crate::error::{Error, Result};
+use nalgebra::{Complex, DMatrix};
+
+/// The eigenvalues of the product A_m ... A_1 of `factors` = [A_1, ..., A_m] (applied in
+/// that order), each raised to the power `power` (2 for half-period shooting of a
+/// symmetric orbit, else 1).
+pub fn product_eigenvalues(factors: &[DMatrix<f64>], power: u32) -> Result<Vec<Complex<f64>>> {
+    let m = factors.len();
+    let Some(first) = factors.first() else {
+        return Err(Error::InvalidArgument(
+            "no factors for the Floquet multipliers".into(),
+        ));
+    };
+    let n = first.nrows();
+    if factors.iter().any(|a| a.nrows() != n || a.ncols() != n) {
+        return Err(Error::InvalidArgument(
+            "Floquet factors must be square and of one size".into(),
+        ));
+    }
+    let mu: Vec<Complex<f64>> = if m == 1 {
+        eigenvalues(first)?
+    } else {
+        let mut c = DMatrix::zeros(n * m, n * m);
+        // block row j (0-based) holds A_j (0-based factor j-1) in block column j-1; row 0
+        // holds the last factor in the last column.
+        for (k, a) in factors.iter().enumerate() {
+            let (row, col) = ((k + 1) % m, k);
+            c.view_mut((row * n, col * n), (n, n)).copy_from(a);
+        }
+        let powers: Vec<Complex<f64>> = eigenvalues(&c)?
+            .into_iter()
+            .map(|l| l.powu(m as u32))
+            .collect();
+        group(powers, m)
+    };
+    Ok(mu.into_iter().map(|z| z.powu(power)).collect())
+}
+
+/// Groups n m values into n clusters of m nearly equal values and returns each
+/// cluster's mean (greedy nearest neighbours, largest magnitudes first).
+fn group(mut values: Vec<Complex<f64>>, m: usize) -> Vec<Complex<f64>> {
+    values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    let mut used = vec![false; values.len()];
+    let mut out = Vec::with_capacity(values.len() / m);
+    for i in 0..values.len() {
+        if used[i] {
+            continue;
+        }
+        used[i] = true;
+        let mut others: Vec<usize> = (0..values.len()).filter(|&j| !used[j]).collect();
+        others.sort_by(|&a, &b| {
+            (values[a] - values[i])
+                .norm()
+                .total_cmp(&(values[b] - values[i]).norm())
+        });
+        let mut sum = values[i];
+        for &j in others.iter().take(m - 1) {
+            used[j] = true;
+            sum += values[j];
+        }
+        out.push(sum / m as f64);
+    }
+    out
+}
+
+/// The multiplier closest to 1 (the trivial multiplier of an autonomous periodic orbit)
+/// and its index.
+pub fn trivial_multiplier(multipliers: &[Complex<f64>]) -> Option<(usize, Complex<f64>)> {
+    multipliers
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+        v.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(a.im.total_cmp(&b.im)));
+        v
+    }
+
+    /// Factors with widely spread scales: the multipliers from the cyclic matrix keep the
+    /// tiny ones to full relative accuracy, which the formed product does not.
+    #[test]
+    fn small_multipliers_survive_many_segments() {
+        let d = |a: f64, b: f64| DMatrix::from_row_slice(2, 2, &[a, 0.0, 0.0, b]);
+        let r = |t: f64| DMatrix::from_row_slice(2, 2, &[t.cos(), -t.sin(), t.sin(), t.cos()]);
+        let factors = vec![d(1.0, 1e-8), d(1.0, 1e-8), d(1.0, 1e-8), d(1.0, 1e-8)];
+        let mu = sorted(product_eigenvalues(&factors, 1).unwrap());
+        assert!((mu[0] - 1.0).norm() < 1e-14);
+        assert!((mu[1].re - 1e-32).abs() < 1e-44, "{}", mu[1]);
+        // similarity-transformed factors leave the product's spectrum unchanged
+        let q = r(0.7);
+        let qi = q.transpose();
+        let a1 = &q * d(2.0, 0.5) * &qi;
+        let a2 = &q * d(0.25, 3.0) * &qi;
+        let mu = sorted(product_eigenvalues(&[a1, a2], 2).unwrap());
+        assert!(
+            (mu[0] - 2.25).norm() < 1e-13 && (mu[1] - 0.25).norm() < 1e-13,
+            "{mu:?}"
+        );
+    }
+
+    /// A rotation pair: complex multipliers on the unit circle come back as a pair.
+    #[test]
+    fn complex_multipliers_are_recovered() {
+        let t: f64 = 0.4;
+        let rot = DMatrix::from_row_slice(2, 2, &[t.cos(), -t.sin(), t.sin(), t.cos()]) * 0.9;
+        let mu = product_eigenvalues(&[rot.clone(), rot.clone(), rot], 1).unwrap();
+        for z in &mu {
+            assert!((z.norm() - 0.729).abs() < 1e-14);
+            assert!((z.arg().abs() - 1.2).abs() < 1e-13, "{z}");
+        }
+        assert!(mu[0].im * mu[1].im < 0.0);
+        let (i, one) =
+            trivial_multiplier(&[Complex::new(0.3, 0.0), Complex::new(0.999, 0.0)]).unwrap();
+        assert_eq!((i, one.re), (1, 0.999));
+    }
+}

@@ -1,0 +1,10 @@
+//! Periodic orbits: shooting (single, multiple, half-period with a symmetry), Floquet
+//! multipliers, and the start of a periodic branch at a Hopf point.
+
+mod floquet;
+mod from_hopf;
+mod shooting;
+
+pub use floquet::{product_eigenvalues, trivial_multiplier};
+pub use from_hopf::{HopfBranchStart, HopfKind, orbit_near_hopf};
+pub use shooting::{PeriodicOrbit, PeriodicOrbitProblem, ShootingOptions};

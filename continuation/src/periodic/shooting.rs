@@ -1,0 +1,480 @@
+//! Periodic orbits by single or multiple shooting, as a [`ContinuationProblem`].
+//!
+//! Unknowns u = (x_0, ..., x_{M-1}, T): the starts of M segments of equal duration and the
+//! period. With a spatio-temporal symmetry S (an involution with f(S x) = S f(x), and
+//! orbits with x(t + T/2) = S x(t), like the symmetric hunting orbits of a bogie) only half
+//! the period is shot, which halves the work. Residuals, with tau = T / (M k), k = 2 with
+//! the symmetry and 1 without:
+//!
+//! ```text
+//! x_{i+1} = phi_tau(x_i),  i < M - 1;     S x_0 = phi_tau(x_{M-1})     (S = I without symmetry)
+//! <x_0 - x_ref, f_ref> = 0                                              (phase condition)
+//! ```
+//!
+//! The phase condition puts x_0 on the hyperplane through a reference point orthogonal
+//! to the reference velocity (integral-free, moved to each accepted orbit). The Newton
+//! Jacobian is built from the segments' transition matrices, dphi/dT = f(x(tau)) / (M k)
+//! and dphi/dp, all from the variational equations.
+
+use super::floquet::{product_eigenvalues, trivial_multiplier};
+use crate::branch::{ContinuationProblem, Spectrum, SpectrumKind};
+use crate::error::{Error, Result};
+use crate::flow::{FieldOde, flow, flow_with_derivatives};
+use crate::newton::{NewtonOptions, NewtonReport, newton};
+use crate::ode::{Dop853, IntegratorOptions};
+use crate::system::VectorField;
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// Options of the shooting discretization.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ShootingOptions {
+    /// Number of shooting segments M >= 1 (per shot interval: half a period with symmetry).
+    pub segments: usize,
+    /// Integrator tolerances for the segments.
+    pub integrator: IntegratorOptions,
+    /// Typical size of each state component in the arclength norm (empty: all 1).
+    pub state_scales: Vec<f64>,
+    /// Typical size of the period in the arclength norm.
+    pub period_scale: f64,
+    /// A Newton iterate whose period leaves [T_ref / r, r T_ref] is rejected.
+    pub period_ratio_guard: f64,
+    /// A Newton iterate with some |x_c| / scale_c above this is rejected.
+    pub state_guard: f64,
+    /// Samples per shot interval for the orbit's extent (max |x_c|), refined by parabolas.
+    pub extent_samples: usize,
+}
+
+impl Default for ShootingOptions {
+    fn default() -> Self {
+        Self {
+            segments: 1,
+            integrator: IntegratorOptions::with_tolerances(1e-11, 1e-14),
+            state_scales: Vec::new(),
+            period_scale: 1.0,
+            period_ratio_guard: 2.0,
+            state_guard: f64::INFINITY,
+            extent_samples: 256,
+        }
+    }
+}
+
+/// One periodic orbit as plain data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PeriodicOrbit {
+    /// Parameter value.
+    pub p: f64,
+    /// Period T.
+    pub period: f64,
+    /// Start of each shooting segment.
+    pub segment_starts: Vec<Vec<f64>>,
+    /// Floquet multipliers of the full orbit (the trivial one included).
+    pub multipliers: Vec<Complex<f64>>,
+    /// |mu_trivial - 1|: an accuracy diagnostic (0 for an exact orbit).
+    pub trivial_multiplier_distance: f64,
+    /// Whether all non-trivial multipliers lie inside the unit circle.
+    pub stable: bool,
+    /// max over the orbit of |x_c|, per component.
+    pub max_abs: Vec<f64>,
+}
+
+/// The periodic-orbit boundary-value problem of `field`.
+#[derive(Debug, Clone)]
+pub struct PeriodicOrbitProblem<F> {
+    field: F,
+    n: usize,
+    opts: ShootingOptions,
+    symmetry: Option<DMatrix<f64>>,
+    integrator: Dop853,
+    x_ref: Vec<f64>,
+    f_ref: Vec<f64>,
+    t_ref: f64,
+    cache: Option<(DVector<f64>, f64, Vec<DMatrix<f64>>)>,
+}
+
+impl<F: VectorField> PeriodicOrbitProblem<F> {
+    /// The problem for `field`; `symmetry` is an involution S with f(S x) = S f(x) when
+    /// the orbits satisfy x(t + T/2) = S x(t) (half-period shooting), else `None`.
+    pub fn new(field: F, opts: ShootingOptions, symmetry: Option<DMatrix<f64>>) -> Result<Self> {
+        let n = field.dim();
+        if opts.segments == 0 {
+            return Err(Error::InvalidArgument(
+                "shooting needs at least one segment".into(),
+            ));
+        }
+        if !opts.state_scales.is_empty()
+            && (opts.state_scales.len() != n
+                || opts.state_scales.iter().any(|s| s.is_nan() || *s <= 0.0))
+        {
+            return Err(Error::InvalidArgument(format!(
+                "state_scales must be {n} positive numbers"
+            )));
+        }
+        if let Some(s) = &symmetry {
+            let id = DMatrix::<f64>::identity(n, n);
+            if s.shape() != (n, n) || (s * s - id).abs().max() > 1e-12 {
+                return Err(Error::InvalidArgument(
+                    "the symmetry must be an n x n involution (S^2 = I)".into(),
+                ));
+            }
+        }
+        let integrator = Dop853::new(opts.integrator.clone());
+        Ok(Self {
+            field,
+            n,
+            opts,
+            symmetry,
+            integrator,
+            x_ref: vec![0.0; n],
+            f_ref: vec![0.0; n],
+            t_ref: 1.0,
+            cache: None,
+        })
+    }
+
+    /// The vector field.
+    pub fn field(&self) -> &F {
+        &self.field
+    }
+
+    /// The options.
+    pub fn options(&self) -> &ShootingOptions {
+        &self.opts
+    }
+
+    fn segments(&self) -> usize {
+        self.opts.segments
+    }
+
+    /// Number of shooting segments M.
+    pub fn segment_count(&self) -> usize {
+        self.opts.segments
+    }
+
+    /// Shots per period: 2 with the half-period symmetry, else 1.
+    pub fn shots_per_period(&self) -> f64 {
+        if self.symmetry.is_some() { 2.0 } else { 1.0 }
+    }
+
+    /// The period in the unknowns.
+    pub fn period(&self, u: &DVector<f64>) -> f64 {
+        u[self.n * self.segments()]
+    }
+
+    /// The start of segment i in the unknowns.
+    pub fn segment_start<'a>(&self, u: &'a DVector<f64>, i: usize) -> &'a [f64] {
+        &u.as_slice()[i * self.n..(i + 1) * self.n]
+    }
+
+    /// Sets the phase-condition reference: x_ref and the direction of f_ref (normalized).
+    pub fn set_phase_reference(&mut self, x_ref: &[f64], velocity: &[f64], period: f64) {
+        self.x_ref.copy_from_slice(x_ref);
+        let norm = velocity
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        for (f, v) in self.f_ref.iter_mut().zip(velocity) {
+            *f = v / norm;
+        }
+        self.t_ref = period;
+    }
+
+    /// Unknowns for an orbit through x0 with period guess T at p: the segment starts come
+    /// from integrating x0 forward; the phase reference is set to x0.
+    pub fn initial_unknowns(&mut self, x0: &[f64], period: f64, p: f64) -> Result<DVector<f64>> {
+        let (n, m) = (self.n, self.segments());
+        let tau = period / (m as f64 * self.shots_per_period());
+        let mut u = DVector::zeros(n * m + 1);
+        let mut x = x0.to_vec();
+        for i in 0..m {
+            u.as_mut_slice()[i * n..(i + 1) * n].copy_from_slice(&x);
+            if i + 1 < m {
+                x = flow(&self.field, &x, p, tau, &mut self.integrator)?;
+            }
+        }
+        u[n * m] = period;
+        let f0 = self.field.eval_vec(x0, p);
+        self.set_phase_reference(x0, &f0, period);
+        Ok(u)
+    }
+
+    /// Unknowns from an initial guess of each segment start (e.g. from a linear
+    /// approximation); sets no reference.
+    pub fn unknowns_from_starts(&self, starts: &[Vec<f64>], period: f64) -> DVector<f64> {
+        let (n, m) = (self.n, self.segments());
+        let mut u = DVector::zeros(n * m + 1);
+        for (i, s) in starts.iter().enumerate().take(m) {
+            u.as_mut_slice()[i * n..(i + 1) * n].copy_from_slice(s);
+        }
+        u[n * m] = period;
+        u
+    }
+
+    /// Solves for the orbit at fixed p from the guess `u` (overwritten).
+    pub fn solve(
+        &mut self,
+        u: &mut DVector<f64>,
+        p: f64,
+        opts: &NewtonOptions,
+    ) -> Result<NewtonReport> {
+        let nu = u.len();
+        let mut full = DMatrix::zeros(nu, nu + 1);
+        newton(
+            |x, r, jac| {
+                self.residual_jacobian(x, p, r, &mut full)?;
+                jac.copy_from(&full.columns(0, nu));
+                Ok(())
+            },
+            u,
+            opts,
+        )
+    }
+
+    fn transition_matrices(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<DMatrix<f64>>> {
+        if let Some((cu, cp, phis)) = &self.cache {
+            if cu == u && *cp == p {
+                return Ok(phis.clone());
+            }
+        }
+        let m = self.segments();
+        let tau = self.period(u) / (m as f64 * self.shots_per_period());
+        let mut phis = Vec::with_capacity(m);
+        for i in 0..m {
+            let fd = flow_with_derivatives(
+                &self.field,
+                self.segment_start(u, i),
+                p,
+                tau,
+                &mut self.integrator,
+            )?;
+            phis.push(fd.phi);
+        }
+        self.cache = Some((u.clone(), p, phis.clone()));
+        Ok(phis)
+    }
+
+    /// Floquet multipliers of the full orbit at a solution (u, p), from the segments'
+    /// transition matrices without forming their product (see [`super::floquet`]).
+    pub fn multipliers(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<Complex<f64>>> {
+        let mut factors = self.transition_matrices(u, p)?;
+        match &self.symmetry {
+            Some(s) => {
+                // x(T/2) = S x(0): the full monodromy is (S Phi_{T/2})^2 for an involution S.
+                if let Some(last) = factors.last_mut() {
+                    *last = s * &*last;
+                }
+                product_eigenvalues(&factors, 2)
+            }
+            None => product_eigenvalues(&factors, 1),
+        }
+    }
+
+    /// max |x_c| over the orbit for each component, from dense samples refined by a
+    /// parabola through the largest sample and its neighbours.
+    pub fn max_abs(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<f64>> {
+        let (n, m) = (self.n, self.segments());
+        let tau = self.period(u) / (m as f64 * self.shots_per_period());
+        let k = (self.opts.extent_samples / m).max(8);
+        let times: Vec<f64> = (0..=k).map(|j| tau * j as f64 / k as f64).collect();
+        let mut best = vec![0.0f64; n];
+        for i in 0..m {
+            let mut ode = FieldOde {
+                field: &self.field,
+                p,
+            };
+            let xs = self
+                .integrator
+                .sample(&mut ode, 0.0, self.segment_start(u, i), &times)?;
+            for c in 0..n {
+                let vals: Vec<f64> = xs.iter().map(|x| x[c].abs()).collect();
+                best[c] = best[c].max(refined_max(&vals));
+            }
+        }
+        Ok(best)
+    }
+
+    /// The orbit at a solution (u, p) as plain data.
+    pub fn orbit(&mut self, u: &DVector<f64>, p: f64) -> Result<PeriodicOrbit> {
+        let multipliers = self.multipliers(u, p)?;
+        let spectrum = Spectrum {
+            kind: SpectrumKind::Multipliers,
+            values: multipliers.clone(),
+        };
+        let trivial = trivial_multiplier(&multipliers)
+            .map(|(_, m)| (m - 1.0).norm())
+            .unwrap_or(f64::NAN);
+        Ok(PeriodicOrbit {
+            p,
+            period: self.period(u),
+            segment_starts: (0..self.segments())
+                .map(|i| self.segment_start(u, i).to_vec())
+                .collect(),
+            stable: spectrum.is_stable(),
+            multipliers,
+            trivial_multiplier_distance: trivial,
+            max_abs: self.max_abs(u, p)?,
+        })
+    }
+}
+
+/// The largest value of samples of a smooth function, refined by the parabola through
+/// the largest sample and its two neighbours.
+fn refined_max(v: &[f64]) -> f64 {
+    let Some((j, &top)) = v.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
+        return 0.0;
+    };
+    if j == 0 || j + 1 >= v.len() {
+        return top;
+    }
+    let (a, b, c) = (v[j - 1], top, v[j + 1]);
+    let denom = a - 2.0 * b + c;
+    if denom >= 0.0 {
+        return top;
+    }
+    let shift = 0.5 * (a - c) / denom;
+    b - 0.25 * (a - c) * shift
+}
+
+impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
+    fn dim(&self) -> usize {
+        self.n * self.segments() + 1
+    }
+
+    fn residual_jacobian(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<()> {
+        let (n, m) = (self.n, self.segments());
+        let nm = n * m;
+        let k = self.shots_per_period();
+        let tau = self.period(u) / (m as f64 * k);
+        if !(tau > 0.0 && tau.is_finite()) {
+            return Err(Error::InvalidArgument(format!(
+                "period {} is not positive",
+                self.period(u)
+            )));
+        }
+        r.fill(0.0);
+        jac.fill(0.0);
+        let mut phis = Vec::with_capacity(m);
+        let mut f_end = vec![0.0; n];
+        for i in 0..m {
+            let fd = flow_with_derivatives(
+                &self.field,
+                self.segment_start(u, i),
+                p,
+                tau,
+                &mut self.integrator,
+            )?;
+            self.field.eval(fd.x.as_slice(), p, &mut f_end);
+            let row = i * n;
+            let (target_col, closing) = if i + 1 < m {
+                ((i + 1) * n, false)
+            } else {
+                (0, true)
+            };
+            for a in 0..n {
+                let target = if closing {
+                    match &self.symmetry {
+                        Some(s) => (0..n).map(|b| s[(a, b)] * u[b]).sum::<f64>(),
+                        None => u[a],
+                    }
+                } else {
+                    u[target_col + a]
+                };
+                r[row + a] = fd.x[a] - target;
+                for b in 0..n {
+                    jac[(row + a, i * n + b)] += fd.phi[(a, b)];
+                    let minus = if closing {
+                        self.symmetry
+                            .as_ref()
+                            .map_or(if a == b { 1.0 } else { 0.0 }, |s| s[(a, b)])
+                    } else if a == b {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                    jac[(row + a, target_col + b)] -= minus;
+                }
+                jac[(row + a, nm)] = f_end[a] / (m as f64 * k);
+                jac[(row + a, nm + 1)] = fd.dxdp[a];
+            }
+            phis.push(fd.phi);
+        }
+        let mut phase = 0.0;
+        for a in 0..n {
+            phase += (u[a] - self.x_ref[a]) * self.f_ref[a];
+            jac[(nm, a)] = self.f_ref[a];
+        }
+        r[nm] = phase;
+        self.cache = Some((u.clone(), p, phis));
+        Ok(())
+    }
+
+    fn scales(&self) -> DVector<f64> {
+        let (n, m) = (self.n, self.segments());
+        // Each segment start is scaled by sqrt(M) so that the norm of the whole orbit, and
+        // with it the meaning of a continuation step, does not depend on M.
+        let root_m = (m as f64).sqrt();
+        let mut s = DVector::from_element(n * m + 1, root_m);
+        if !self.opts.state_scales.is_empty() {
+            for i in 0..m {
+                for c in 0..n {
+                    s[i * n + c] = self.opts.state_scales[c] * root_m;
+                }
+            }
+        }
+        s[n * m] = self.opts.period_scale;
+        s
+    }
+
+    fn check_iterate(&self, u: &DVector<f64>, _p: f64) -> std::result::Result<(), String> {
+        let t = self.period(u);
+        let g = self.opts.period_ratio_guard;
+        if !(t > self.t_ref / g && t < self.t_ref * g) {
+            return Err(format!(
+                "period {t} left [{}, {}] around the last orbit's {}",
+                self.t_ref / g,
+                self.t_ref * g,
+                self.t_ref
+            ));
+        }
+        for (i, x) in u.iter().enumerate().take(self.n * self.segments()) {
+            let s = self
+                .opts
+                .state_scales
+                .get(i % self.n)
+                .copied()
+                .unwrap_or(1.0);
+            if !x.is_finite() || (x / s).abs() > self.opts.state_guard {
+                return Err(format!(
+                    "state component {} = {x} is beyond the guard {} x scale {s}",
+                    i % self.n,
+                    self.opts.state_guard
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn accept(&mut self, u: &DVector<f64>, p: f64) -> Result<()> {
+        let x0 = self.segment_start(u, 0).to_vec();
+        let f0 = self.field.eval_vec(&x0, p);
+        let t = self.period(u);
+        self.set_phase_reference(&x0, &f0, t);
+        Ok(())
+    }
+
+    fn spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Option<Spectrum>> {
+        Ok(Some(Spectrum {
+            kind: SpectrumKind::Multipliers,
+            values: self.multipliers(u, p)?,
+        }))
+    }
+}

@@ -1,0 +1,157 @@
+//! Periodic orbits by shooting against the Hopf normal form with a quintic term, whose
+//! orbits, fold of cycles, periods and multipliers are known in closed form:
+//! r' = r (mu + c3 r^2 + c5 r^4), theta' = omega, mu = p - p0. With c3 = 1, c5 = -1 the
+//! Hopf point at p0 is subcritical, the orbits are circles of radius r with
+//! mu = -(c3 r^2 + c5 r^4), and the fold of cycles is at r^2 = 1/2, mu = -1/4.
+
+use continuation::branch::{ContinuationParams, SpecialKind, continuation};
+use continuation::periodic::{HopfKind, PeriodicOrbitProblem, ShootingOptions, orbit_near_hopf};
+use continuation::test_problems::HopfNormalForm;
+use continuation::{HopfOptions, NewtonOptions, locate_hopf};
+use nalgebra::DMatrix;
+
+const SYS: HopfNormalForm = HopfNormalForm {
+    p0: 1.0,
+    omega: 2.0,
+    c3: 1.0,
+    c5: -1.0,
+};
+
+fn problem(segments: usize, symmetric: bool) -> PeriodicOrbitProblem<HopfNormalForm> {
+    let opts = ShootingOptions {
+        segments,
+        ..Default::default()
+    };
+    let s = symmetric.then(|| -DMatrix::<f64>::identity(2, 2));
+    PeriodicOrbitProblem::new(SYS, opts, s).unwrap()
+}
+
+/// Closed form along the branch: a multiplier exp(T d(r')/dr) = exp(T (mu + 3 c3 r^2 + 5 c5 r^4)).
+fn nontrivial_multiplier(r: f64, p: f64) -> f64 {
+    let mu = p - SYS.p0;
+    let t = 2.0 * std::f64::consts::PI / SYS.omega;
+    (t * (mu + 3.0 * SYS.c3 * r * r + 5.0 * SYS.c5 * r.powi(4))).exp()
+}
+
+struct Outcome {
+    fold_p: f64,
+    verdicts: Vec<bool>,
+    max_trivial: f64,
+}
+
+fn run(segments: usize, symmetric: bool) -> Outcome {
+    let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
+    let mut prob = problem(segments, symmetric);
+    let start = orbit_near_hopf(&mut prob, &hopf, 1e-3, &NewtonOptions::default()).unwrap();
+    assert_eq!(start.kind, HopfKind::Subcritical);
+    assert!(
+        (start.amplitude_order - 3.0).abs() < 1e-3,
+        "order {}",
+        start.amplitude_order
+    );
+    // l1 = 2 c3 / omega for this normalization (see from_hopf.rs); O(rho^2) error
+    assert!(
+        (start.lyapunov_coefficient - 2.0 * SYS.c3 / SYS.omega).abs() < 1e-4,
+        "l1 {}",
+        start.lyapunov_coefficient
+    );
+    let params = ContinuationParams {
+        ds: 0.02,
+        ds_max: 0.1,
+        p_min: 0.3,
+        p_max: 1.2,
+        max_steps: 200,
+        ..Default::default()
+    };
+    let branch = continuation(
+        &mut prob,
+        &start.u,
+        start.p,
+        Some(&start.direction),
+        params,
+        &mut |_| {},
+    )
+    .unwrap();
+    let folds: Vec<_> = branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .collect();
+    assert_eq!(folds.len(), 1, "{:?}", branch.special_points);
+    let mut verdicts = Vec::new();
+    let mut max_trivial: f64 = 0.0;
+    for pt in branch.points.iter().step_by(3) {
+        let u = nalgebra::DVector::from_vec(pt.u.clone());
+        let orbit = prob.orbit(&u, pt.p).unwrap();
+        let r = orbit.max_abs[0];
+        // the orbit is the circle of the closed form, with period 2 pi / omega
+        let mu = pt.p - SYS.p0;
+        assert!(
+            (mu + SYS.c3 * r * r + SYS.c5 * r.powi(4)).abs() < 1e-9,
+            "p {} r {r}",
+            pt.p
+        );
+        assert!((orbit.period - std::f64::consts::PI).abs() < 1e-9);
+        let expected = nontrivial_multiplier(r, pt.p);
+        let (_, trivial) = continuation::periodic::trivial_multiplier(&orbit.multipliers).unwrap();
+        let other = orbit.multipliers.iter().find(|m| **m != trivial).unwrap();
+        assert!(
+            (other.re - expected).abs() < 1e-7 * expected.max(1.0),
+            "multiplier {other} vs {expected}"
+        );
+        max_trivial = max_trivial.max(orbit.trivial_multiplier_distance);
+        if (expected - 1.0).abs() > 1e-6 {
+            assert_eq!(orbit.stable, expected < 1.0, "stability at p = {}", pt.p);
+        }
+        verdicts.push(orbit.stable);
+    }
+    eprintln!(
+        "M = {segments}, symmetric {symmetric}: fold p = {:.15}, {} points, verdicts {verdicts:?}, max |mu_1 - 1| = {max_trivial:e}",
+        folds[0].p,
+        branch.points.len()
+    );
+    Outcome {
+        fold_p: folds[0].p,
+        verdicts,
+        max_trivial,
+    }
+}
+
+#[test]
+fn fold_of_cycles_matches_closed_form_single_shooting() {
+    let out = run(1, false);
+    let exact = SYS.p0 + SYS.c3 * SYS.c3 / (4.0 * SYS.c5);
+    assert!(
+        (out.fold_p - exact).abs() < 1e-8 * exact,
+        "fold {} vs {exact}",
+        out.fold_p
+    );
+    assert!(
+        out.max_trivial < 1e-8,
+        "trivial multiplier off by {}",
+        out.max_trivial
+    );
+    // small orbits unstable, then stable past the fold
+    assert!(!out.verdicts[0] && *out.verdicts.last().unwrap());
+}
+
+#[test]
+fn symmetric_and_multiple_shooting_agree() {
+    let reference = run(1, false);
+    for (m, sym) in [(2, false), (4, false), (1, true), (2, true), (4, true)] {
+        let out = run(m, sym);
+        assert!(
+            (out.fold_p - reference.fold_p).abs() < 1e-8,
+            "M = {m}, symmetric {sym}: {}",
+            out.fold_p
+        );
+        assert!(out.max_trivial < 1e-8, "M = {m}: {}", out.max_trivial);
+        // every verdict matched the closed form inside run(); the branch ends alike
+        assert_eq!(out.verdicts[0], reference.verdicts[0]);
+        assert_eq!(
+            out.verdicts.last(),
+            reference.verdicts.last(),
+            "M = {m}, symmetric {sym}"
+        );
+    }
+}
