@@ -11,7 +11,9 @@
 
 pub mod cli;
 pub mod critical;
+pub mod diagram;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod ramp;
 pub mod simulate;

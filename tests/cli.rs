@@ -32,6 +32,12 @@ fn critical_json_has_the_documented_keys() {
     assert!((vl - 66.746).abs() < 1e-3, "{vl}");
     assert!((period * omega - 2.0 * std::f64::consts::PI).abs() < 1e-12);
     assert_eq!(v["params"]["k4"].as_f64(), Some(182300.0));
+    let vnl = v["v_nonlinear"].as_f64().unwrap();
+    assert!(vnl > 60.0 && vnl < vl, "{vnl}");
+    assert!(v["fold_period"].as_f64().unwrap() > 0.4);
+    assert!(v["fold_amplitude_q1"].as_f64().unwrap() > 0.008);
+    assert_eq!(v["hopf_kind"].as_str(), Some("Subcritical"));
+    assert!(v["lyapunov_coefficient"].as_f64().unwrap() > 0.0);
     assert_eq!(v["params"]["I"].as_f64(), Some(8135.0));
 }
 
@@ -117,6 +123,11 @@ fn bad_input_is_one_line_with_exit_code_2() {
         "--dt",
     );
     assert_input_error(&["frobnicate"], "frobnicate");
+    assert_input_error(&["diagram", "--v-min", "80", "--v-max", "50"], "--v-min 80");
+    assert_input_error(&["diagram", "--v-min", "-1"], "-1");
+    assert_input_error(&["critical", "--segments", "0"], "--segments 0");
+    assert_input_error(&["ramp", "--rate", "0"], "--rate 0");
+    assert_input_error(&["ramp", "--threshold", "nan"], "--threshold");
 }
 
 #[test]
@@ -182,7 +193,7 @@ fn simulate_writes_csv_and_a_labelled_svg() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in ["critical", "simulate"] {
+    for sub in ["critical", "simulate", "diagram", "ramp"] {
         let out = bifur(&[sub, "--help"]);
         assert!(out.status.success());
         assert!(
@@ -190,4 +201,52 @@ fn every_subcommand_has_help() {
             "{sub} --help"
         );
     }
+}
+
+#[test]
+fn diagram_writes_a_labelled_svg_and_its_json() {
+    let (svg, json) = (tmp("fig2.svg"), tmp("fig2.json"));
+    let out = bifur(&[
+        "diagram",
+        "--out",
+        svg.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+        "--v-min",
+        "60",
+        "--v-max",
+        "70",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "speed v [m/s]",
+        "amplitude max |q1| [mm]",
+        "Hopf v_L = 66.746 m/s",
+        "fold v_NL = 63.881 m/s",
+        "hunting orbits, unstable",
+    ] {
+        assert!(text.contains(label), "SVG lacks '{label}'");
+    }
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!((d["v_nonlinear"].as_f64().unwrap() - 63.8807).abs() < 1e-3);
+    assert!(d["branch"]["orbits"].as_array().unwrap().len() > 10);
+}
+
+#[test]
+fn ramp_reports_a_speed_below_the_fold() {
+    let out = bifur(&["ramp", "--rate", "0.1", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let drop = v["v_drop"].as_f64().unwrap();
+    assert!(drop > 55.0 && drop < 63.88, "{drop}");
 }

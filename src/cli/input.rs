@@ -125,6 +125,17 @@ pub fn parse_vector<const N: usize>(flag: &str, s: &str) -> Result<[f64; N], Inp
     Ok(out)
 }
 
+/// A checked number of shooting segments (1 to 64).
+pub fn segments(m: usize) -> Result<usize, InputError> {
+    if (1..=64).contains(&m) {
+        Ok(m)
+    } else {
+        Err(InputError(format!(
+            "--segments {m} is invalid: it must be between 1 and 64"
+        )))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

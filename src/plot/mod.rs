@@ -1,6 +1,7 @@
 //! SVG figures drawn with plotters' SVG backend (real `<text>` elements, no font
 //! libraries needed). Every figure has a data sibling (CSV or JSON) written by its command.
 
+pub mod diagram;
 pub mod timeseries;
 
 /// plotters' SVG backend writes font sizes as requested / 1.24; ask for this to get

@@ -91,9 +91,10 @@ pub trait ContinuationProblem {
     }
 
     /// Called once a point is accepted on the branch (e.g. to move a phase-condition
-    /// reference to it).
-    fn accept(&mut self, _u: &DVector<f64>, _p: f64) -> Result<()> {
-        Ok(())
+    /// reference to it). Returns whether the equations changed (the point still solves
+    /// them, but the tangent must be recomputed).
+    fn accept(&mut self, _u: &DVector<f64>, _p: f64) -> Result<bool> {
+        Ok(false)
     }
 
     /// The spectrum at a solution (u, p), if the problem has one.

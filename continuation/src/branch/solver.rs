@@ -191,6 +191,19 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         })
     }
 
+    /// Tells the problem that `st` is on the branch; if that changed its equations (a
+    /// moved phase reference), the tangent is recomputed for the new equations.
+    fn accept(&mut self, st: &mut State) -> Result<()> {
+        let (u, p) = self.split(&st.y);
+        if self.problem.accept(&u, p)? {
+            let mut r = DVector::zeros(self.n);
+            let mut jac = DMatrix::zeros(self.n, self.n + 1);
+            self.problem.residual_jacobian(&u, p, &mut r, &mut jac)?;
+            st.t = self.tangent(&jac, &st.t)?;
+        }
+        Ok(())
+    }
+
     /// Continues from the solution (u0, p0) in the direction `direction` (a guess of the
     /// tangent (du, dp); `None` means increasing p).
     pub fn run(
@@ -237,9 +250,8 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                     reason: format!("the initial point does not converge: {e}"),
                 })?;
         let t = self.tangent(&jac, &t_guess)?;
-        let (u, p) = self.split(&y);
-        self.problem.accept(&u, p)?;
         let mut cur = State { y, t, iterations };
+        self.accept(&mut cur)?;
         let first = self.point(&cur, 0.0)?;
         observer(&first);
         let mut points = vec![first];
@@ -290,8 +302,9 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 }
             };
             step += 1;
-            let (u, p) = self.split(&next.y);
-            self.problem.accept(&u, p)?;
+            let mut next = next;
+            self.accept(&mut next)?;
+            let p = next.y[n];
             let point = self.point(&next, ds)?;
             if self.params.detect {
                 let found = self.detect(
@@ -304,8 +317,6 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 )?;
                 let fold = found.iter().any(|s| s.kind == SpecialKind::Fold);
                 special.extend(found);
-                // Locating moved the problem's references: put them back on the new point.
-                self.problem.accept(&u, p)?;
                 if fold && self.params.stop_at_fold {
                     observer(&point);
                     points.push(point);

@@ -463,12 +463,13 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         Ok(())
     }
 
-    fn accept(&mut self, u: &DVector<f64>, p: f64) -> Result<()> {
+    fn accept(&mut self, u: &DVector<f64>, p: f64) -> Result<bool> {
         let x0 = self.segment_start(u, 0).to_vec();
         let f0 = self.field.eval_vec(&x0, p);
         let t = self.period(u);
+        let same = x0 == self.x_ref && self.t_ref == t;
         self.set_phase_reference(&x0, &f0, t);
-        Ok(())
+        Ok(!same)
     }
 
     fn spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Option<Spectrum>> {

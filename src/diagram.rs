@@ -1,0 +1,58 @@
+//! The bifurcation diagram of the paper's Fig. 2 as data: the trivial branch with its
+//! Hopf point, the periodic branch from the Hopf point through the fold up to v_max, and
+//! optionally a ramping trajectory.
+
+use crate::critical::{
+    BranchOptions, CriticalOptions, HuntingBranch, hunting_branch, linear_critical_speed,
+};
+use crate::model::BogieParams;
+use crate::ramp::{RampOptions, RampResult, ramp};
+use anyhow::Result;
+use serde::{Deserialize, Serialize};
+
+/// The numbers behind Fig. 2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Diagram {
+    /// Speed range [m/s].
+    pub v_min: f64,
+    /// See `v_min`.
+    pub v_max: f64,
+    /// Linear critical speed (Hopf point of x = 0) [m/s].
+    pub v_linear: f64,
+    /// Hopf angular frequency [rad/s].
+    pub hopf_omega: f64,
+    /// Nonlinear critical speed: the lowest fold of the periodic branch [m/s] (None if
+    /// the branch has no fold in the range).
+    pub v_nonlinear: Option<f64>,
+    /// The periodic branch (orbits, folds, Hopf kind).
+    pub branch: HuntingBranch,
+    /// The ramping trajectory, when asked for.
+    pub ramp: Option<RampResult>,
+    /// The parameters used.
+    pub params: BogieParams,
+}
+
+/// Computes the diagram over [v_min, v_max]. `progress(step, v)` sees each orbit.
+pub fn diagram(
+    params: &BogieParams,
+    v_min: f64,
+    v_max: f64,
+    opts: &BranchOptions,
+    ramp_opts: Option<&RampOptions>,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<Diagram> {
+    let lin = linear_critical_speed(params, &CriticalOptions::default())?;
+    let branch = hunting_branch(params, &lin, opts, v_min, v_max, progress)?;
+    let v_nonlinear = branch.folds.iter().map(|f| f.v).reduce(f64::min);
+    let ramp = ramp_opts.map(|r| ramp(params, r)).transpose()?;
+    Ok(Diagram {
+        v_min,
+        v_max,
+        v_linear: lin.v_linear,
+        hopf_omega: lin.hopf_omega,
+        v_nonlinear,
+        branch,
+        ramp,
+        params: params.clone(),
+    })
+}

@@ -1,0 +1,235 @@
+//! Fig. 2: max |q1| [mm] against v [m/s]. Stable solutions solid, unstable dashed; the
+//! Hopf and fold points marked and labelled with their speeds; an optional ramping
+//! trajectory in grey.
+
+use super::{LABEL_FONT, TICK_FONT, TITLE_FONT};
+use crate::diagram::Diagram;
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+
+const BRANCH: RGBColor = RGBColor(20, 60, 160);
+const TRIVIAL: RGBColor = RGBColor(0, 0, 0);
+const RAMP: RGBColor = RGBColor(150, 150, 150);
+const MARK: RGBColor = RGBColor(200, 30, 30);
+
+/// Splits the periodic branch into runs of equal stability, joined at the folds, with the
+/// Hopf point (amplitude 0) in front. Coordinates (v [m/s], max |q1| [mm]).
+fn stability_runs(d: &Diagram) -> Vec<(bool, Vec<(f64, f64)>)> {
+    let b = &d.branch;
+    let mut pts: Vec<(f64, f64, bool)> = Vec::with_capacity(b.orbits.len() + b.folds.len() + 1);
+    let first_stable = b.orbits.first().is_some_and(|o| o.stable);
+    pts.push((d.v_linear, 0.0, first_stable));
+    for (i, o) in b.orbits.iter().enumerate() {
+        pts.push((o.v, o.amplitude_q1 * 1e3, o.stable));
+        for (f, &after) in b.folds.iter().zip(&b.fold_after) {
+            if after == i {
+                // the fold joins both runs: mark it as belonging to the run before
+                pts.push((f.v, f.amplitude_q1 * 1e3, o.stable));
+                pts.push((f.v, f.amplitude_q1 * 1e3, !o.stable));
+            }
+        }
+    }
+    let mut runs: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
+    for (v, a, s) in pts {
+        match runs.last_mut() {
+            Some((stable, run)) if *stable == s => run.push((v, a)),
+            _ => {
+                // start a new run from the previous run's last point, so the curve is unbroken
+                let start = runs.last().and_then(|(_, r)| r.last().copied());
+                let mut run = Vec::new();
+                if let Some(p) = start {
+                    if p != (v, a) {
+                        run.push(p);
+                    }
+                }
+                run.push((v, a));
+                runs.push((s, run));
+            }
+        }
+    }
+    runs
+}
+
+/// Renders the diagram as an SVG document.
+pub fn diagram_svg(d: &Diagram) -> Result<String> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (960, 620)).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        let a_max = d
+            .branch
+            .orbits
+            .iter()
+            .map(|o| o.amplitude_q1 * 1e3)
+            .chain(
+                d.ramp
+                    .iter()
+                    .flat_map(|r| r.peaks.iter().map(|p| p.amplitude * 1e3)),
+            )
+            .fold(1.0, f64::max)
+            * 1.12;
+        let mut chart = ChartBuilder::on(&root)
+            .margin(16)
+            .caption(
+                "Cooperrider bogie: bifurcation diagram (cf. the paper's Fig. 2)",
+                ("sans-serif", TITLE_FONT),
+            )
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(d.v_min..d.v_max, -0.02 * a_max..a_max)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("speed v [m/s]")
+            .y_desc("amplitude max |q1| [mm]")
+            .label_style(("sans-serif", TICK_FONT))
+            .axis_desc_style(("sans-serif", LABEL_FONT))
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(e)?;
+
+        if let Some(r) = &d.ramp {
+            chart
+                .draw_series(LineSeries::new(
+                    r.peaks
+                        .iter()
+                        .filter(|p| p.v >= d.v_min)
+                        .map(|p| (p.v, p.amplitude * 1e3)),
+                    RAMP.stroke_width(1),
+                ))
+                .map_err(e)?;
+        }
+
+        // trivial branch: stable below v_L, unstable above
+        let v_l = d.v_linear.clamp(d.v_min, d.v_max);
+        chart
+            .draw_series(LineSeries::new(
+                vec![(d.v_min, 0.0), (v_l, 0.0)],
+                TRIVIAL.stroke_width(3),
+            ))
+            .map_err(e)?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(v_l, 0.0), (d.v_max, 0.0)],
+                8,
+                6,
+                TRIVIAL.stroke_width(2),
+            ))
+            .map_err(e)?;
+
+        for (stable, run) in stability_runs(d) {
+            if stable {
+                chart
+                    .draw_series(LineSeries::new(run, BRANCH.stroke_width(3)))
+                    .map_err(e)?;
+            } else {
+                chart
+                    .draw_series(DashedLineSeries::new(run, 8, 6, BRANCH.stroke_width(2)))
+                    .map_err(e)?;
+            }
+        }
+
+        // Hopf and fold markers with their speeds
+        let font = ("sans-serif", LABEL_FONT).into_font().color(&MARK);
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (d.v_linear, 0.0),
+                6,
+                MARK.filled(),
+            )))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("Hopf v_L = {:.3} m/s", d.v_linear),
+                (d.v_linear + 0.012 * (d.v_max - d.v_min), 0.05 * a_max),
+                font.clone(),
+            )))
+            .map_err(e)?;
+        for f in &d.branch.folds {
+            let a = f.amplitude_q1 * 1e3;
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new(
+                    (f.v, a),
+                    8,
+                    MARK.filled(),
+                )))
+                .map_err(e)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("fold v_NL = {:.3} m/s", f.v),
+                    (f.v - 0.16 * (d.v_max - d.v_min), a - 0.09 * a_max),
+                    font.clone(),
+                )))
+                .map_err(e)?;
+        }
+        // The legend, drawn in data coordinates so that dashed entries look dashed.
+        let (w, h) = (d.v_max - d.v_min, a_max);
+        let (x0, x1, xt) = (d.v_min + 0.02 * w, d.v_min + 0.07 * w, d.v_min + 0.085 * w);
+        let mut entries: Vec<(String, RGBColor, bool)> = vec![
+            ("trivial solution x = 0, stable".into(), TRIVIAL, true),
+            ("trivial solution x = 0, unstable".into(), TRIVIAL, false),
+            ("hunting orbits, stable".into(), BRANCH, true),
+            ("hunting orbits, unstable".into(), BRANCH, false),
+        ];
+        if let Some(r) = &d.ramp {
+            entries.push((
+                format!(
+                    "ramp, {} m/s^2: below {} mm at {:.3} m/s",
+                    r.options.rate,
+                    r.options.threshold * 1e3,
+                    r.v_drop
+                ),
+                RAMP,
+                true,
+            ));
+        }
+        let text = ("sans-serif", TICK_FONT).into_font();
+        let rows = entries.len() + 1;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [
+                    (d.v_min + 0.01 * w, h * 0.655),
+                    (d.v_min + 0.41 * w, h * (0.655 - 0.055 * rows as f64)),
+                ],
+                ShapeStyle::from(&WHITE.mix(0.92)).filled(),
+            )))
+            .map_err(e)?;
+        for (i, (label, color, solid)) in entries.iter().enumerate() {
+            let y = h * (0.62 - 0.055 * i as f64);
+            let seg = vec![(x0, y), (x1, y)];
+            if *solid {
+                chart
+                    .draw_series(LineSeries::new(seg, color.stroke_width(3)))
+                    .map_err(e)?;
+            } else {
+                chart
+                    .draw_series(DashedLineSeries::new(seg, 8, 6, color.stroke_width(2)))
+                    .map_err(e)?;
+            }
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (xt, y + 0.018 * h),
+                    text.clone(),
+                )))
+                .map_err(e)?;
+        }
+        let y = h * (0.62 - 0.055 * entries.len() as f64);
+        chart
+            .draw_series([
+                Circle::new((x0 + 0.012 * w, y), 5, MARK.filled()).into_dyn(),
+                TriangleMarker::new((x0 + 0.035 * w, y), 7, MARK.filled()).into_dyn(),
+            ])
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                "Hopf point (v_L), fold (v_NL)",
+                (xt, y + 0.018 * h),
+                text,
+            )))
+            .map_err(e)?;
+        root.present().map_err(e)?;
+    }
+    Ok(svg)
+}

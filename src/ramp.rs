@@ -1,0 +1,154 @@
+//! The paper's ramping method, as a baseline and a cross-check of the fold: settle on the
+//! stable hunting orbit at a high speed, then decrease the speed at a constant rate and
+//! report the speed at which the oscillation's amplitude falls below a threshold.
+//!
+//! The result depends on the rate and the threshold and lags the fold: past the fold the
+//! orbit takes time to die out (the slow passage near a saddle-node of cycles), during
+//! which the speed keeps falling. As the rate goes to zero the reported speed rises
+//! toward the fold from below.
+
+use crate::model::{Bogie, BogieParams};
+use anyhow::{Context, Result, bail};
+use continuation::flow::FieldOde;
+use continuation::{Crossing, Dop853, IntegratorOptions, Ode, VectorField};
+use serde::{Deserialize, Serialize};
+
+/// Settings of a ramp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RampOptions {
+    /// Speed at which the hunting orbit is settled [m/s].
+    pub v_start: f64,
+    /// Deceleration [m/s^2].
+    pub rate: f64,
+    /// Amplitude of q1 below which the oscillation counts as dead [m].
+    pub threshold: f64,
+    /// Time spent at v_start before the ramp [s].
+    pub settle_time: f64,
+    /// Initial state for the settling (a large lateral disturbance).
+    pub x0: [f64; 4],
+    /// The ramp gives up below this speed [m/s].
+    pub v_floor: f64,
+}
+
+impl Default for RampOptions {
+    fn default() -> Self {
+        Self {
+            v_start: 70.0,
+            rate: 0.01,
+            threshold: 1e-3,
+            settle_time: 30.0,
+            x0: [0.009, 0.0, 0.0, 0.0],
+            v_floor: 1.0,
+        }
+    }
+}
+
+/// One extremum of q1 during the ramp.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RampPeak {
+    /// Time since the ramp started [s].
+    pub t: f64,
+    /// Speed [m/s].
+    pub v: f64,
+    /// |q1| at the extremum [m].
+    pub amplitude: f64,
+}
+
+/// The outcome of a ramp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RampResult {
+    /// The speed at the first extremum with |q1| below the threshold [m/s].
+    pub v_drop: f64,
+    /// Time since the ramp started [s].
+    pub t_drop: f64,
+    /// The settings.
+    pub options: RampOptions,
+    /// Every extremum of q1 during the ramp.
+    pub peaks: Vec<RampPeak>,
+}
+
+/// The bogie with the speed as a fifth state, v' = -rate.
+struct RampOde {
+    bogie: Bogie,
+    rate: f64,
+}
+
+impl Ode for RampOde {
+    fn dim(&self) -> usize {
+        5
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        self.bogie.eval(&y[..4], y[4], &mut dy[..4]);
+        dy[4] = -self.rate;
+    }
+}
+
+/// Runs a ramp.
+pub fn ramp(params: &BogieParams, opts: &RampOptions) -> Result<RampResult> {
+    let bogie = Bogie::new(params.clone());
+    let mut integrator = Dop853::new(IntegratorOptions::with_tolerances(1e-10, 1e-13));
+    let mut settle = FieldOde {
+        field: &bogie,
+        p: opts.v_start,
+    };
+    let x = integrator
+        .integrate(&mut settle, 0.0, &opts.x0, opts.settle_time)
+        .with_context(|| format!("settling at v_start = {} m/s", opts.v_start))?;
+    let mut ode = RampOde {
+        bogie: bogie.clone(),
+        rate: opts.rate,
+    };
+    let mut y = vec![x[0], x[1], x[2], x[3], opts.v_start];
+    let mut t = 0.0;
+    let t_max = (opts.v_start - opts.v_floor) / opts.rate;
+    let mut peaks = Vec::new();
+    // Extrema of q1 alternate: q1' falls through 0 at a maximum, rises at a minimum.
+    let mut crossing = if y[2] > 0.0 {
+        Crossing::Falling
+    } else {
+        Crossing::Rising
+    };
+    loop {
+        let hit = integrator
+            .integrate_until(&mut ode, t, &y, t_max, |_, y| y[2], crossing, 1e-12)
+            .with_context(|| format!("ramping down from v = {} m/s", y[4]))?;
+        let Some(hit) = hit else {
+            bail!(
+                "the oscillation did not fall below {} m before v = {} m/s",
+                opts.threshold,
+                opts.v_floor
+            );
+        };
+        let peak = RampPeak {
+            t: hit.t,
+            v: hit.y[4],
+            amplitude: hit.y[0].abs(),
+        };
+        peaks.push(peak);
+        if peaks.len() == 1 && peak.amplitude < opts.threshold {
+            bail!(
+                "no hunting at v_start = {} m/s: after {} s of settling the amplitude of q1 is {} m, below the threshold {} m",
+                opts.v_start,
+                opts.settle_time,
+                peak.amplitude,
+                opts.threshold
+            );
+        }
+        if peak.amplitude < opts.threshold {
+            return Ok(RampResult {
+                v_drop: peak.v,
+                t_drop: peak.t,
+                options: opts.clone(),
+                peaks,
+            });
+        }
+        t = hit.t;
+        y = hit.y;
+        crossing = if crossing == Crossing::Falling {
+            Crossing::Rising
+        } else {
+            Crossing::Falling
+        };
+    }
+}

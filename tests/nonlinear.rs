@@ -1,0 +1,157 @@
+//! The nonlinear critical speed and the periodic branch of the printed model: a true fold
+//! (the branch turns, a second multiplier reaches +1), an accurate branch (trivial
+//! multiplier at 1), discretization independence, and the ramping cross-check.
+
+use bifur::critical::{
+    BranchOptions, CriticalOptions, hunting_branch, linear_critical_speed, nonlinear_critical_speed,
+};
+use bifur::model::BogieParams;
+use bifur::ramp::{RampOptions, ramp};
+use bifur::simulate::simulate;
+use continuation::periodic::HopfKind;
+
+fn v_nl(segments: usize) -> bifur::critical::NonlinearCritical {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let mut o = BranchOptions::default();
+    o.shooting.segments = segments;
+    nonlinear_critical_speed(&p, &lin, &o, 1.0).unwrap()
+}
+
+/// The Hopf point is subcritical and the fold lies below v_L. At the fold the two
+/// multipliers nearest 1 (the trivial one and the one that crosses) both sit at 1: we
+/// allow 1e-4, the size of sqrt(located tangent error) for a double multiplier.
+#[test]
+fn fold_is_a_true_fold_below_the_hopf_point() {
+    let nl = v_nl(1);
+    assert_eq!(nl.hopf_kind, HopfKind::Subcritical);
+    assert!(nl.lyapunov_coefficient > 0.0);
+    assert!(
+        (nl.amplitude_order - 2.0).abs() < 0.05,
+        "order {}",
+        nl.amplitude_order
+    );
+    assert!(
+        nl.v_nonlinear > 60.0 && nl.v_nonlinear < 66.0,
+        "{}",
+        nl.v_nonlinear
+    );
+    let near_one = nl
+        .fold_multipliers
+        .iter()
+        .filter(|m| ((m[0] - 1.0).powi(2) + m[1].powi(2)).sqrt() < 1e-4)
+        .count();
+    assert_eq!(near_one, 2, "{:?}", nl.fold_multipliers);
+    assert!(nl.max_trivial_multiplier_distance < 1e-6);
+    assert!(nl.fold_amplitude_q1 > 0.008 && nl.fold_amplitude_q1 < BogieParams::default().b);
+}
+
+/// The fold is the same with 1, 2 and 4 shooting segments (to 1e-7 m/s: the integration
+/// tolerance 1e-11 limits the fold's speed to about 1e-9 relative), and so are the
+/// stability verdicts along each branch: unstable from the Hopf point to the fold,
+/// stable beyond.
+#[test]
+fn fold_and_verdicts_do_not_depend_on_the_segments() {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let mut folds = Vec::new();
+    for m in [1, 2, 4] {
+        let mut o = BranchOptions::default();
+        o.shooting.segments = m;
+        let b = hunting_branch(&p, &lin, &o, 55.0, 75.0, &mut |_, _| {}).unwrap();
+        assert_eq!(b.folds.len(), 1, "M = {m}");
+        let after = b.fold_after[0];
+        for (i, orbit) in b.orbits.iter().enumerate() {
+            assert_eq!(
+                orbit.stable,
+                i > after,
+                "M = {m}: orbit {i} at v = {}",
+                orbit.v
+            );
+            assert!(
+                orbit.trivial_multiplier_distance < 1e-6,
+                "M = {m}: {}",
+                orbit.trivial_multiplier_distance
+            );
+            assert!(
+                orbit.v >= b.folds[0].v - 1e-9,
+                "the branch turns at the fold"
+            );
+        }
+        assert!(b.orbits.last().unwrap().v >= 75.0);
+        folds.push(b.folds[0].v);
+    }
+    assert!(
+        (folds[1] - folds[0]).abs() < 1e-7 && (folds[2] - folds[0]).abs() < 1e-7,
+        "{folds:?}"
+    );
+}
+
+/// A second method: direct simulation from the fold orbit. 0.05 m/s above v_NL the
+/// hunting persists; 0.05 m/s below it dies out (both within 300 s of model time).
+#[test]
+fn simulation_brackets_the_fold() {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let b = hunting_branch(
+        &p,
+        &lin,
+        &BranchOptions::default(),
+        60.0,
+        70.0,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let fold = &b.folds[0];
+    // a point on the stable orbit just beyond the fold, from the branch data
+    let stable = b.orbits.iter().find(|o| o.stable).unwrap();
+    // (A, 0, 0, 0) is near, not on, the hunting orbit: settle onto it a little above.
+    let x0 = {
+        let ts = simulate(
+            &p,
+            stable.v + 0.5,
+            [stable.amplitude_q1, 0.0, 0.0, 0.0],
+            60.0,
+            0.01,
+        )
+        .unwrap();
+        *ts.x.last().unwrap()
+    };
+    let late = |v: f64| {
+        let ts = simulate(&p, v, x0, 300.0, 0.01).unwrap();
+        ts.x[ts.x.len() - 100..]
+            .iter()
+            .map(|x| x[0].abs())
+            .fold(0.0, f64::max)
+    };
+    let above = late(fold.v + 0.05);
+    let below = late(fold.v - 0.05);
+    assert!(above > 0.008, "above the fold: amplitude {above}");
+    assert!(below < 1e-3, "below the fold: amplitude {below}");
+}
+
+/// The ramping method lands below the fold, and the lag shrinks as the rate decreases.
+#[test]
+fn ramping_lags_the_fold_and_converges_from_below() {
+    let p = BogieParams::default();
+    let fold = v_nl(1).v_nonlinear;
+    let mut lags = Vec::new();
+    for rate in [0.1, 0.03, 0.01] {
+        let r = ramp(
+            &p,
+            &RampOptions {
+                rate,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(
+            r.v_drop < fold,
+            "rate {rate}: {} not below the fold {fold}",
+            r.v_drop
+        );
+        lags.push(fold - r.v_drop);
+    }
+    assert!(lags[0] > lags[1] && lags[1] > lags[2], "lags {lags:?}");
+    assert!(lags[2] < 0.6, "{lags:?}");
+}
