@@ -3,7 +3,9 @@
 //! Run with `cargo bench --bench critical`; criterion prints each time, and the ratio
 //! of ramp to continuation is the comparison that matters.
 
-use bifur::critical::{BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed};
+use bifur::critical::{
+    BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed,
+};
 use bifur::model::BogieParams;
 use bifur::ramp::{RampOptions, ramp};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -23,7 +25,16 @@ fn critical_speeds(c: &mut Criterion) {
     });
     for rate in [0.1, 0.01] {
         g.bench_function(format!("ramp at {rate} m/s^2"), |b| {
-            b.iter(|| ramp(black_box(&p), &RampOptions { rate, ..Default::default() }).unwrap())
+            b.iter(|| {
+                ramp(
+                    black_box(&p),
+                    &RampOptions {
+                        rate,
+                        ..Default::default()
+                    },
+                )
+                .unwrap()
+            })
         });
     }
     g.finish();

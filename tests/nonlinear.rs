@@ -155,3 +155,24 @@ fn ramping_lags_the_fold_and_converges_from_below() {
     assert!(lags[0] > lags[1] && lags[1] > lags[2], "lags {lags:?}");
     assert!(lags[2] < 0.6, "{lags:?}");
 }
+
+/// The fold against an independent continuation: AUTO-07p (orthogonal collocation) on an
+/// independent Fortran implementation of the printed model, crosscheck/auto07p. AUTO
+/// prints 11 significant digits: 63.880662435 m/s, period 0.46146583210 s. The issue asks
+/// for agreement to 1e-5 m/s; we assert that, and observe about 3e-9.
+#[test]
+fn fold_agrees_with_auto07p() {
+    const AUTO_V_NL: f64 = 63.880662435;
+    const AUTO_PERIOD: f64 = 0.46146583210;
+    let nl = v_nl(1);
+    assert!(
+        (nl.v_nonlinear - AUTO_V_NL).abs() < 1e-5,
+        "{} vs AUTO {AUTO_V_NL}",
+        nl.v_nonlinear
+    );
+    assert!(
+        (nl.fold_period - AUTO_PERIOD).abs() < 1e-7,
+        "{} vs AUTO {AUTO_PERIOD}",
+        nl.fold_period
+    );
+}
