@@ -6,9 +6,14 @@
 
 use crate::model::{Bogie, BogieParams};
 use anyhow::{Context, Result};
-use continuation::branch::{ContinuationParams, SpecialKind, StopReason, continuation};
-use continuation::periodic::{HopfKind, PeriodicOrbitProblem, ShootingOptions, orbit_near_hopf};
-use continuation::{HopfOptions, HopfPoint, NewtonOptions, locate_hopf};
+use continuation::branch::{
+    Branch, BranchPoint, ContinuationParams, SpecialKind, StopReason, continuation,
+};
+use continuation::periodic::{
+    HopfBranchStart, HopfKind, PeriodicOrbitProblem, ShootingOptions, orbit_near_hopf,
+    trivial_multiplier,
+};
+use continuation::{HopfOptions, HopfPoint, IntegratorOptions, NewtonOptions, locate_hopf};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -95,6 +100,13 @@ impl Default for BranchOptions {
                 state_scales: vec![1e-3, 1e-3, 1e-2, 1e-2],
                 period_scale: 1e-2,
                 state_guard: 100.0,
+                // The step sequence follows the state alone: half the cost of also
+                // controlling the transition matrix, with the same fold to 1e-10 m/s and
+                // the trivial multiplier still within 1e-7 of 1 (measured).
+                integrator: IntegratorOptions {
+                    error_components: 4,
+                    ..IntegratorOptions::with_tolerances(1e-11, 1e-14)
+                },
                 ..ShootingOptions::default()
             },
             continuation: ContinuationParams {
@@ -195,16 +207,16 @@ fn hunting_orbit(
     })
 }
 
-/// Continues the periodic branch of the bogie from the Hopf point `lin` over
-/// [v_min, v_max]. `observer` sees each accepted orbit's (step, v, period).
-pub fn hunting_branch(
+/// The raw continuation from the Hopf point: the shooting problem (positioned on the last
+/// orbit), the branch start with the Hopf classification, and the branch.
+fn trace_branch(
     params: &BogieParams,
     lin: &LinearCritical,
     opts: &BranchOptions,
     v_min: f64,
     v_max: f64,
     observer: &mut dyn FnMut(usize, f64),
-) -> Result<HuntingBranch> {
+) -> Result<(PeriodicOrbitProblem<Bogie>, HopfBranchStart, Branch)> {
     let mut problem = bogie_orbit_problem(params, opts)?;
     let q1 = lin.hopf.eigenvector[0].norm();
     let rho = opts.start_amplitude_q1 / (2.0 * q1.max(1e-12));
@@ -235,6 +247,28 @@ pub fn hunting_branch(
             lin.v_linear
         )
     })?;
+    Ok((problem, start, branch))
+}
+
+/// |mu_trivial - 1| of a branch point (NaN without a spectrum).
+fn trivial_distance(pt: &BranchPoint) -> f64 {
+    pt.spectrum
+        .as_ref()
+        .and_then(|s| trivial_multiplier(&s.values))
+        .map_or(f64::NAN, |(_, m)| (m - 1.0).norm())
+}
+
+/// Continues the periodic branch of the bogie from the Hopf point `lin` over
+/// [v_min, v_max]. `observer` sees each accepted orbit's (step, v).
+pub fn hunting_branch(
+    params: &BogieParams,
+    lin: &LinearCritical,
+    opts: &BranchOptions,
+    v_min: f64,
+    v_max: f64,
+    observer: &mut dyn FnMut(usize, f64),
+) -> Result<HuntingBranch> {
+    let (mut problem, start, branch) = trace_branch(params, lin, opts, v_min, v_max, observer)?;
     let mut orbits = Vec::with_capacity(branch.points.len());
     for pt in &branch.points {
         orbits.push(hunting_orbit(
@@ -303,7 +337,7 @@ pub fn nonlinear_critical_speed(
 ) -> Result<NonlinearCritical> {
     let mut o = opts.clone();
     o.continuation.stop_at_fold = true;
-    let branch = hunting_branch(
+    let (mut problem, start, branch) = trace_branch(
         params,
         lin,
         &o,
@@ -312,45 +346,50 @@ pub fn nonlinear_critical_speed(
         &mut |_, _| {},
     )?;
     let max_trivial = branch
-        .orbits
+        .points
         .iter()
-        .map(|o| o.trivial_multiplier_distance)
+        .map(trivial_distance)
         .fold(0.0, f64::max);
-    if branch.hopf_kind == HopfKind::Supercritical {
+    if start.kind == HopfKind::Supercritical {
         return Ok(NonlinearCritical {
             v_nonlinear: lin.v_linear,
             fold_period: lin.hopf_period,
             fold_amplitude_q1: 0.0,
-            hopf_kind: branch.hopf_kind,
-            lyapunov_coefficient: branch.lyapunov_coefficient,
-            amplitude_order: branch.amplitude_order,
+            hopf_kind: start.kind,
+            lyapunov_coefficient: start.lyapunov_coefficient,
+            amplitude_order: start.amplitude_order,
             fold_multipliers: Vec::new(),
             max_trivial_multiplier_distance: max_trivial,
             method: "supercritical Hopf point: the periodic branch grows from v_L toward higher speeds, there is no fold below v_L, so v_NL = v_L".into(),
-            orbits_computed: branch.orbits.len(),
+            orbits_computed: branch.points.len(),
         });
     }
-    let Some(fold) = branch.folds.first() else {
+    let Some(sp) = branch
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold)
+    else {
         anyhow::bail!(
             "no fold on the periodic branch between {v_floor} m/s and v_L = {} m/s ({:?} after {} orbits, last at v = {} m/s)",
             lin.v_linear,
             branch.stop_reason,
-            branch.orbits.len(),
-            branch.orbits.last().map_or(f64::NAN, |o| o.v)
+            branch.points.len(),
+            branch.points.last().map_or(f64::NAN, |o| o.p)
         );
     };
+    let fold = hunting_orbit(&mut problem, &sp.u, sp.p, 0, 0.0)?;
     Ok(NonlinearCritical {
         v_nonlinear: fold.v,
         fold_period: fold.period,
         fold_amplitude_q1: fold.amplitude_q1,
-        hopf_kind: branch.hopf_kind,
-        lyapunov_coefficient: branch.lyapunov_coefficient,
-        amplitude_order: branch.amplitude_order,
+        hopf_kind: start.kind,
+        lyapunov_coefficient: start.lyapunov_coefficient,
+        amplitude_order: start.amplitude_order,
         fold_multipliers: fold.multipliers.clone(),
         max_trivial_multiplier_distance: max_trivial,
         method: "pseudo-arclength continuation of the periodic orbits from the Hopf point (half-period shooting, \
                  variational equations), fold located by Brent's method on the speed component of the tangent"
             .into(),
-        orbits_computed: branch.orbits.len(),
+        orbits_computed: branch.points.len(),
     })
 }

@@ -17,3 +17,4 @@ pub mod output;
 pub mod plot;
 pub mod ramp;
 pub mod simulate;
+pub mod uq;

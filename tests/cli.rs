@@ -250,3 +250,58 @@ fn ramp_reports_a_speed_below_the_fold() {
     let drop = v["v_drop"].as_f64().unwrap();
     assert!(drop > 55.0 && drop < 63.88, "{drop}");
 }
+
+#[test]
+fn uq_rejects_bad_input() {
+    let zero_var = tmp("zero_var.toml");
+    std::fs::write(&zero_var, "[k6]\nmean = 2.7e6\nvariance = 0\n").unwrap();
+    assert_input_error(&["uq", "--order", "0"], "--order 0");
+    assert_input_error(&["uq", "--order", "99"], "--order 99");
+    assert_input_error(&["uq", "--method", "mc", "--samples", "1"], "--samples 1");
+    assert_input_error(&["uq", "--method", "bogus"], "bogus");
+    assert_input_error(&["uq", "--params-uncertain", "k6,m"], "'m'");
+    assert_input_error(&["uq", "--inputs", zero_var.to_str().unwrap()], "variance");
+    assert_input_error(
+        &["uq", "--inputs", "/nonexistent.toml"],
+        "/nonexistent.toml",
+    );
+    assert_input_error(&["table1", "--mc-samples", "0"], "--mc-samples 0");
+}
+
+#[test]
+fn uq_json_has_the_documented_keys() {
+    let json = tmp("uq.json");
+    let out = bifur(&[
+        "uq",
+        "--method",
+        "scm",
+        "--order",
+        "2",
+        "--params-uncertain",
+        "k4",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["method"], "scm");
+    assert_eq!(v["params"][0], "k4");
+    assert_eq!(v["evaluations"], 3);
+    for key in ["v_linear", "v_nonlinear"] {
+        assert!(v[key]["mean"].as_f64().unwrap() > 60.0);
+        assert!(v[key]["variance"].as_f64().unwrap() > 0.0);
+        assert!((v[key]["sobol_first"]["k4"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+        assert!(v[key]["sobol_total"]["k4"].is_number());
+    }
+    assert_eq!(v["nodes"].as_array().unwrap().len(), 3);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("v_NL") && stdout.contains("Sobol"),
+        "{stdout}"
+    );
+}

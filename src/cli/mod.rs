@@ -6,6 +6,9 @@ mod diagram;
 mod input;
 mod ramp;
 mod simulate;
+mod table1;
+mod uq;
+mod uq_figures;
 
 pub use input::{InputError, ParamArgs};
 
@@ -29,6 +32,12 @@ enum Command {
     Ramp(ramp::Args),
     /// Time series of q1 and q2 at constant speed (SVG plot and/or CSV).
     Simulate(simulate::Args),
+    /// Uncertainty quantification of v_L and v_NL (SCM, sparse grid, MC, QMC).
+    Uq(uq::Args),
+    /// The paper's Table 1: MC, QMC and SCM for all subsets of {k6, k4, D2}.
+    Table1(table1::Args),
+    /// The paper's Figs. 4-6: SCM convergence against MC, and histograms.
+    UqFigures(uq_figures::Args),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -38,5 +47,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Diagram(args) => diagram::run(args),
         Command::Ramp(args) => ramp::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Uq(args) => uq::run(args),
+        Command::Table1(args) => table1::run(args),
+        Command::UqFigures(args) => uq_figures::run(args),
     }
 }

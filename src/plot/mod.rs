@@ -3,6 +3,7 @@
 
 pub mod diagram;
 pub mod timeseries;
+pub mod uq;
 
 /// plotters' SVG backend writes font sizes as requested / 1.24; ask for this to get
 /// about 14 px labels.

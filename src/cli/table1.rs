@@ -1,0 +1,91 @@
+//! `bifur table1`: the paper's Table 1 for v_NL and v_L.
+
+use super::ParamArgs;
+use super::input::InputError;
+use crate::output::write_atomic;
+use crate::uq::table1::{Table1Options, markdown, table1};
+use anyhow::Result;
+use std::path::PathBuf;
+
+/// Arguments of `bifur table1`.
+#[derive(Debug, clap::Args)]
+#[command(
+    long_about = "The paper's Table 1: mean and variance of v_NL (and of v_L) for each of the seven \
+    subsets of {k6, k4, D2}, by Monte Carlo (500 samples, 1000 for the 3-D case), quasi-Monte Carlo \
+    (250 Sobol points) and stochastic collocation at the order where the variance of v_NL changes by \
+    less than 1e-4 (relative) from the previous order. Writes table1.md and table1.json to --out-dir \
+    and prints the Markdown."
+)]
+pub struct Args {
+    /// Directory for table1.md and table1.json.
+    #[arg(long = "out-dir", default_value = ".", value_name = "DIR")]
+    out_dir: PathBuf,
+    /// Monte Carlo samples (1-D and 2-D rows).
+    #[arg(long = "mc-samples", default_value_t = 500)]
+    mc_samples: usize,
+    /// Monte Carlo samples (3-D row).
+    #[arg(long = "mc-samples-3d", default_value_t = 1000)]
+    mc_samples_3d: usize,
+    /// QMC samples.
+    #[arg(long = "qmc-samples", default_value_t = 250)]
+    qmc_samples: usize,
+    /// Seed of the Monte Carlo samples.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Exclude failed points instead of stopping.
+    #[arg(long = "allow-failures")]
+    allow_failures: bool,
+    #[command(flatten)]
+    params: ParamArgs,
+}
+
+/// Runs `bifur table1`.
+pub fn run(args: Args) -> Result<()> {
+    let base = args.params.resolve()?;
+    for (flag, n) in [
+        ("--mc-samples", args.mc_samples),
+        ("--mc-samples-3d", args.mc_samples_3d),
+        ("--qmc-samples", args.qmc_samples),
+    ] {
+        if !(2..=10_000_000).contains(&n) {
+            return Err(InputError(format!(
+                "{flag} {n} is invalid: it must be between 2 and 1e7"
+            ))
+            .into());
+        }
+    }
+    std::fs::create_dir_all(&args.out_dir).map_err(|e| {
+        InputError(format!(
+            "cannot create --out-dir '{}': {e}",
+            args.out_dir.display()
+        ))
+    })?;
+    let opts = Table1Options {
+        mc_samples: args.mc_samples,
+        mc_samples_3d: args.mc_samples_3d,
+        qmc_samples: args.qmc_samples,
+        seed: args.seed,
+        allow_failures: args.allow_failures,
+        ..Table1Options::default()
+    };
+    let start = std::time::Instant::now();
+    let rows = table1(&base, &opts, &mut |row| {
+        eprintln!(
+            "table 1: {row} ({:.0} s so far)",
+            start.elapsed().as_secs_f64()
+        )
+    })?;
+    let md = format!(
+        "## v_NL\n\n{}\n## v_L\n\n{}\nTotal time {:.0} s.\n",
+        markdown(&rows, true),
+        markdown(&rows, false),
+        start.elapsed().as_secs_f64()
+    );
+    print!("{md}");
+    write_atomic(&args.out_dir.join("table1.md"), md.as_bytes())?;
+    write_atomic(
+        &args.out_dir.join("table1.json"),
+        serde_json::to_string(&rows)?.as_bytes(),
+    )?;
+    Ok(())
+}

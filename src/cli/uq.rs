@@ -1,0 +1,204 @@
+//! `bifur uq`: one UQ study of v_L and v_NL.
+
+use super::ParamArgs;
+use super::input::InputError;
+use crate::output::write_atomic;
+use crate::uq::inputs::{Preset, RandomInputs};
+use crate::uq::study::{Method, Moments, StudyOptions, StudyResult, run_study};
+use anyhow::Result;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `bifur uq`.
+#[derive(Debug, clap::Args)]
+#[command(
+    long_about = "Uncertainty quantification of the critical speeds v_L and v_NL under Gaussian \
+    suspension parameters (MODEL.md: k6, k4, D2 with 5 % standard deviation as they enter the \
+    equations). Each point runs the full deterministic analysis (Hopf point, then continuation \
+    of the periodic branch to its fold).\n\n\
+    --method scm: stochastic collocation; order N means N+1 Gauss-Hermite nodes per dimension \
+    ((N+1)^d nodes) and a chaos of degree <= N in each variable.\n\
+    --method sparse: Smolyak sparse grid of level N (chaos of total degree <= N).\n\
+    --method mc: Monte Carlo with --samples seeded pseudo-random points.\n\
+    --method qmc: quasi-Monte Carlo with --samples Sobol points (--scrambles R: R randomly \
+    shifted replicates for an error bar)."
+)]
+pub struct Args {
+    /// The method.
+    #[arg(long, value_enum, default_value = "scm")]
+    method: Method,
+    /// Order (scm) or level (sparse).
+    #[arg(long, default_value_t = 4)]
+    order: usize,
+    /// Number of samples (mc, qmc).
+    #[arg(long, default_value_t = 500)]
+    samples: usize,
+    /// Uncertain parameters, comma-separated, from k6, k4, D2.
+    #[arg(
+        long = "params-uncertain",
+        visible_alias = "uncertain",
+        default_value = "k6,k4,D2",
+        value_name = "k6,k4,D2"
+    )]
+    uncertain: String,
+    /// How the per-side k4 and D2 enter the equations (MODEL.md, typo 3).
+    #[arg(long, value_enum, default_value = "independent-sides")]
+    preset: Preset,
+    /// TOML file of distributions instead of the presets: `[k6]` with `mean` and `variance`.
+    #[arg(long, value_name = "FILE.toml")]
+    inputs: Option<PathBuf>,
+    /// Seed of Monte Carlo and of the QMC shifts.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Randomized QMC replicates.
+    #[arg(long, default_value_t = 0)]
+    scrambles: usize,
+    /// Exclude points whose analysis fails (reported in the output) instead of stopping.
+    #[arg(long = "allow-failures")]
+    allow_failures: bool,
+    /// Write the result (moments, Sobol indices, every node and value) as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+    /// Directory for the JSON result (as uq-METHOD.json) when --json is not given.
+    #[arg(long = "out-dir", value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
+}
+
+/// Parses the list of uncertain parameters and the distributions.
+pub fn resolve_inputs(
+    uncertain: &str,
+    preset: Preset,
+    file: Option<&PathBuf>,
+) -> Result<RandomInputs, InputError> {
+    if let Some(path) = file {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            InputError(format!("cannot read inputs file '{}': {e}", path.display()))
+        })?;
+        return RandomInputs::from_toml(&text)
+            .map_err(|e| InputError(format!("inputs file '{}': {e}", path.display())));
+    }
+    let names: Vec<&str> = uncertain
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
+    RandomInputs::preset(&names, preset)
+        .map_err(|e| InputError(format!("--params-uncertain '{uncertain}': {e}")))
+}
+
+/// Checks the method's size arguments.
+pub fn check_size(
+    method: Method,
+    order: usize,
+    samples: usize,
+    d: usize,
+) -> Result<(), InputError> {
+    match method {
+        Method::Scm | Method::Sparse => {
+            if order == 0 || order > 12 {
+                return Err(InputError(format!(
+                    "--order {order} is invalid: it must be between 1 and 12"
+                )));
+            }
+            let nodes = (order + 1).pow(d as u32);
+            if method == Method::Scm && nodes > 20_000 {
+                return Err(InputError(format!(
+                    "--order {order} in {d} dimensions means {nodes} nodes; use --method sparse"
+                )));
+            }
+        }
+        Method::Mc | Method::Qmc => {
+            if !(2..=10_000_000).contains(&samples) {
+                return Err(InputError(format!(
+                    "--samples {samples} is invalid: it must be between 2 and 1e7"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn moments_rows(out: &mut String, name: &str, m: &Moments) {
+    let _ = write!(
+        out,
+        "{name:<6} mean {:>12.6} m/s   variance {:>12.6e} (m/s)^2   std {:>10.6} m/s",
+        m.mean, m.variance, m.std
+    );
+    if let (Some(se), Some(sv)) = (m.std_error_mean, m.std_error_variance) {
+        let _ = write!(out, "   s.e.(mean) {se:.2e}   s.e.(var) {sv:.2e}");
+    }
+    out.push('\n');
+    if let (Some(f), Some(t)) = (&m.sobol_first, &m.sobol_total) {
+        for (k, v) in f {
+            let _ = writeln!(
+                out,
+                "         Sobol {k:<3} first {v:.5}   total {:.5}",
+                t[k]
+            );
+        }
+    }
+}
+
+/// The table a user reads.
+pub fn summary(r: &StudyResult) -> String {
+    let mut s = String::new();
+    let size = match (r.order, r.samples) {
+        (Some(o), _) => format!("order {o}"),
+        (_, Some(m)) => format!("{m} samples"),
+        _ => String::new(),
+    };
+    let _ = writeln!(
+        s,
+        "{:?} ({size}) over {}: {} evaluations in {:.2} s",
+        r.method,
+        r.params.join(", "),
+        r.evaluations,
+        r.wall_time_s
+    );
+    moments_rows(&mut s, "v_L", &r.v_linear);
+    moments_rows(&mut s, "v_NL", &r.v_nonlinear);
+    if !r.failures.is_empty() {
+        let _ = writeln!(
+            s,
+            "{} points failed and were excluded (see the JSON 'failures')",
+            r.failures.len()
+        );
+    }
+    s
+}
+
+/// Runs `bifur uq`.
+pub fn run(args: Args) -> Result<()> {
+    let base = args.params.resolve()?;
+    let inputs = resolve_inputs(&args.uncertain, args.preset, args.inputs.as_ref())?;
+    check_size(args.method, args.order, args.samples, inputs.dim())?;
+    let json_path = args.json.clone().or_else(|| {
+        args.out_dir.as_ref().map(|d| {
+            d.join(format!(
+                "uq-{}.json",
+                format!("{:?}", args.method).to_lowercase()
+            ))
+        })
+    });
+    if let Some(dir) = &args.out_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| InputError(format!("cannot create --out-dir '{}': {e}", dir.display())))?;
+    }
+    let opts = StudyOptions {
+        method: args.method,
+        order: args.order,
+        samples: args.samples,
+        seed: args.seed,
+        scrambles: args.scrambles,
+        allow_failures: args.allow_failures,
+        ..StudyOptions::default()
+    };
+    let result = run_study(&inputs, &base, &opts)?;
+    print!("{}", summary(&result));
+    if let Some(path) = json_path {
+        write_atomic(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! Sample estimators (the paper's eq. 5): mean, unbiased variance and their standard
+//! errors.
+
+use serde::{Deserialize, Serialize};
+
+/// Sample statistics of M values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SampleStats {
+    /// Number of values.
+    pub count: usize,
+    /// Sample mean.
+    pub mean: f64,
+    /// Unbiased sample variance (divisor M - 1).
+    pub variance: f64,
+    /// Standard error of the mean, sqrt(variance / M).
+    pub std_error_mean: f64,
+    /// Standard error of the variance, sqrt((m4 - variance^2 (M - 3)/(M - 1)) / M), with
+    /// m4 the fourth central sample moment.
+    pub std_error_variance: f64,
+}
+
+/// The statistics of `values` (at least two).
+pub fn sample_stats(values: &[f64]) -> SampleStats {
+    let m = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / m;
+    let ss: f64 = values.iter().map(|v| (v - mean).powi(2)).sum();
+    let variance = ss / (m - 1.0);
+    let m4 = values.iter().map(|v| (v - mean).powi(4)).sum::<f64>() / m;
+    let var_of_var = (m4 - variance * variance * (m - 3.0) / (m - 1.0)) / m;
+    SampleStats {
+        count: values.len(),
+        mean,
+        variance,
+        std_error_mean: (variance / m).sqrt(),
+        std_error_variance: var_of_var.max(0.0).sqrt(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::uq::sampling::monte_carlo;
+
+    #[test]
+    fn closed_form_small_sample() {
+        let s = sample_stats(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(s.mean, 2.5);
+        assert!((s.variance - 5.0 / 3.0).abs() < 1e-15);
+        assert!((s.std_error_mean - (5.0f64 / 12.0).sqrt()).abs() < 1e-15);
+    }
+
+    /// For normal data the standard errors approach sigma / sqrt(M) and
+    /// sigma^2 sqrt(2 / (M - 1)); the observed spread of 200 replicate means and variances
+    /// matches them within 15 % (the sampling error of a spread from 200 replicates is
+    /// about 5 %).
+    #[test]
+    fn standard_errors_match_closed_forms() {
+        let (m, reps, sigma) = (100, 200, 3.0);
+        let mut means = Vec::new();
+        let mut vars = Vec::new();
+        let mut se = Vec::new();
+        for r in 0..reps {
+            let x: Vec<f64> = monte_carlo(1, m, 1000 + r)
+                .into_iter()
+                .map(|z| 5.0 + sigma * z[0])
+                .collect();
+            let s = sample_stats(&x);
+            means.push(s.mean);
+            vars.push(s.variance);
+            se.push((s.std_error_mean, s.std_error_variance));
+        }
+        let spread = |v: &[f64]| sample_stats(v).variance.sqrt();
+        let se_mean_closed = sigma / (m as f64).sqrt();
+        let se_var_closed = sigma * sigma * (2.0 / (m as f64 - 1.0)).sqrt();
+        assert!((spread(&means) / se_mean_closed - 1.0).abs() < 0.15);
+        assert!((spread(&vars) / se_var_closed - 1.0).abs() < 0.15);
+        let avg_se_mean = se.iter().map(|s| s.0).sum::<f64>() / reps as f64;
+        let avg_se_var = se.iter().map(|s| s.1).sum::<f64>() / reps as f64;
+        assert!((avg_se_mean / se_mean_closed - 1.0).abs() < 0.05);
+        assert!((avg_se_var / se_var_closed - 1.0).abs() < 0.15);
+    }
+}

@@ -1,0 +1,125 @@
+//! The deterministic analysis at many input points, in parallel, with a progress bar and
+//! explicit handling of points where it fails.
+
+use super::inputs::RandomInputs;
+use crate::critical::{
+    BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed,
+};
+use crate::model::BogieParams;
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The critical speeds at one input point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CriticalSpeeds {
+    /// Linear critical speed [m/s].
+    pub v_linear: f64,
+    /// Nonlinear critical speed [m/s].
+    pub v_nonlinear: f64,
+}
+
+/// A point where the analysis failed even after a retry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeFailure {
+    /// Index of the point.
+    pub index: usize,
+    /// The standard normal coordinates.
+    pub z: Vec<f64>,
+    /// The parameter values there.
+    pub params: BTreeMap<String, f64>,
+    /// Why it failed.
+    pub reason: String,
+}
+
+/// v_L and v_NL for one parameter set. If the continuation fails, it is retried once
+/// with steps four times smaller before the failure is reported.
+pub fn critical_speeds(params: &BogieParams, opts: &BranchOptions) -> Result<CriticalSpeeds> {
+    let lin = linear_critical_speed(params, &CriticalOptions::default())?;
+    let nl = match nonlinear_critical_speed(params, &lin, opts, 1.0) {
+        Ok(nl) => nl,
+        Err(first) => {
+            let mut fine = opts.clone();
+            fine.continuation.ds /= 4.0;
+            fine.continuation.ds_max /= 4.0;
+            fine.continuation.ds_min /= 100.0;
+            fine.continuation.max_steps *= 4;
+            nonlinear_critical_speed(params, &lin, &fine, 1.0)
+                .map_err(|e| first.context(format!("and again with steps / 4: {e:#}")))?
+        }
+    };
+    Ok(CriticalSpeeds {
+        v_linear: lin.v_linear,
+        v_nonlinear: nl.v_nonlinear,
+    })
+}
+
+/// Evaluates the critical speeds at the points `z` (standard normal coordinates of
+/// `inputs`), in parallel. Returns one entry per point (None where it failed) and the
+/// failures; unless `allow_failures`, any failure is an error naming the point.
+pub fn evaluate_points(
+    inputs: &RandomInputs,
+    base: &BogieParams,
+    z: &[Vec<f64>],
+    opts: &BranchOptions,
+    allow_failures: bool,
+    label: &str,
+) -> Result<(Vec<Option<CriticalSpeeds>>, Vec<NodeFailure>)> {
+    let bar = ProgressBar::new(z.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{msg} [{bar:30}] {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
+        )
+        .map_err(|e| anyhow::anyhow!("progress bar template: {e}"))?
+        .progress_chars("=> "),
+    );
+    bar.set_message(label.to_string());
+    let results: Vec<std::result::Result<CriticalSpeeds, String>> = z
+        .par_iter()
+        .map(|zi| {
+            let r = inputs
+                .params_at(base, zi)
+                .map_err(|e| anyhow::anyhow!(e))
+                .and_then(|p| critical_speeds(&p, opts))
+                .map_err(|e| format!("{e:#}"));
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut values = Vec::with_capacity(z.len());
+    let mut failures = Vec::new();
+    for (index, (r, zi)) in results.into_iter().zip(z).enumerate() {
+        match r {
+            Ok(v) => values.push(Some(v)),
+            Err(reason) => {
+                let params = inputs
+                    .inputs
+                    .iter()
+                    .zip(zi)
+                    .map(|(g, &x)| (g.name.clone(), g.value(x)))
+                    .collect();
+                failures.push(NodeFailure {
+                    index,
+                    z: zi.clone(),
+                    params,
+                    reason,
+                });
+                values.push(None);
+            }
+        }
+    }
+    if let Some(f) = failures.first().filter(|_| !allow_failures) {
+        anyhow::bail!(
+            "{} of {} points failed; the first, point {} at {:?}: {} (rerun with --allow-failures to exclude failed points)",
+            failures.len(),
+            z.len(),
+            f.index,
+            f.params,
+            f.reason
+        );
+    }
+    Ok((values, failures))
+}

@@ -1,0 +1,346 @@
+//! A UQ study of the critical speeds: choose the points (tensor collocation, sparse grid,
+//! Monte Carlo, quasi-Monte Carlo), evaluate v_L and v_NL there, and estimate their
+//! moments (and, for the spectral methods, Sobol indices and a surrogate).
+
+use super::chaos::Chaos;
+use super::cubature::{Cubature, sparse_grid, tensor_rule};
+use super::estimators::sample_stats;
+use super::evaluate::{CriticalSpeeds, NodeFailure, evaluate_points};
+use super::inputs::RandomInputs;
+use super::multi_index::{tensor, total_degree};
+use super::sampling::{monte_carlo, random_shift, sobol_normal};
+use crate::critical::BranchOptions;
+use crate::model::BogieParams;
+use anyhow::{Result, bail};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// The UQ method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Stochastic collocation on the tensor Gauss-Hermite rule with order + 1 points per
+    /// dimension, chaos of degree <= order in each variable.
+    Scm,
+    /// Smolyak sparse grid of level `order` on Gauss-Hermite rules, chaos of total degree
+    /// <= order.
+    Sparse,
+    /// Monte Carlo with `samples` seeded pseudo-random points.
+    Mc,
+    /// Quasi-Monte Carlo with `samples` Sobol points (randomized replicates if `scrambles`).
+    Qmc,
+}
+
+/// Settings of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyOptions {
+    /// The method.
+    pub method: Method,
+    /// Order (SCM) or level (sparse).
+    pub order: usize,
+    /// Number of samples (MC, QMC; per replicate for scrambled QMC).
+    pub samples: usize,
+    /// Seed of MC and of the QMC shifts.
+    pub seed: u64,
+    /// Randomized QMC replicates (0: the plain Sobol sequence).
+    pub scrambles: usize,
+    /// Exclude failed points instead of stopping.
+    pub allow_failures: bool,
+    /// How each critical speed is computed.
+    pub branch: BranchOptions,
+}
+
+impl Default for StudyOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Scm,
+            order: 4,
+            samples: 500,
+            seed: 1,
+            scrambles: 0,
+            allow_failures: false,
+            branch: BranchOptions::default(),
+        }
+    }
+}
+
+/// Estimated moments of one output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Moments {
+    /// Mean [m/s].
+    pub mean: f64,
+    /// Variance [(m/s)^2].
+    pub variance: f64,
+    /// Standard deviation [m/s].
+    pub std: f64,
+    /// Standard error of the mean (MC, QMC).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub std_error_mean: Option<f64>,
+    /// Standard error of the variance (MC, QMC).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub std_error_variance: Option<f64>,
+    /// First-order Sobol indices by parameter name (SCM, sparse).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sobol_first: Option<BTreeMap<String, f64>>,
+    /// Total Sobol indices by parameter name (SCM, sparse).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sobol_total: Option<BTreeMap<String, f64>>,
+}
+
+/// One evaluated point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeRecord {
+    /// Standard normal coordinates.
+    pub z: Vec<f64>,
+    /// Parameter values.
+    pub params: BTreeMap<String, f64>,
+    /// Quadrature weight (1/M for sampling).
+    pub weight: f64,
+    /// v_L [m/s] (None if the point failed).
+    pub v_linear: Option<f64>,
+    /// v_NL [m/s] (None if the point failed).
+    pub v_nonlinear: Option<f64>,
+}
+
+/// The outcome of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyResult {
+    /// "scm", "sparse", "mc" or "qmc".
+    pub method: Method,
+    /// The uncertain parameters.
+    pub params: Vec<String>,
+    /// Their distributions.
+    pub inputs: RandomInputs,
+    /// Order or level (SCM, sparse).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order: Option<usize>,
+    /// Samples (MC, QMC).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub samples: Option<usize>,
+    /// Model evaluations (critical-speed computations).
+    pub evaluations: usize,
+    /// Wall time [s].
+    pub wall_time_s: f64,
+    /// Moments of v_L.
+    pub v_linear: Moments,
+    /// Moments of v_NL.
+    pub v_nonlinear: Moments,
+    /// Every point with its value.
+    pub nodes: Vec<NodeRecord>,
+    /// Points excluded after failing (only with `allow_failures`).
+    pub failures: Vec<NodeFailure>,
+    /// The chaos expansions of v_L and v_NL (SCM, sparse).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chaos: Option<[Chaos; 2]>,
+}
+
+fn spectral_moments(c: &Chaos, names: &[String]) -> Moments {
+    let variance = c.variance();
+    let by_name = |f: &dyn Fn(usize) -> f64| {
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), f(i)))
+            .collect()
+    };
+    Moments {
+        mean: c.mean(),
+        variance,
+        std: variance.sqrt(),
+        std_error_mean: None,
+        std_error_variance: None,
+        sobol_first: Some(by_name(&|i| c.sobol_first(i))),
+        sobol_total: Some(by_name(&|i| c.sobol_total(i))),
+    }
+}
+
+fn sample_moments(values: &[f64]) -> Moments {
+    let s = sample_stats(values);
+    Moments {
+        mean: s.mean,
+        variance: s.variance,
+        std: s.variance.sqrt(),
+        std_error_mean: Some(s.std_error_mean),
+        std_error_variance: Some(s.std_error_variance),
+        sobol_first: None,
+        sobol_total: None,
+    }
+}
+
+/// Combines randomized-QMC replicates: the mean of the replicate estimates, with the
+/// standard error from their spread.
+fn replicate_moments(reps: &[Vec<f64>]) -> Moments {
+    let means: Vec<f64> = reps.iter().map(|r| sample_stats(r).mean).collect();
+    let vars: Vec<f64> = reps.iter().map(|r| sample_stats(r).variance).collect();
+    let (m, v) = (sample_stats(&means), sample_stats(&vars));
+    Moments {
+        mean: m.mean,
+        variance: v.mean,
+        std: v.mean.sqrt(),
+        std_error_mean: Some(m.std_error_mean),
+        std_error_variance: Some(v.std_error_mean),
+        sobol_first: None,
+        sobol_total: None,
+    }
+}
+
+fn records(
+    inputs: &RandomInputs,
+    z: &[Vec<f64>],
+    w: &[f64],
+    v: &[Option<CriticalSpeeds>],
+) -> Vec<NodeRecord> {
+    z.iter()
+        .zip(w)
+        .zip(v)
+        .map(|((z, &weight), v)| NodeRecord {
+            z: z.clone(),
+            params: inputs
+                .inputs
+                .iter()
+                .zip(z)
+                .map(|(g, &x)| (g.name.clone(), g.value(x)))
+                .collect(),
+            weight,
+            v_linear: v.map(|v| v.v_linear),
+            v_nonlinear: v.map(|v| v.v_nonlinear),
+        })
+        .collect()
+}
+
+/// The rule with the failed nodes removed and the weights renormalized (a biased but
+/// explicit fallback, used only with `allow_failures`).
+fn surviving(rule: &Cubature, v: &[Option<CriticalSpeeds>]) -> (Cubature, Vec<CriticalSpeeds>) {
+    let mut c = Cubature {
+        nodes: Vec::new(),
+        weights: Vec::new(),
+    };
+    let mut vals = Vec::new();
+    for ((z, w), v) in rule.nodes.iter().zip(&rule.weights).zip(v) {
+        if let Some(v) = v {
+            c.nodes.push(z.clone());
+            c.weights.push(*w);
+            vals.push(*v);
+        }
+    }
+    let total: f64 = c.weights.iter().sum();
+    c.weights.iter_mut().for_each(|w| *w /= total);
+    (c, vals)
+}
+
+/// Runs a study of the critical speeds under `inputs` around the parameters `base`.
+pub fn run_study(
+    inputs: &RandomInputs,
+    base: &BogieParams,
+    opts: &StudyOptions,
+) -> Result<StudyResult> {
+    let start = Instant::now();
+    let d = inputs.dim();
+    let names = inputs.names();
+    let label = format!("{:?} {}", opts.method, names.join(","));
+    let eval = |z: &[Vec<f64>]| {
+        evaluate_points(inputs, base, z, &opts.branch, opts.allow_failures, &label)
+    };
+    let (v_l, v_nl, nodes, failures, chaos, order, samples, evaluations) = match opts.method {
+        Method::Scm | Method::Sparse => {
+            let (rule, basis) = if opts.method == Method::Scm {
+                (tensor_rule(d, opts.order + 1), tensor(d, opts.order))
+            } else {
+                (sparse_grid(d, opts.order), total_degree(d, opts.order))
+            };
+            let (values, failures) = eval(&rule.nodes)?;
+            let nodes = records(inputs, &rule.nodes, &rule.weights, &values);
+            let (rule_ok, vals) = surviving(&rule, &values);
+            if vals.is_empty() {
+                bail!("every collocation node failed");
+            }
+            let cl = Chaos::project(
+                &rule_ok,
+                &vals.iter().map(|v| v.v_linear).collect::<Vec<_>>(),
+                basis.clone(),
+            );
+            let cn = Chaos::project(
+                &rule_ok,
+                &vals.iter().map(|v| v.v_nonlinear).collect::<Vec<_>>(),
+                basis,
+            );
+            let (ml, mn) = (spectral_moments(&cl, &names), spectral_moments(&cn, &names));
+            (
+                ml,
+                mn,
+                nodes,
+                failures,
+                Some([cl, cn]),
+                Some(opts.order),
+                None,
+                rule.nodes.len(),
+            )
+        }
+        Method::Mc | Method::Qmc => {
+            if opts.samples < 2 {
+                bail!("sampling needs at least 2 samples, got {}", opts.samples);
+            }
+            let replicates = if opts.method == Method::Qmc {
+                opts.scrambles.max(1)
+            } else {
+                1
+            };
+            let mut all_z = Vec::new();
+            let mut groups = Vec::new();
+            for r in 0..replicates {
+                let z = match opts.method {
+                    Method::Mc => monte_carlo(d, opts.samples, opts.seed),
+                    _ if opts.scrambles > 0 => {
+                        sobol_normal(d, opts.samples, Some(&random_shift(d, opts.seed, r as u64)))
+                    }
+                    _ => sobol_normal(d, opts.samples, None),
+                };
+                groups.push(all_z.len()..all_z.len() + z.len());
+                all_z.extend(z);
+            }
+            let (values, failures) = eval(&all_z)?;
+            let w = vec![1.0 / all_z.len() as f64; all_z.len()];
+            let nodes = records(inputs, &all_z, &w, &values);
+            let pick = |f: fn(&CriticalSpeeds) -> f64| -> Vec<Vec<f64>> {
+                groups
+                    .iter()
+                    .map(|g| values[g.clone()].iter().flatten().map(f).collect())
+                    .collect()
+            };
+            let (gl, gn) = (pick(|v| v.v_linear), pick(|v| v.v_nonlinear));
+            if gn.iter().any(|g| g.len() < 2) {
+                bail!("fewer than 2 successful samples");
+            }
+            let (ml, mn) = if opts.scrambles > 1 && opts.method == Method::Qmc {
+                (replicate_moments(&gl), replicate_moments(&gn))
+            } else {
+                (sample_moments(&gl.concat()), sample_moments(&gn.concat()))
+            };
+            (
+                ml,
+                mn,
+                nodes,
+                failures,
+                None,
+                None,
+                Some(opts.samples),
+                all_z.len(),
+            )
+        }
+    };
+    Ok(StudyResult {
+        method: opts.method,
+        params: names,
+        inputs: inputs.clone(),
+        order,
+        samples,
+        evaluations,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        v_linear: v_l,
+        v_nonlinear: v_nl,
+        nodes,
+        failures,
+        chaos,
+    })
+}
