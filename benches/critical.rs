@@ -23,6 +23,10 @@ fn critical_speeds(c: &mut Criterion) {
     g.bench_function("v_NL (continuation, Hopf to fold)", |b| {
         b.iter(|| nonlinear_critical_speed(black_box(&p), &lin, &opts, 1.0).unwrap())
     });
+    let fast = BranchOptions::fold_search();
+    g.bench_function("v_NL (fold-search settings, as in UQ)", |b| {
+        b.iter(|| nonlinear_critical_speed(black_box(&p), &lin, &fast, 1.0).unwrap())
+    });
     for rate in [0.1, 0.01] {
         g.bench_function(format!("ramp at {rate} m/s^2"), |b| {
             b.iter(|| {

@@ -100,13 +100,10 @@ impl Default for BranchOptions {
                 state_scales: vec![1e-3, 1e-3, 1e-2, 1e-2],
                 period_scale: 1e-2,
                 state_guard: 100.0,
-                // The step sequence follows the state alone: half the cost of also
-                // controlling the transition matrix, with the same fold to 1e-10 m/s and
-                // the trivial multiplier still within 1e-7 of 1 (measured).
-                integrator: IntegratorOptions {
-                    error_components: 4,
-                    ..IntegratorOptions::with_tolerances(1e-11, 1e-14)
-                },
+                // The step size controls the state and the transition matrix, so the
+                // monodromy matrix is as accurate as the orbit: the trivial multiplier
+                // stays within 1e-6 of 1 on the whole branch, also in flange contact.
+                integrator: IntegratorOptions::with_tolerances(1e-11, 1e-14),
                 ..ShootingOptions::default()
             },
             continuation: ContinuationParams {
@@ -123,6 +120,19 @@ impl Default for BranchOptions {
                 ..NewtonOptions::default()
             },
         }
+    }
+}
+
+impl BranchOptions {
+    /// The options for many fold searches (UQ): the step sequence follows the state
+    /// alone, half the cost of also controlling the transition matrix. Measured on the
+    /// Hopf-to-fold branch: the same fold to 1e-10 m/s and the trivial multiplier within
+    /// 1e-7 of 1 (in flange contact, beyond the fold, it drifts to 2e-6, which is why
+    /// this is not the default).
+    pub fn fold_search() -> Self {
+        let mut o = Self::default();
+        o.shooting.integrator.error_components = 4;
+        o
     }
 }
 

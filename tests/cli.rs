@@ -259,7 +259,8 @@ fn uq_rejects_bad_input() {
     assert_input_error(&["uq", "--order", "99"], "--order 99");
     assert_input_error(&["uq", "--method", "mc", "--samples", "1"], "--samples 1");
     assert_input_error(&["uq", "--method", "bogus"], "bogus");
-    assert_input_error(&["uq", "--params-uncertain", "k6,m"], "'m'");
+    assert_input_error(&["uq", "--uncertain", "k6,m"], "'m'");
+    assert_input_error(&["uq", "--params", "k6,k4"], "--uncertain k6,k4");
     assert_input_error(&["uq", "--inputs", zero_var.to_str().unwrap()], "variance");
     assert_input_error(
         &["uq", "--inputs", "/nonexistent.toml"],
@@ -277,7 +278,7 @@ fn uq_json_has_the_documented_keys() {
         "scm",
         "--order",
         "2",
-        "--params-uncertain",
+        "--uncertain",
         "k4",
         "--json",
         json.to_str().unwrap(),

@@ -176,3 +176,20 @@ fn fold_agrees_with_auto07p() {
         nl.fold_period
     );
 }
+
+/// The cheaper settings used for UQ (step control on the state alone) give the same fold
+/// to 1e-8 m/s, with the trivial multiplier still within 1e-6 of 1 up to the fold.
+#[test]
+fn fold_search_settings_agree_with_the_default() {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let fast = nonlinear_critical_speed(&p, &lin, &BranchOptions::fold_search(), 1.0).unwrap();
+    let full = v_nl(1);
+    assert!(
+        (fast.v_nonlinear - full.v_nonlinear).abs() < 1e-8,
+        "{} vs {}",
+        fast.v_nonlinear,
+        full.v_nonlinear
+    );
+    assert!(fast.max_trivial_multiplier_distance < 1e-6);
+}

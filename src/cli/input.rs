@@ -36,8 +36,15 @@ impl ParamArgs {
         let mut p = BogieParams::default();
         if let Some(path) = &self.params {
             let text = std::fs::read_to_string(path).map_err(|e| {
+                let s = path.to_string_lossy();
+                let names = BogieParams::names();
+                let hint = if s.split(',').all(|n| names.contains(&n.trim())) {
+                    format!(" (--params takes a TOML file of overrides; for uncertain parameters use --uncertain {s})")
+                } else {
+                    String::new()
+                };
                 InputError(format!(
-                    "cannot read parameter file '{}': {e}",
+                    "cannot read parameter file '{}': {e}{hint}",
                     path.display()
                 ))
             })?;
@@ -123,6 +130,12 @@ pub fn parse_vector<const N: usize>(flag: &str, s: &str) -> Result<[f64; N], Inp
             .map_err(|why| InputError(format!("{flag} '{s}': '{part}' {why}")))?;
     }
     Ok(out)
+}
+
+/// Creates an output directory given by `flag`, or says why not.
+pub fn create_out_dir(flag: &str, dir: &std::path::Path) -> Result<(), InputError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| InputError(format!("cannot create {flag} '{}': {e}", dir.display())))
 }
 
 /// A checked number of shooting segments (1 to 64).

@@ -54,12 +54,7 @@ pub fn run(args: Args) -> Result<()> {
             .into());
         }
     }
-    std::fs::create_dir_all(&args.out_dir).map_err(|e| {
-        InputError(format!(
-            "cannot create --out-dir '{}': {e}",
-            args.out_dir.display()
-        ))
-    })?;
+    super::input::create_out_dir("--out-dir", &args.out_dir)?;
     let opts = Table1Options {
         mc_samples: args.mc_samples,
         mc_samples_3d: args.mc_samples_3d,

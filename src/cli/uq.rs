@@ -35,8 +35,8 @@ pub struct Args {
     samples: usize,
     /// Uncertain parameters, comma-separated, from k6, k4, D2.
     #[arg(
-        long = "params-uncertain",
-        visible_alias = "uncertain",
+        long = "uncertain",
+        visible_alias = "params-uncertain",
         default_value = "k6,k4,D2",
         value_name = "k6,k4,D2"
     )]
@@ -85,7 +85,7 @@ pub fn resolve_inputs(
         .filter(|s| !s.is_empty())
         .collect();
     RandomInputs::preset(&names, preset)
-        .map_err(|e| InputError(format!("--params-uncertain '{uncertain}': {e}")))
+        .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}")))
 }
 
 /// Checks the method's size arguments.
@@ -183,8 +183,7 @@ pub fn run(args: Args) -> Result<()> {
         })
     });
     if let Some(dir) = &args.out_dir {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| InputError(format!("cannot create --out-dir '{}': {e}", dir.display())))?;
+        super::input::create_out_dir("--out-dir", dir)?;
     }
     let opts = StudyOptions {
         method: args.method,

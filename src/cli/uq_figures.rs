@@ -50,12 +50,7 @@ pub fn run(args: Args) -> Result<()> {
         ))
         .into());
     }
-    std::fs::create_dir_all(&args.out_dir).map_err(|e| {
-        InputError(format!(
-            "cannot create --out-dir '{}': {e}",
-            args.out_dir.display()
-        ))
-    })?;
+    super::input::create_out_dir("--out-dir", &args.out_dir)?;
     for names in [&["k6"][..], &["k4"], &["k6", "k4", "D2"]] {
         let mc = if names.len() == 3 {
             2 * args.mc_samples

@@ -108,7 +108,7 @@ pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, SCM.filled()));
             chart
                 .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
+                .position(SeriesLabelPosition::UpperRight)
                 .label_font(("sans-serif", TICK_FONT))
                 .background_style(WHITE.mix(0.9))
                 .border_style(RGBColor(180, 180, 180))

@@ -34,11 +34,25 @@ pub struct NodeFailure {
     pub reason: String,
 }
 
-/// v_L and v_NL for one parameter set. If the continuation fails, it is retried once
-/// with steps four times smaller before the failure is reported.
+/// The largest |mu_trivial - 1| accepted on a branch before a point counts as inaccurate.
+pub const TRIVIAL_MULTIPLIER_TOL: f64 = 1e-6;
+
+/// v_L and v_NL for one parameter set. If the continuation fails, or its trivial
+/// multiplier drifts more than [`TRIVIAL_MULTIPLIER_TOL`] from 1, it is retried once with
+/// steps four times smaller and full error control before the failure is reported.
 pub fn critical_speeds(params: &BogieParams, opts: &BranchOptions) -> Result<CriticalSpeeds> {
     let lin = linear_critical_speed(params, &CriticalOptions::default())?;
-    let nl = match nonlinear_critical_speed(params, &lin, opts, 1.0) {
+    let checked = |o: &BranchOptions| {
+        let nl = nonlinear_critical_speed(params, &lin, o, 1.0)?;
+        if nl.max_trivial_multiplier_distance > TRIVIAL_MULTIPLIER_TOL {
+            anyhow::bail!(
+                "the trivial Floquet multiplier drifted {:.1e} from 1 on the branch (tolerance {TRIVIAL_MULTIPLIER_TOL:e})",
+                nl.max_trivial_multiplier_distance
+            );
+        }
+        Ok(nl)
+    };
+    let nl = match checked(opts) {
         Ok(nl) => nl,
         Err(first) => {
             let mut fine = opts.clone();
@@ -46,8 +60,8 @@ pub fn critical_speeds(params: &BogieParams, opts: &BranchOptions) -> Result<Cri
             fine.continuation.ds_max /= 4.0;
             fine.continuation.ds_min /= 100.0;
             fine.continuation.max_steps *= 4;
-            nonlinear_critical_speed(params, &lin, &fine, 1.0)
-                .map_err(|e| first.context(format!("and again with steps / 4: {e:#}")))?
+            fine.shooting.integrator.error_components = 0;
+            checked(&fine).map_err(|e| first.context(format!("and again with steps / 4: {e:#}")))?
         }
     };
     Ok(CriticalSpeeds {

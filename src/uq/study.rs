@@ -60,7 +60,7 @@ impl Default for StudyOptions {
             seed: 1,
             scrambles: 0,
             allow_failures: false,
-            branch: BranchOptions::default(),
+            branch: BranchOptions::fold_search(),
         }
     }
 }

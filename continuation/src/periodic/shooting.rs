@@ -19,7 +19,7 @@
 use super::floquet::{product_eigenvalues, trivial_multiplier};
 use crate::branch::{ContinuationProblem, Spectrum, SpectrumKind};
 use crate::error::{Error, Result};
-use crate::flow::{FieldOde, flow, flow_with_derivatives};
+use crate::flow::{FieldOde, FlowDerivatives, flow, flow_with_derivatives};
 use crate::newton::{NewtonOptions, NewtonReport, newton};
 use crate::ode::{Dop853, IntegratorOptions};
 use crate::system::VectorField;
@@ -233,27 +233,43 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         )
     }
 
+    /// Integrates every segment with its variational equations (and caches the
+    /// transition matrices for the multipliers of this (u, p)).
+    fn segment_flows(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<FlowDerivatives>> {
+        let m = self.segments();
+        let tau = self.period(u) / (m as f64 * self.shots_per_period());
+        if !(tau > 0.0 && tau.is_finite()) {
+            return Err(Error::InvalidArgument(format!(
+                "period {} is not positive",
+                self.period(u)
+            )));
+        }
+        let mut flows = Vec::with_capacity(m);
+        for i in 0..m {
+            flows.push(flow_with_derivatives(
+                &self.field,
+                self.segment_start(u, i),
+                p,
+                tau,
+                &mut self.integrator,
+            )?);
+        }
+        let phis = flows.iter().map(|f| f.phi.clone()).collect();
+        self.cache = Some((u.clone(), p, phis));
+        Ok(flows)
+    }
+
     fn transition_matrices(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<DMatrix<f64>>> {
         if let Some((cu, cp, phis)) = &self.cache {
             if cu == u && *cp == p {
                 return Ok(phis.clone());
             }
         }
-        let m = self.segments();
-        let tau = self.period(u) / (m as f64 * self.shots_per_period());
-        let mut phis = Vec::with_capacity(m);
-        for i in 0..m {
-            let fd = flow_with_derivatives(
-                &self.field,
-                self.segment_start(u, i),
-                p,
-                tau,
-                &mut self.integrator,
-            )?;
-            phis.push(fd.phi);
-        }
-        self.cache = Some((u.clone(), p, phis.clone()));
-        Ok(phis)
+        Ok(self
+            .segment_flows(u, p)?
+            .into_iter()
+            .map(|f| f.phi)
+            .collect())
     }
 
     /// Floquet multipliers of the full orbit at a solution (u, p), from the segments'
@@ -353,25 +369,11 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         let (n, m) = (self.n, self.segments());
         let nm = n * m;
         let k = self.shots_per_period();
-        let tau = self.period(u) / (m as f64 * k);
-        if !(tau > 0.0 && tau.is_finite()) {
-            return Err(Error::InvalidArgument(format!(
-                "period {} is not positive",
-                self.period(u)
-            )));
-        }
         r.fill(0.0);
         jac.fill(0.0);
-        let mut phis = Vec::with_capacity(m);
+        let flows = self.segment_flows(u, p)?;
         let mut f_end = vec![0.0; n];
-        for i in 0..m {
-            let fd = flow_with_derivatives(
-                &self.field,
-                self.segment_start(u, i),
-                p,
-                tau,
-                &mut self.integrator,
-            )?;
+        for (i, fd) in flows.iter().enumerate() {
             self.field.eval(fd.x.as_slice(), p, &mut f_end);
             let row = i * n;
             let (target_col, closing) = if i + 1 < m {
@@ -405,7 +407,6 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
                 jac[(row + a, nm)] = f_end[a] / (m as f64 * k);
                 jac[(row + a, nm + 1)] = fd.dxdp[a];
             }
-            phis.push(fd.phi);
         }
         let mut phase = 0.0;
         for a in 0..n {
@@ -413,7 +414,6 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
             jac[(nm, a)] = self.f_ref[a];
         }
         r[nm] = phase;
-        self.cache = Some((u.clone(), p, phis));
         Ok(())
     }
 
