@@ -3,6 +3,7 @@
 
 mod critical;
 mod diagram;
+mod gpc;
 mod input;
 mod ramp;
 mod simulate;
@@ -38,6 +39,8 @@ enum Command {
     Table1(table1::Args),
     /// The paper's Figs. 4-6: SCM convergence against MC, and histograms.
     UqFigures(uq_figures::Args),
+    /// The paper's Fig. 3: q1(t, Z) by Galerkin gPC, collocation and Monte Carlo.
+    Gpc(gpc::Args),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -50,5 +53,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Uq(args) => uq::run(args),
         Command::Table1(args) => table1::run(args),
         Command::UqFigures(args) => uq_figures::run(args),
+        Command::Gpc(args) => gpc::run(args),
     }
 }

@@ -2,6 +2,7 @@
 //! libraries needed). Every figure has a data sibling (CSV or JSON) written by its command.
 
 pub mod diagram;
+pub mod fig3;
 pub mod timeseries;
 pub mod uq;
 

@@ -17,6 +17,18 @@ pub struct Chaos {
     pub coefficients: Vec<f64>,
 }
 
+/// The basis values Psi_alpha(z) for every alpha in `indices`.
+pub fn basis_values(indices: &[Vec<usize>], z: &[f64]) -> Vec<f64> {
+    let max_degree = indices.iter().flatten().copied().max().unwrap_or(0);
+    let h = hermite_table(z, max_degree);
+    indices.iter().map(|a| psi(a, &h)).collect()
+}
+
+/// gamma_alpha = E[Psi_alpha^2] = prod alpha_i!.
+pub fn basis_norm(alpha: &[usize]) -> f64 {
+    gamma(alpha)
+}
+
 fn psi(alpha: &[usize], h: &[Vec<f64>]) -> f64 {
     alpha.iter().enumerate().map(|(i, &a)| h[i][a]).product()
 }

@@ -22,6 +22,22 @@ pub fn hermite_norm(n: usize) -> f64 {
     (1..=n).map(|k| k as f64).product()
 }
 
+/// The triple product E[He_a He_b He_c] for a standard normal variable:
+/// a! b! c! / ((s - a)! (s - b)! (s - c)!) with s = (a + b + c) / 2 when a + b + c is even
+/// and the triangle inequality holds, else 0.
+pub fn triple_product(a: usize, b: usize, c: usize) -> f64 {
+    let sum = a + b + c;
+    if sum % 2 == 1 {
+        return 0.0;
+    }
+    let s = sum / 2;
+    if s < a || s < b || s < c {
+        return 0.0;
+    }
+    hermite_norm(a) * hermite_norm(b) * hermite_norm(c)
+        / (hermite_norm(s - a) * hermite_norm(s - b) * hermite_norm(s - c))
+}
+
 /// A one-dimensional quadrature rule: nodes and weights summing to 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rule1d {
@@ -145,5 +161,31 @@ mod tests {
             }
         }
         assert_eq!(hermite_values(3, 2.0), vec![1.0, 2.0, 3.0, 2.0]); // He_3 = x^3 - 3x
+    }
+
+    /// The closed-form triple products against quadrature (exact for degree <= 23).
+    #[test]
+    fn triple_products_match_quadrature() {
+        let r = gauss_hermite(12);
+        for a in 0..=5 {
+            for b in 0..=5 {
+                for c in 0..=6 {
+                    let q: f64 = r
+                        .nodes
+                        .iter()
+                        .zip(&r.weights)
+                        .map(|(x, w)| {
+                            let h = hermite_values(6, *x);
+                            w * h[a] * h[b] * h[c]
+                        })
+                        .sum();
+                    let exact = triple_product(a, b, c);
+                    assert!(
+                        (q - exact).abs() < 1e-8 * exact.abs().max(1.0),
+                        "E[He_{a} He_{b} He_{c}] = {q} vs {exact}"
+                    );
+                }
+            }
+        }
     }
 }

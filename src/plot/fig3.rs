@@ -1,0 +1,175 @@
+//! Fig. 3: (left) the Monte Carlo variance of q1(t) for 100, 500 and 1000 realizations
+//! against the gPC variance; (right) the gPC mean of q1(t) with a +- one standard
+//! deviation band, and the collocation mean overlaid.
+
+use super::{LABEL_FONT, TICK_FONT, TITLE_FONT};
+use crate::uq::transient::TransientResult;
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+
+const GPC: RGBColor = RGBColor(20, 60, 160);
+const SCM: RGBColor = RGBColor(230, 120, 0);
+const MC: [RGBColor; 3] = [
+    RGBColor(190, 190, 190),
+    RGBColor(140, 140, 140),
+    RGBColor(60, 60, 60),
+];
+
+/// Renders Fig. 3 as SVG.
+pub fn fig3_svg(r: &TransientResult) -> Result<String> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1200, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        let title = format!(
+            "q1(t) at v = {} m/s with uncertain {}: gPC order {} ({} equations), collocation on {}^{} nodes, Monte Carlo",
+            r.options.v,
+            r.params.join(", "),
+            r.options.order,
+            r.equations,
+            r.options.scm_points,
+            r.params.len()
+        );
+        let root = root.titled(&title, ("sans-serif", TITLE_FONT)).map_err(e)?;
+        let (left, right) = root.split_horizontally(600);
+        let t_end = *r.t.last().unwrap_or(&1.0);
+
+        // left: variances in mm^2
+        let to_mm2 = 1e6;
+        let vmax =
+            r.mc.iter()
+                .flat_map(|m| m.var_q1.iter())
+                .chain(&r.gpc.var_q1)
+                .fold(0.0f64, |a, &b| a.max(b))
+                * to_mm2
+                * 1.1;
+        let mut chart = ChartBuilder::on(&left)
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(90)
+            .build_cartesian_2d(0.0..t_end, 0.0..vmax.max(1e-12))
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("time t [s]")
+            .y_desc("variance of q1 [mm^2]")
+            .y_label_formatter(&|y| {
+                if vmax >= 0.1 {
+                    format!("{y:.2}")
+                } else {
+                    format!("{y:.1e}")
+                }
+            })
+            .label_style(("sans-serif", TICK_FONT))
+            .axis_desc_style(("sans-serif", LABEL_FONT))
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(e)?;
+        for (i, m) in r.mc.iter().enumerate() {
+            let c = MC[i.min(2)];
+            chart
+                .draw_series(LineSeries::new(
+                    r.t.iter().zip(&m.var_q1).map(|(t, v)| (*t, v * to_mm2)),
+                    c.stroke_width(1),
+                ))
+                .map_err(e)?
+                .label(format!("Monte Carlo, {} realizations", m.solves))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+        }
+        chart
+            .draw_series(LineSeries::new(
+                r.t.iter().zip(&r.gpc.var_q1).map(|(t, v)| (*t, v * to_mm2)),
+                GPC.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label("gPC (Galerkin)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", TICK_FONT))
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(180, 180, 180))
+            .draw()
+            .map_err(e)?;
+
+        // right: mean +- std in mm
+        let to_mm = 1e3;
+        let upper: Vec<f64> = r
+            .gpc
+            .mean_q1
+            .iter()
+            .zip(&r.gpc.var_q1)
+            .map(|(m, v)| (m + v.sqrt()) * to_mm)
+            .collect();
+        let lower: Vec<f64> = r
+            .gpc
+            .mean_q1
+            .iter()
+            .zip(&r.gpc.var_q1)
+            .map(|(m, v)| (m - v.sqrt()) * to_mm)
+            .collect();
+        let amax = upper
+            .iter()
+            .chain(&lower)
+            .fold(0.0f64, |a, b| a.max(b.abs()))
+            * 1.1;
+        let mut chart = ChartBuilder::on(&right)
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..t_end, -amax..amax)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("time t [s]")
+            .y_desc("q1 [mm]")
+            .label_style(("sans-serif", TICK_FONT))
+            .axis_desc_style(("sans-serif", LABEL_FONT))
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(e)?;
+        let band: Vec<(f64, f64)> =
+            r.t.iter()
+                .copied()
+                .zip(upper.iter().copied())
+                .chain(r.t.iter().copied().zip(lower.iter().copied()).rev())
+                .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(band, GPC.mix(0.25).filled())))
+            .map_err(e)?
+            .label("gPC mean +- one standard deviation")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], GPC.mix(0.25).filled()));
+        chart
+            .draw_series(LineSeries::new(
+                r.t.iter().zip(&r.gpc.mean_q1).map(|(t, m)| (*t, m * to_mm)),
+                GPC.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label("gPC mean")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
+        chart
+            .draw_series(DashedLineSeries::new(
+                r.t.iter().zip(&r.scm.mean_q1).map(|(t, m)| (*t, m * to_mm)),
+                6,
+                4,
+                SCM.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label(format!("collocation mean, {} nodes", r.scm.solves))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SCM.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", TICK_FONT))
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(180, 180, 180))
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+    }
+    Ok(svg)
+}
