@@ -15,7 +15,8 @@ pub struct NewtonOptions {
     pub step_tol: f64,
     /// Largest number of iterations.
     pub max_iter: usize,
-    /// Largest max-norm of one update (a guard against wild iterates); infinity = none.
+    /// Largest max-norm of one update (a guard against wild iterates); f64::MAX = none
+    /// (finite, so that options survive a JSON round trip).
     pub max_step: f64,
 }
 
@@ -25,7 +26,7 @@ impl Default for NewtonOptions {
             residual_tol: 1e-10,
             step_tol: 1e-13,
             max_iter: 25,
-            max_step: f64::INFINITY,
+            max_step: f64::MAX,
         }
     }
 }

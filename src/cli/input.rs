@@ -132,6 +132,30 @@ pub fn parse_vector<const N: usize>(flag: &str, s: &str) -> Result<[f64; N], Inp
     Ok(out)
 }
 
+/// Checks before any work that an output file can be written: its directory exists and
+/// accepts a new file (probed with a temporary file that is removed again).
+pub fn check_output_path(flag: &str, path: &std::path::Path) -> Result<(), InputError> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    if path.is_dir() {
+        return Err(InputError(format!(
+            "{flag} '{}' is a directory, not a file",
+            path.display()
+        )));
+    }
+    let probe = dir.join(format!(".bifur-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| {
+        InputError(format!(
+            "{flag} '{}' cannot be written: {e}",
+            path.display()
+        ))
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
 /// Creates an output directory given by `flag`, or says why not.
 pub fn create_out_dir(flag: &str, dir: &std::path::Path) -> Result<(), InputError> {
     std::fs::create_dir_all(dir)

@@ -1,10 +1,13 @@
 //! `bifur uq`: one UQ study of v_L and v_NL.
 
 use super::ParamArgs;
-use super::input::InputError;
+use super::input::{InputError, check_output_path};
 use crate::output::write_atomic;
 use crate::uq::inputs::{Preset, RandomInputs};
-use crate::uq::study::{Method, Moments, StudyOptions, StudyResult, run_study};
+use crate::uq::shard::{ShardPart, eval_shard, merge, parse_shard};
+use crate::uq::study::{
+    Method, Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_plan,
+};
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -12,6 +15,7 @@ use std::path::PathBuf;
 /// Arguments of `bifur uq`.
 #[derive(Debug, clap::Args)]
 #[command(
+    args_conflicts_with_subcommands = true,
     long_about = "Uncertainty quantification of the critical speeds v_L and v_NL under Gaussian \
     suspension parameters (MODEL.md: k6, k4, D2 with 5 % standard deviation as they enter the \
     equations). Each point runs the full deterministic analysis (Hopf point, then continuation \
@@ -21,9 +25,64 @@ use std::path::PathBuf;
     --method sparse: Smolyak sparse grid of level N (chaos of total degree <= N).\n\
     --method mc: Monte Carlo with --samples seeded pseudo-random points.\n\
     --method qmc: quasi-Monte Carlo with --samples Sobol points (--scrambles R: R randomly \
-    shifted replicates for an error bar)."
+    shifted replicates for an error bar).\n\n    For large studies: --checkpoint DIR resumes a killed run; `bifur uq plan`, `bifur uq eval     --shard I/N` and `bifur uq merge` split a study over processes or cluster jobs (README)."
 )]
 pub struct Args {
+    #[command(subcommand)]
+    action: Option<Action>,
+    #[command(flatten)]
+    study: StudyArgs,
+    /// Write the result (moments, Sobol indices, every node and value) as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+    /// Directory for the JSON result (as uq-METHOD.json) when --json is not given.
+    #[arg(long = "out-dir", value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+    /// Record every finished point in DIR; a rerun of the same command resumes from it.
+    #[arg(long, value_name = "DIR")]
+    checkpoint: Option<PathBuf>,
+}
+
+/// Sharded evaluation for clusters.
+#[derive(Debug, clap::Subcommand)]
+enum Action {
+    /// Write the points of a study to a plan file (the same options as `bifur uq`).
+    Plan {
+        #[command(flatten)]
+        study: StudyArgs,
+        /// The plan file to write.
+        #[arg(long, value_name = "plan.json")]
+        out: PathBuf,
+    },
+    /// Evaluate one shard of a plan into a part file.
+    Eval {
+        /// The plan file from `bifur uq plan`.
+        #[arg(long, value_name = "plan.json")]
+        plan: PathBuf,
+        /// Which shard: I/N with 1 <= I <= N (every N-th point from the I-th).
+        #[arg(long, value_name = "I/N")]
+        shard: String,
+        /// The part file to write.
+        #[arg(long, value_name = "part-I.json")]
+        out: PathBuf,
+        /// Record finished points in DIR and resume from them.
+        #[arg(long, value_name = "DIR")]
+        checkpoint: Option<PathBuf>,
+    },
+    /// Merge the part files of all shards into the study result.
+    Merge {
+        /// The part files.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Write the result as JSON (the same as a single `bifur uq --json`).
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<PathBuf>,
+    },
+}
+
+/// The definition of a study (shared by `bifur uq` and `bifur uq plan`).
+#[derive(Debug, clap::Args)]
+pub struct StudyArgs {
     /// The method.
     #[arg(long, value_enum, default_value = "scm")]
     method: Method,
@@ -56,12 +115,6 @@ pub struct Args {
     /// Exclude points whose analysis fails (reported in the output) instead of stopping.
     #[arg(long = "allow-failures")]
     allow_failures: bool,
-    /// Write the result (moments, Sobol indices, every node and value) as JSON.
-    #[arg(long, value_name = "FILE.json")]
-    json: Option<PathBuf>,
-    /// Directory for the JSON result (as uq-METHOD.json) when --json is not given.
-    #[arg(long = "out-dir", value_name = "DIR")]
-    out_dir: Option<PathBuf>,
     #[command(flatten)]
     params: ParamArgs,
 }
@@ -169,35 +222,97 @@ pub fn summary(r: &StudyResult) -> String {
     s
 }
 
+impl StudyArgs {
+    /// The plan this study evaluates.
+    fn plan(&self) -> Result<StudyPlan> {
+        let base = self.params.resolve()?;
+        let inputs = resolve_inputs(&self.uncertain, self.preset, self.inputs.as_ref())?;
+        check_size(self.method, self.order, self.samples, inputs.dim())?;
+        let opts = StudyOptions {
+            method: self.method,
+            order: self.order,
+            samples: self.samples,
+            seed: self.seed,
+            scrambles: self.scrambles,
+            allow_failures: self.allow_failures,
+            ..StudyOptions::default()
+        };
+        plan_study(&inputs, &base, &opts)
+    }
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(what: &str, path: &PathBuf) -> Result<T> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError(format!("cannot read {what} '{}': {e}", path.display())))?;
+    Ok(serde_json::from_str(&text)
+        .map_err(|e| InputError(format!("{what} '{}' is not valid: {e}", path.display())))?)
+}
+
 /// Runs `bifur uq`.
 pub fn run(args: Args) -> Result<()> {
-    let base = args.params.resolve()?;
-    let inputs = resolve_inputs(&args.uncertain, args.preset, args.inputs.as_ref())?;
-    check_size(args.method, args.order, args.samples, inputs.dim())?;
-    let json_path = args.json.clone().or_else(|| {
-        args.out_dir.as_ref().map(|d| {
-            d.join(format!(
-                "uq-{}.json",
-                format!("{:?}", args.method).to_lowercase()
-            ))
-        })
-    });
-    if let Some(dir) = &args.out_dir {
-        super::input::create_out_dir("--out-dir", dir)?;
+    match args.action {
+        Some(Action::Plan { study, out }) => {
+            check_output_path("--out", &out)?;
+            let plan = study.plan()?;
+            write_atomic(&out, serde_json::to_string(&plan)?.as_bytes())?;
+            eprintln!("wrote {} points to {}", plan.points.len(), out.display());
+            Ok(())
+        }
+        Some(Action::Eval {
+            plan,
+            shard,
+            out,
+            checkpoint,
+        }) => {
+            let (i, n) = parse_shard(&shard).map_err(InputError)?;
+            check_output_path("--out", &out)?;
+            let plan: StudyPlan = read_json("plan file", &plan)?;
+            let part = eval_shard(&plan, i, n, checkpoint.as_deref())?;
+            write_atomic(&out, serde_json::to_string(&part)?.as_bytes())?;
+            eprintln!(
+                "shard {i}/{n}: {} points in {:.2} s",
+                part.values.len(),
+                part.wall_time_s
+            );
+            Ok(())
+        }
+        Some(Action::Merge { parts, json }) => {
+            if let Some(j) = &json {
+                check_output_path("--json", j)?;
+            }
+            let parts: Vec<ShardPart> = parts
+                .iter()
+                .map(|p| read_json("part file", p))
+                .collect::<Result<_>>()?;
+            let result = merge(&parts)?;
+            print!("{}", summary(&result));
+            if let Some(path) = json {
+                write_atomic(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
+            }
+            Ok(())
+        }
+        None => {
+            let json_path = args.json.clone().or_else(|| {
+                args.out_dir.as_ref().map(|d| {
+                    d.join(format!(
+                        "uq-{}.json",
+                        format!("{:?}", args.study.method).to_lowercase()
+                    ))
+                })
+            });
+            if let Some(dir) = &args.out_dir {
+                super::input::create_out_dir("--out-dir", dir)?;
+            }
+            if let Some(j) = &json_path {
+                check_output_path("--json", j)?;
+            }
+            let plan = args.study.plan()?;
+            let result = run_plan(&plan, args.checkpoint.as_deref())?;
+            print!("{}", summary(&result));
+            if let Some(path) = json_path {
+                write_atomic(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
+            }
+            Ok(())
+        }
     }
-    let opts = StudyOptions {
-        method: args.method,
-        order: args.order,
-        samples: args.samples,
-        seed: args.seed,
-        scrambles: args.scrambles,
-        allow_failures: args.allow_failures,
-        ..StudyOptions::default()
-    };
-    let result = run_study(&inputs, &base, &opts)?;
-    print!("{}", summary(&result));
-    if let Some(path) = json_path {
-        write_atomic(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
-    }
-    Ok(())
 }

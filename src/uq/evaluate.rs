@@ -1,7 +1,8 @@
 //! The deterministic analysis at many input points, in parallel, with a progress bar and
 //! explicit handling of points where it fails.
 
-use super::inputs::RandomInputs;
+use super::checkpoint::Checkpoint;
+use super::study::StudyPlan;
 use crate::critical::{
     BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed,
 };
@@ -11,6 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::path::Path;
 
 /// The critical speeds at one input point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -70,18 +72,20 @@ pub fn critical_speeds(params: &BogieParams, opts: &BranchOptions) -> Result<Cri
     })
 }
 
-/// Evaluates the critical speeds at the points `z` (standard normal coordinates of
-/// `inputs`), in parallel. Returns one entry per point (None where it failed) and the
-/// failures; unless `allow_failures`, any failure is an error naming the point.
-pub fn evaluate_points(
-    inputs: &RandomInputs,
-    base: &BogieParams,
-    z: &[Vec<f64>],
-    opts: &BranchOptions,
-    allow_failures: bool,
+/// Evaluates the critical speeds at the points of `plan` listed in `indices`, in
+/// parallel. Points already in the `checkpoint` directory are read, not recomputed;
+/// each newly finished point is recorded there atomically. Returns (index, value) for
+/// each requested point (None where it failed) and the failures; unless the plan allows
+/// failures, any failure is an error naming the point.
+pub fn evaluate_subset(
+    plan: &StudyPlan,
+    indices: &[usize],
     label: &str,
-) -> Result<(Vec<Option<CriticalSpeeds>>, Vec<NodeFailure>)> {
-    let bar = ProgressBar::new(z.len() as u64);
+    checkpoint: Option<&Path>,
+) -> Result<(Vec<(usize, Option<CriticalSpeeds>)>, Vec<NodeFailure>)> {
+    let inputs = &plan.inputs;
+    let store = checkpoint.map(|d| Checkpoint::open(d, plan)).transpose()?;
+    let bar = ProgressBar::new(indices.len() as u64);
     bar.set_style(
         ProgressStyle::with_template(
             "{msg} [{bar:30}] {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
@@ -90,25 +94,37 @@ pub fn evaluate_points(
         .progress_chars("=> "),
     );
     bar.set_message(label.to_string());
-    let results: Vec<std::result::Result<CriticalSpeeds, String>> = z
+    let results: Vec<(usize, std::result::Result<CriticalSpeeds, String>)> = indices
         .par_iter()
-        .map(|zi| {
+        .map(|&i| {
+            let zi = &plan.points[i];
+            if let Some(v) = store.as_ref().and_then(|s| s.load(i, zi)) {
+                bar.inc(1);
+                return (i, Ok(v));
+            }
             let r = inputs
-                .params_at(base, zi)
+                .params_at(&plan.base, zi)
                 .map_err(|e| anyhow::anyhow!(e))
-                .and_then(|p| critical_speeds(&p, opts))
+                .and_then(|p| critical_speeds(&p, &plan.options.branch))
+                .and_then(|v| {
+                    if let Some(s) = &store {
+                        s.store(i, zi, &v)?;
+                    }
+                    Ok(v)
+                })
                 .map_err(|e| format!("{e:#}"));
             bar.inc(1);
-            r
+            (i, r)
         })
         .collect();
     bar.finish_and_clear();
-    let mut values = Vec::with_capacity(z.len());
+    let mut values = Vec::with_capacity(indices.len());
     let mut failures = Vec::new();
-    for (index, (r, zi)) in results.into_iter().zip(z).enumerate() {
+    for (index, r) in results {
         match r {
-            Ok(v) => values.push(Some(v)),
+            Ok(v) => values.push((index, Some(v))),
             Err(reason) => {
+                let zi = &plan.points[index];
                 let params = inputs
                     .inputs
                     .iter()
@@ -121,15 +137,15 @@ pub fn evaluate_points(
                     params,
                     reason,
                 });
-                values.push(None);
+                values.push((index, None));
             }
         }
     }
-    if let Some(f) = failures.first().filter(|_| !allow_failures) {
+    if let Some(f) = failures.first().filter(|_| !plan.options.allow_failures) {
         anyhow::bail!(
             "{} of {} points failed; the first, point {} at {:?}: {} (rerun with --allow-failures to exclude failed points)",
             failures.len(),
-            z.len(),
+            indices.len(),
             f.index,
             f.params,
             f.reason

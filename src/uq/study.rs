@@ -5,7 +5,7 @@
 use super::chaos::Chaos;
 use super::cubature::{Cubature, sparse_grid, tensor_rule};
 use super::estimators::sample_stats;
-use super::evaluate::{CriticalSpeeds, NodeFailure, evaluate_points};
+use super::evaluate::{CriticalSpeeds, NodeFailure, evaluate_subset};
 use super::inputs::RandomInputs;
 use super::multi_index::{tensor, total_degree};
 use super::sampling::{monte_carlo, random_shift, sobol_normal};
@@ -229,53 +229,40 @@ fn surviving(rule: &Cubature, v: &[Option<CriticalSpeeds>]) -> (Cubature, Vec<Cr
     (c, vals)
 }
 
-/// Runs a study of the critical speeds under `inputs` around the parameters `base`.
-pub fn run_study(
+/// The points of a study and everything needed to combine their values: the unit of
+/// work that checkpointing, sharding and merging pass around.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyPlan {
+    /// The settings.
+    pub options: StudyOptions,
+    /// The uncertain inputs.
+    pub inputs: RandomInputs,
+    /// The parameters around which they vary.
+    pub base: BogieParams,
+    /// The points (standard normal coordinates), in evaluation order.
+    pub points: Vec<Vec<f64>>,
+    /// Their weights (cubature weights, or 1/M).
+    pub weights: Vec<f64>,
+    /// Index ranges [start, end) of the randomized-QMC replicates (one range otherwise).
+    pub groups: Vec<(usize, usize)>,
+}
+
+/// The points of a study.
+pub fn plan_study(
     inputs: &RandomInputs,
     base: &BogieParams,
     opts: &StudyOptions,
-) -> Result<StudyResult> {
-    let start = Instant::now();
+) -> Result<StudyPlan> {
     let d = inputs.dim();
-    let names = inputs.names();
-    let label = format!("{:?} {}", opts.method, names.join(","));
-    let eval = |z: &[Vec<f64>]| {
-        evaluate_points(inputs, base, z, &opts.branch, opts.allow_failures, &label)
-    };
-    let (v_l, v_nl, nodes, failures, chaos, order, samples, evaluations) = match opts.method {
+    let (points, weights, groups) = match opts.method {
         Method::Scm | Method::Sparse => {
-            let (rule, basis) = if opts.method == Method::Scm {
-                (tensor_rule(d, opts.order + 1), tensor(d, opts.order))
+            let rule = if opts.method == Method::Scm {
+                tensor_rule(d, opts.order + 1)
             } else {
-                (sparse_grid(d, opts.order), total_degree(d, opts.order))
+                sparse_grid(d, opts.order)
             };
-            let (values, failures) = eval(&rule.nodes)?;
-            let nodes = records(inputs, &rule.nodes, &rule.weights, &values);
-            let (rule_ok, vals) = surviving(&rule, &values);
-            if vals.is_empty() {
-                bail!("every collocation node failed");
-            }
-            let cl = Chaos::project(
-                &rule_ok,
-                &vals.iter().map(|v| v.v_linear).collect::<Vec<_>>(),
-                basis.clone(),
-            );
-            let cn = Chaos::project(
-                &rule_ok,
-                &vals.iter().map(|v| v.v_nonlinear).collect::<Vec<_>>(),
-                basis,
-            );
-            let (ml, mn) = (spectral_moments(&cl, &names), spectral_moments(&cn, &names));
-            (
-                ml,
-                mn,
-                nodes,
-                failures,
-                Some([cl, cn]),
-                Some(opts.order),
-                None,
-                rule.nodes.len(),
-            )
+            let n = rule.nodes.len();
+            (rule.nodes, rule.weights, vec![(0, n)])
         }
         Method::Mc | Method::Qmc => {
             if opts.samples < 2 {
@@ -296,16 +283,71 @@ pub fn run_study(
                     }
                     _ => sobol_normal(d, opts.samples, None),
                 };
-                groups.push(all_z.len()..all_z.len() + z.len());
+                groups.push((all_z.len(), all_z.len() + z.len()));
                 all_z.extend(z);
             }
-            let (values, failures) = eval(&all_z)?;
             let w = vec![1.0 / all_z.len() as f64; all_z.len()];
-            let nodes = records(inputs, &all_z, &w, &values);
+            (all_z, w, groups)
+        }
+    };
+    Ok(StudyPlan {
+        options: opts.clone(),
+        inputs: inputs.clone(),
+        base: base.clone(),
+        points,
+        weights,
+        groups,
+    })
+}
+
+/// Combines the values at the plan's points (None where a point failed) into the result.
+pub fn assemble(
+    plan: &StudyPlan,
+    values: &[Option<CriticalSpeeds>],
+    failures: Vec<NodeFailure>,
+    wall_time_s: f64,
+) -> Result<StudyResult> {
+    let opts = &plan.options;
+    let inputs = &plan.inputs;
+    let names = inputs.names();
+    let d = inputs.dim();
+    if values.len() != plan.points.len() {
+        bail!("{} values for {} points", values.len(), plan.points.len());
+    }
+    let nodes = records(inputs, &plan.points, &plan.weights, values);
+    let (v_l, v_nl, chaos, order, samples) = match opts.method {
+        Method::Scm | Method::Sparse => {
+            let basis = if opts.method == Method::Scm {
+                tensor(d, opts.order)
+            } else {
+                total_degree(d, opts.order)
+            };
+            let rule = Cubature {
+                nodes: plan.points.clone(),
+                weights: plan.weights.clone(),
+            };
+            let (rule_ok, vals) = surviving(&rule, values);
+            if vals.is_empty() {
+                bail!("every collocation node failed");
+            }
+            let cl = Chaos::project(
+                &rule_ok,
+                &vals.iter().map(|v| v.v_linear).collect::<Vec<_>>(),
+                basis.clone(),
+            );
+            let cn = Chaos::project(
+                &rule_ok,
+                &vals.iter().map(|v| v.v_nonlinear).collect::<Vec<_>>(),
+                basis,
+            );
+            let (ml, mn) = (spectral_moments(&cl, &names), spectral_moments(&cn, &names));
+            (ml, mn, Some([cl, cn]), Some(opts.order), None)
+        }
+        Method::Mc | Method::Qmc => {
             let pick = |f: fn(&CriticalSpeeds) -> f64| -> Vec<Vec<f64>> {
-                groups
+                plan.groups
                     .iter()
-                    .map(|g| values[g.clone()].iter().flatten().map(f).collect())
+                    .map(|&(a, b)| values[a..b].iter().flatten().map(f).collect())
                     .collect()
             };
             let (gl, gn) = (pick(|v| v.v_linear), pick(|v| v.v_nonlinear));
@@ -317,16 +359,7 @@ pub fn run_study(
             } else {
                 (sample_moments(&gl.concat()), sample_moments(&gn.concat()))
             };
-            (
-                ml,
-                mn,
-                nodes,
-                failures,
-                None,
-                None,
-                Some(opts.samples),
-                all_z.len(),
-            )
+            (ml, mn, None, None, Some(opts.samples))
         }
     };
     Ok(StudyResult {
@@ -335,12 +368,38 @@ pub fn run_study(
         inputs: inputs.clone(),
         order,
         samples,
-        evaluations,
-        wall_time_s: start.elapsed().as_secs_f64(),
+        evaluations: plan.points.len(),
+        wall_time_s,
         v_linear: v_l,
         v_nonlinear: v_nl,
         nodes,
         failures,
         chaos,
     })
+}
+
+/// Evaluates a plan (resuming from `checkpoint` if given) and assembles the result.
+pub fn run_plan(plan: &StudyPlan, checkpoint: Option<&std::path::Path>) -> Result<StudyResult> {
+    let start = Instant::now();
+    let label = format!(
+        "{:?} {}",
+        plan.options.method,
+        plan.inputs.names().join(",")
+    );
+    let all: Vec<usize> = (0..plan.points.len()).collect();
+    let (values, failures) = evaluate_subset(plan, &all, &label, checkpoint)?;
+    let mut full = vec![None; plan.points.len()];
+    for (i, v) in values {
+        full[i] = v;
+    }
+    assemble(plan, &full, failures, start.elapsed().as_secs_f64())
+}
+
+/// Runs a study of the critical speeds under `inputs` around the parameters `base`.
+pub fn run_study(
+    inputs: &RandomInputs,
+    base: &BogieParams,
+    opts: &StudyOptions,
+) -> Result<StudyResult> {
+    run_plan(&plan_study(inputs, base, opts)?, None)
 }

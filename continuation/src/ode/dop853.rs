@@ -34,7 +34,7 @@ impl Default for IntegratorOptions {
             rtol: 1e-10,
             atol: 1e-12,
             h_init: 0.0,
-            h_max: f64::INFINITY,
+            h_max: f64::MAX,
             max_steps: 200_000,
             fixed_step: false,
             error_components: 0,

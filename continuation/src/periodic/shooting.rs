@@ -54,7 +54,7 @@ impl Default for ShootingOptions {
             state_scales: Vec::new(),
             period_scale: 1.0,
             period_ratio_guard: 2.0,
-            state_guard: f64::INFINITY,
+            state_guard: f64::MAX,
             extent_samples: 256,
         }
     }
