@@ -23,6 +23,9 @@ pub struct CriticalSpeeds {
     pub v_nonlinear: f64,
 }
 
+/// A point's index with its critical speeds (None where the analysis failed).
+pub type IndexedValue = (usize, Option<CriticalSpeeds>);
+
 /// A point where the analysis failed even after a retry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NodeFailure {
@@ -82,7 +85,7 @@ pub fn evaluate_subset(
     indices: &[usize],
     label: &str,
     checkpoint: Option<&Path>,
-) -> Result<(Vec<(usize, Option<CriticalSpeeds>)>, Vec<NodeFailure>)> {
+) -> Result<(Vec<IndexedValue>, Vec<NodeFailure>)> {
     let inputs = &plan.inputs;
     let store = checkpoint.map(|d| Checkpoint::open(d, plan)).transpose()?;
     let bar = ProgressBar::new(indices.len() as u64);

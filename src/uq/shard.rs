@@ -3,7 +3,7 @@
 //! same result as one run (every value and key, except the wall time, which is the sum of
 //! the parts').
 
-use super::evaluate::{CriticalSpeeds, NodeFailure, evaluate_subset};
+use super::evaluate::{IndexedValue, NodeFailure, evaluate_subset};
 use super::study::{StudyPlan, StudyResult, assemble};
 use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
@@ -22,7 +22,7 @@ pub struct ShardPart {
     /// The number of shards.
     pub shards: usize,
     /// (point index, value or None where it failed).
-    pub values: Vec<(usize, Option<CriticalSpeeds>)>,
+    pub values: Vec<IndexedValue>,
     /// The failed points.
     pub failures: Vec<NodeFailure>,
     /// Wall time of this shard [s].
