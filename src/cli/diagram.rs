@@ -1,7 +1,7 @@
 //! `bifur diagram`: the paper's Fig. 2 as SVG, with the numbers as JSON.
 
 use super::ParamArgs;
-use super::input::{InputError, positive};
+use super::input::{InputError, check_output_path, positive};
 use crate::critical::BranchOptions;
 use crate::diagram::diagram;
 use crate::output::write_atomic;
@@ -52,6 +52,10 @@ pub fn run(args: Args) -> Result<()> {
     let v_max = positive("--v-max", args.v_max)?;
     if v_min >= v_max {
         return Err(InputError(format!("--v-min {v_min} must be below --v-max {v_max}")).into());
+    }
+    check_output_path("--out", &args.out)?;
+    if let Some(j) = &args.json {
+        check_output_path("--json", j)?;
     }
     let mut opts = BranchOptions::default();
     opts.shooting.segments = super::input::segments(args.segments)?;

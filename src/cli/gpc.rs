@@ -1,7 +1,7 @@
 //! `bifur gpc`: the time-dependent problem of the paper's Fig. 3.
 
 use super::ParamArgs;
-use super::input::{InputError, parse_vector, positive};
+use super::input::{InputError, check_output_path, parse_vector, positive};
 use crate::output::write_atomic;
 use crate::plot::fig3::fig3_svg;
 use crate::uq::inputs::Preset;
@@ -97,6 +97,11 @@ pub fn run(args: Args) -> Result<()> {
             opts.dt, opts.t_end
         ))
         .into());
+    }
+    for (flag, path) in [("--out", &args.out), ("--json", &args.json)] {
+        if let Some(p) = path {
+            check_output_path(flag, p)?;
+        }
     }
     let r = transient(&inputs, &base, &opts)?;
     println!(

@@ -1,7 +1,7 @@
 //! `bifur ramp`: the paper's ramping method, as a baseline and a cross-check.
 
 use super::ParamArgs;
-use super::input::{InputError, positive};
+use super::input::{InputError, check_output_path, positive};
 use crate::output::write_atomic;
 use crate::ramp::{RampOptions, ramp};
 use anyhow::Result;
@@ -52,6 +52,9 @@ pub fn run(args: Args) -> Result<()> {
             opts.v_start, opts.v_floor
         ))
         .into());
+    }
+    if let Some(c) = &args.csv {
+        check_output_path("--csv", c)?;
     }
     let r = ramp(&params, &opts)?;
     if let Some(path) = &args.csv {

@@ -1,7 +1,7 @@
 //! `bifur simulate`: a time series of q1 and q2 at constant speed.
 
 use super::ParamArgs;
-use super::input::{InputError, parse_vector, positive};
+use super::input::{InputError, check_output_path, parse_vector, positive};
 use crate::output::write_atomic;
 use crate::plot::timeseries::timeseries_svg;
 use crate::simulate::simulate;
@@ -60,6 +60,11 @@ pub fn run(args: Args) -> Result<()> {
         .into());
     }
     let x0 = parse_vector::<4>("--x0", &args.x0)?;
+    for (flag, path) in [("--csv", &args.csv), ("--out", &args.out)] {
+        if let Some(p) = path {
+            check_output_path(flag, p)?;
+        }
+    }
     let ts = simulate(&params, v, x0, t_end, dt)?;
     if let Some(path) = &args.csv {
         write_atomic(path, ts.to_csv().as_bytes())?;

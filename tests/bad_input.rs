@@ -1,0 +1,168 @@
+//! The table of bad inputs: each one gives a single line on stderr naming the bad value,
+//! exit code 2, no panic, and no output file left behind.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bifur-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
+    let write = |name: &str, text: &str| {
+        let p = tmp(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let malformed = write("malformed.toml", "k4 = [1, 2\n");
+    let unknown = write("unknown.toml", "k44 = 1.0\n");
+    let string = write("string.toml", "k4 = \"stiff\"\n");
+    let zero_var = write("zero_var.toml", "[k6]\nmean = 2.7e6\nvariance = 0\n");
+    let neg_var = write("neg_var.toml", "[k4]\nmean = 1.8e5\nvariance = -5\n");
+    let out = tmp("out.svg").to_string_lossy().into_owned();
+    let json = tmp("out.json").to_string_lossy().into_owned();
+    let bad_dir = "/nonexistent-dir/x.svg";
+    let table: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["critical", "--set", "k7=1"], "k7"),
+        (vec!["critical", "--set", "k4=abc"], "abc"),
+        (vec!["critical", "--set", "k4=inf"], "inf"),
+        (vec!["critical", "--set", "k4=NaN"], "NaN"),
+        (vec!["critical", "--set", "m=-4963"], "m = -4963"),
+        (vec!["critical", "--set", "I=0"], "I = 0"),
+        (vec!["critical", "--set", "k6=-1"], "k6 = -1"),
+        (vec!["critical", "--set", "b=0.02"], "b = 0.02"),
+        (vec!["critical", "--set", "k4"], "k4"),
+        (vec!["critical", "--params", &malformed], "malformed"),
+        (vec!["critical", "--params", &unknown], "k44"),
+        (vec!["critical", "--params", &string], "k4"),
+        (
+            vec!["critical", "--params", "/nonexistent/p.toml"],
+            "/nonexistent/p.toml",
+        ),
+        (vec!["critical", "--segments", "0"], "--segments 0"),
+        (vec!["critical", "--segments", "65"], "--segments 65"),
+        (
+            vec!["simulate", "--v", "0", "--t-end", "1", "--out", &out],
+            "--v 0",
+        ),
+        (
+            vec!["simulate", "--v", "-5", "--t-end", "1", "--out", &out],
+            "-5",
+        ),
+        (vec!["simulate", "--v", "abc", "--t-end", "1"], "abc"),
+        (
+            vec!["simulate", "--v", "60", "--t-end", "0", "--out", &out],
+            "--t-end 0",
+        ),
+        (
+            vec!["simulate", "--v", "60", "--t-end", "1", "--x0", "1,2"],
+            "--x0",
+        ),
+        (
+            vec!["simulate", "--v", "60", "--t-end", "1", "--x0", "0,0,x,0"],
+            "'x'",
+        ),
+        (
+            vec!["simulate", "--v", "60", "--t-end", "1", "--dt", "2"],
+            "--dt 2",
+        ),
+        (
+            vec!["simulate", "--v", "60", "--t-end", "1", "--out", bad_dir],
+            bad_dir,
+        ),
+        (
+            vec!["diagram", "--v-min", "80", "--v-max", "50", "--out", &out],
+            "--v-min 80",
+        ),
+        (vec!["diagram", "--v-min", "-1", "--out", &out], "-1"),
+        (vec!["diagram", "--out", bad_dir], bad_dir),
+        (
+            vec![
+                "diagram",
+                "--out",
+                &out,
+                "--json",
+                "/nonexistent-dir/f.json",
+            ],
+            "/nonexistent-dir/f.json",
+        ),
+        (vec!["ramp", "--rate", "0"], "--rate 0"),
+        (vec!["ramp", "--threshold", "nan"], "--threshold"),
+        (vec!["ramp", "--v-start", "0.5"], "--v-start 0.5"),
+        (vec!["uq", "--order", "0", "--json", &json], "--order 0"),
+        (vec!["uq", "--order", "99"], "--order 99"),
+        (
+            vec!["uq", "--method", "mc", "--samples", "0"],
+            "--samples 0",
+        ),
+        (
+            vec!["uq", "--method", "mc", "--samples", "1"],
+            "--samples 1",
+        ),
+        (vec!["uq", "--method", "bogus"], "bogus"),
+        (vec!["uq", "--uncertain", "k6,m"], "'m'"),
+        (vec!["uq", "--inputs", &zero_var], "variance of k6 = 0"),
+        (vec!["uq", "--inputs", &neg_var], "variance of k4 = -5"),
+        (vec!["uq", "--params", "k6,k4"], "--uncertain k6,k4"),
+        (
+            vec!["uq", "--json", "/nonexistent-dir/uq.json"],
+            "/nonexistent-dir/uq.json",
+        ),
+        (
+            vec![
+                "uq",
+                "eval",
+                "--plan",
+                "/nonexistent/plan.json",
+                "--shard",
+                "1/2",
+                "--out",
+                &json,
+            ],
+            "/nonexistent/plan.json",
+        ),
+        (
+            vec![
+                "uq", "eval", "--plan", &malformed, "--shard", "3/2", "--out", &json,
+            ],
+            "--shard '3/2'",
+        ),
+        (
+            vec!["uq", "merge", "/nonexistent/part-1.json"],
+            "/nonexistent/part-1.json",
+        ),
+        (vec!["table1", "--mc-samples", "0"], "--mc-samples 0"),
+        (vec!["gpc", "--order", "0", "--out", &out], "--order 0"),
+        (vec!["gpc", "--v", "-1", "--json", &json], "-1"),
+        (vec!["frobnicate"], "frobnicate"),
+    ];
+    assert!(table.len() >= 30);
+    for (args, must_name) in &table {
+        let _ = std::fs::remove_file(&out);
+        let _ = std::fs::remove_file(&json);
+        let o = Command::new(env!("CARGO_BIN_EXE_bifur"))
+            .args(args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr.trim_end().lines().count(),
+            1,
+            "{args:?}: not one line:\n{stderr}"
+        );
+        assert!(
+            stderr.contains(must_name),
+            "{args:?}: '{}' does not name '{must_name}'",
+            stderr.trim_end()
+        );
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert!(
+            !PathBuf::from(&out).exists() && !PathBuf::from(&json).exists(),
+            "{args:?} left an output file"
+        );
+    }
+}
