@@ -2,7 +2,7 @@
 //! Hopf and fold points marked and labelled with their speeds; an optional ramping
 //! trajectory in grey.
 
-use super::{LABEL_FONT, TICK_FONT, TITLE_FONT};
+use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_mesh};
 use crate::diagram::Diagram;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -79,15 +79,7 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
             .y_label_area_size(70)
             .build_cartesian_2d(d.v_min..d.v_max, -0.02 * a_max..a_max)
             .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("speed v [m/s]")
-            .y_desc("amplitude max |q1| [mm]")
-            .label_style(("sans-serif", TICK_FONT))
-            .axis_desc_style(("sans-serif", LABEL_FONT))
-            .light_line_style(RGBColor(238, 238, 238))
-            .draw()
-            .map_err(e)?;
+        draw_mesh(&mut chart, "speed v [m/s]", "amplitude max |q1| [mm]")?;
 
         if let Some(r) = &d.ramp {
             chart

@@ -2,7 +2,7 @@
 //! against the gPC variance; (right) the gPC mean of q1(t) with a +- one standard
 //! deviation band, and the collocation mean overlaid.
 
-use super::{LABEL_FONT, TICK_FONT, TITLE_FONT};
+use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh};
 use crate::uq::transient::TransientResult;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -87,14 +87,7 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
             .map_err(e)?
             .label("gPC (Galerkin)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", TICK_FONT))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(e)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
 
         // right: mean +- std in mm
         let to_mm = 1e3;
@@ -123,15 +116,7 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..t_end, -amax..amax)
             .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("time t [s]")
-            .y_desc("q1 [mm]")
-            .label_style(("sans-serif", TICK_FONT))
-            .axis_desc_style(("sans-serif", LABEL_FONT))
-            .light_line_style(RGBColor(238, 238, 238))
-            .draw()
-            .map_err(e)?;
+        draw_mesh(&mut chart, "time t [s]", "q1 [mm]")?;
         let band: Vec<(f64, f64)> =
             r.t.iter()
                 .copied()
@@ -161,14 +146,7 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
             .map_err(e)?
             .label(format!("collocation mean, {} nodes", r.scm.solves))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SCM.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", TICK_FONT))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(e)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(e)?;
     }
     Ok(svg)

@@ -2,7 +2,7 @@
 //! estimate and its 95 % band (left), and histograms of direct Monte Carlo values against
 //! surrogate samples (right).
 
-use super::{LABEL_FONT, TICK_FONT, TITLE_FONT};
+use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend};
 use crate::uq::figures::UqFigure;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -106,14 +106,7 @@ pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
                 .map_err(e)?
                 .label("SCM")
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, SCM.filled()));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font(("sans-serif", TICK_FONT))
-                .background_style(WHITE.mix(0.9))
-                .border_style(RGBColor(180, 180, 180))
-                .draw()
-                .map_err(e)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
 
         let h = &f.histograms;
@@ -163,14 +156,7 @@ pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
                 h.surrogate_samples as f64
             ))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SURR.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", TICK_FONT))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(e)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(e)?;
     }
     Ok(svg)
