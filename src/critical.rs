@@ -7,7 +7,7 @@
 use crate::model::{Bogie, BogieParams};
 use anyhow::{Context, Result};
 use continuation::branch::{
-    Branch, BranchPoint, ContinuationParams, SpecialKind, StopReason, continuation,
+    Branch, BranchPoint, ContinuationParams, SpecialKind, Spectrum, StopReason, continuation,
 };
 use continuation::periodic::{
     HopfBranchStart, HopfKind, PeriodicOrbitProblem, ShootingOptions, orbit_near_hopf,
@@ -195,15 +195,22 @@ pub fn bogie_orbit_problem(
     )?)
 }
 
+/// The orbit data of a branch point or special point; `spectrum` (the multipliers the
+/// continuation already computed there) avoids integrating the orbit's variational
+/// equations again.
 fn hunting_orbit(
     problem: &mut PeriodicOrbitProblem<Bogie>,
     u: &[f64],
     v: f64,
+    spectrum: Option<&Spectrum>,
     newton_iterations: usize,
     step_size: f64,
 ) -> Result<HuntingOrbit> {
     let u = DVector::from_column_slice(u);
-    let orbit = problem.orbit(&u, v)?;
+    let orbit = match spectrum {
+        Some(s) => problem.orbit_with_multipliers(&u, v, s.values.clone())?,
+        None => problem.orbit(&u, v)?,
+    };
     Ok(HuntingOrbit {
         v,
         period: orbit.period,
@@ -285,6 +292,7 @@ pub fn hunting_branch(
             &mut problem,
             &pt.u,
             pt.p,
+            pt.spectrum.as_ref(),
             pt.newton_iterations,
             pt.step_size,
         )?);
@@ -294,7 +302,14 @@ pub fn hunting_branch(
     let mut other = Vec::new();
     for sp in &branch.special_points {
         if sp.kind == SpecialKind::Fold {
-            folds.push(hunting_orbit(&mut problem, &sp.u, sp.p, 0, 0.0)?);
+            folds.push(hunting_orbit(
+                &mut problem,
+                &sp.u,
+                sp.p,
+                sp.spectrum.as_ref(),
+                0,
+                0.0,
+            )?);
             fold_after.push(sp.after);
         } else {
             other.push((sp.kind, sp.p));
@@ -387,7 +402,7 @@ pub fn nonlinear_critical_speed(
             branch.points.last().map_or(f64::NAN, |o| o.p)
         );
     };
-    let fold = hunting_orbit(&mut problem, &sp.u, sp.p, 0, 0.0)?;
+    let fold = hunting_orbit(&mut problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?;
     Ok(NonlinearCritical {
         v_nonlinear: fold.v,
         fold_period: fold.period,

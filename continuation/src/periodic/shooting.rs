@@ -315,6 +315,17 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     /// The orbit at a solution (u, p) as plain data.
     pub fn orbit(&mut self, u: &DVector<f64>, p: f64) -> Result<PeriodicOrbit> {
         let multipliers = self.multipliers(u, p)?;
+        self.orbit_with_multipliers(u, p, multipliers)
+    }
+
+    /// The orbit as plain data, from multipliers already computed (e.g. the spectrum of a
+    /// branch point), which saves integrating the variational equations again.
+    pub fn orbit_with_multipliers(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        multipliers: Vec<Complex<f64>>,
+    ) -> Result<PeriodicOrbit> {
         let spectrum = Spectrum {
             kind: SpectrumKind::Multipliers,
             values: multipliers.clone(),
