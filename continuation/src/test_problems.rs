@@ -76,6 +76,36 @@ impl VectorField for HopfNormalForm {
     }
 }
 
+/// The Rossler system x' = -y - z, y' = x + a y, z' = b + z (x - c) with parameter p = c.
+/// With a = b = 0.2 its stable periodic orbit goes through the first period doubling of
+/// its cascade near c = 2.83 (the classic route to the Rossler attractor).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rossler {
+    /// The constant a.
+    pub a: f64,
+    /// The constant b.
+    pub b: f64,
+}
+
+impl VectorField for Rossler {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn eval(&self, x: &[f64], c: f64, f: &mut [f64]) {
+        f[0] = -x[1] - x[2];
+        f[1] = x[0] + self.a * x[1];
+        f[2] = self.b + x[2] * (x[0] - c);
+    }
+    fn jacobian(&self, x: &[f64], c: f64, j: &mut DMatrix<f64>) {
+        j.copy_from_slice(&[0.0, 1.0, x[2], -1.0, self.a, 0.0, -1.0, 0.0, x[0] - c]);
+    }
+    fn dfdp(&self, x: &[f64], _c: f64, fp: &mut [f64]) {
+        fp[0] = 0.0;
+        fp[1] = 0.0;
+        fp[2] = -x[2];
+    }
+}
+
 /// The linear system x' = (A + p B) x: its flow is the matrix exponential.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearSystem {

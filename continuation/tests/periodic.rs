@@ -155,3 +155,99 @@ fn symmetric_and_multiple_shooting_agree() {
         );
     }
 }
+
+/// A period doubling on a real system: the Rossler orbit (a = b = 0.2) continued in c
+/// from 2.5 loses stability through a multiplier at -1 near c = 2.83, the first
+/// period doubling of its cascade (the literature gives c ~ 2.832; we accept 2.80-2.86,
+/// since the value is quoted to three digits only), and the located point has a
+/// multiplier at -1.
+#[test]
+fn rossler_period_doubling_is_detected_and_located() {
+    use continuation::branch::SpecialKind;
+    use continuation::test_problems::Rossler;
+    use continuation::{Crossing, Dop853, IntegratorOptions, flow};
+    let sys = Rossler { a: 0.2, b: 0.2 };
+    let c0 = 2.5;
+    let mut integ = Dop853::new(IntegratorOptions::with_tolerances(1e-11, 1e-13));
+    // settle on the attracting orbit, then time two crossings of y = 0 for a period guess
+    let x = flow(&sys, &[1.0, 1.0, 0.0], c0, 300.0, &mut integ).unwrap();
+    let mut ode = continuation::flow::FieldOde { field: sys, p: c0 };
+    let first = integ
+        .integrate_until(
+            &mut ode,
+            0.0,
+            &x,
+            50.0,
+            |_, y| y[1],
+            Crossing::Rising,
+            1e-13,
+        )
+        .unwrap()
+        .unwrap();
+    let second = integ
+        .integrate_until(
+            &mut ode,
+            first.t,
+            &first.y,
+            first.t + 50.0,
+            |_, y| y[1],
+            Crossing::Rising,
+            1e-13,
+        )
+        .unwrap()
+        .unwrap();
+    let period = second.t - first.t;
+    let mut prob = PeriodicOrbitProblem::new(
+        sys,
+        ShootingOptions {
+            segments: 2,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    let mut u = prob.initial_unknowns(&first.y, period, c0).unwrap();
+    prob.solve(&mut u, c0, &NewtonOptions::default()).unwrap();
+    let params = ContinuationParams {
+        ds: 0.02,
+        ds_max: 0.05,
+        p_max: 3.0,
+        max_steps: 300,
+        ..Default::default()
+    };
+    let branch = continuation(&mut prob, &u, c0, None, params, &mut |_| {}).unwrap();
+    let pd: Vec<_> = branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::PeriodDoubling)
+        .collect();
+    assert_eq!(
+        pd.len(),
+        1,
+        "{:?}",
+        branch
+            .special_points
+            .iter()
+            .map(|s| (s.kind, s.p))
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        pd[0].p > 2.80 && pd[0].p < 2.86,
+        "period doubling at c = {}",
+        pd[0].p
+    );
+    let m = &pd[0].spectrum.as_ref().unwrap().values;
+    assert!(
+        m.iter()
+            .any(|z| (z.re + 1.0).abs() < 1e-6 && z.im.abs() < 1e-6),
+        "{m:?}"
+    );
+    assert!(
+        branch.points[0].stable == Some(true)
+            && branch.points.last().unwrap().stable == Some(false)
+    );
+    eprintln!(
+        "Rossler period doubling at c = {:.10} (uncertainty {:.1e})",
+        pd[0].p, pd[0].p_uncertainty
+    );
+}

@@ -39,8 +39,8 @@ pub struct EventHit {
 
 impl Dop853 {
     /// Integrates from (t0, y0) toward `t_max` and stops at the first crossing of zero by
-    /// `g(t, y)` in the direction `crossing`. A start exactly on the zero set does not
-    /// count. Returns `None` if no crossing happens before `t_max`. The event time is
+    /// `g(t, y)` in the direction `crossing`. A start on the zero set (up to round-off,
+    /// as when restarting from a previous event) does not count. Returns `None` if no crossing happens before `t_max`. The event time is
     /// located to `t_tol` (absolute) on the dense output.
     #[allow(clippy::too_many_arguments)]
     pub fn integrate_until<O, G>(
@@ -76,6 +76,12 @@ impl Dop853 {
                     g_new,
                     t_tol,
                 )?;
+                // A start on the zero set up to round-off (g(t0) ~ 1e-16 of either sign,
+                // e.g. when restarting from the previous event) is not a crossing.
+                if (t_event - t0).abs() <= 2.0 * t_tol + 8.0 * f64::EPSILON * t0.abs() {
+                    g_prev = g_new;
+                    continue;
+                }
                 self.dense(ode, t_event, &mut buf);
                 return Ok(Some(EventHit { t: t_event, y: buf }));
             }
@@ -149,6 +155,20 @@ mod tests {
             .unwrap()
             .unwrap();
         assert!((sec.t - pi).abs() < 1e-11);
+        // restarting from an event (g there is round-off, not 0) finds the next one
+        let again = s
+            .integrate_until(
+                &mut Oscillator,
+                up.t,
+                &up.y,
+                20.0,
+                |_, y| y[0],
+                Crossing::Rising,
+                1e-14,
+            )
+            .unwrap()
+            .unwrap();
+        assert!((again.t - 3.5 * pi).abs() < 1e-10, "{}", again.t);
     }
 
     /// y' = -y from 1 falls below 0.5 at t = ln 2 (a threshold crossing).
