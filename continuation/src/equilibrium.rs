@@ -1,11 +1,12 @@
 //! Equilibria f(x, p) = 0 by Newton's method, and their linear stability from the
 //! eigenvalues of the Jacobian.
 
+use crate::branch::{ContinuationProblem, Spectrum, SpectrumKind};
 use crate::eigen::eigenvalues;
 use crate::error::Result;
 use crate::newton::{NewtonOptions, newton};
 use crate::system::VectorField;
-use nalgebra::{Complex, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// An equilibrium with its spectrum.
@@ -65,10 +66,122 @@ pub fn solve_equilibrium<F: VectorField>(
     })
 }
 
+/// The equilibria of a vector field as a continuation problem: R(x, p) = f(x, p), with
+/// the eigenvalues of df/dx as the spectrum, so that continuation detects and locates
+/// folds and Hopf points along the branch.
+#[derive(Debug, Clone)]
+pub struct EquilibriumProblem<F> {
+    /// The vector field.
+    pub field: F,
+}
+
+impl<F: VectorField> ContinuationProblem for EquilibriumProblem<F> {
+    fn dim(&self) -> usize {
+        self.field.dim()
+    }
+
+    fn residual_jacobian(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<()> {
+        let n = self.field.dim();
+        let mut dfdx = DMatrix::zeros(n, n);
+        let mut fp = vec![0.0; n];
+        self.field
+            .eval_with_derivatives(u.as_slice(), p, r.as_mut_slice(), &mut dfdx, &mut fp);
+        jac.view_mut((0, 0), (n, n)).copy_from(&dfdx);
+        for (i, v) in fp.iter().enumerate() {
+            jac[(i, n)] = *v;
+        }
+        Ok(())
+    }
+
+    fn spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Option<Spectrum>> {
+        let j = self.field.jacobian_mat(u.as_slice(), p);
+        Ok(Some(Spectrum {
+            kind: SpectrumKind::Eigenvalues,
+            values: eigenvalues(&j)?,
+        }))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::test_problems::Brusselator;
+
+    /// Continuing the Brusselator's equilibrium in b finds its Hopf point b = 1 + a^2.
+    #[test]
+    fn continuation_of_equilibria_locates_the_hopf_point() {
+        use crate::branch::{ContinuationParams, SpecialKind, continuation};
+        let a = 1.5;
+        let mut prob = EquilibriumProblem {
+            field: Brusselator { a },
+        };
+        let u0 = DVector::from_vec(vec![a, 1.0 / a]);
+        let params = ContinuationParams {
+            ds: 0.1,
+            ds_max: 0.3,
+            p_max: 5.0,
+            ..Default::default()
+        };
+        let b = continuation(&mut prob, &u0, 1.0, None, params, &mut |_| {}).unwrap();
+        let hopf: Vec<_> = b
+            .special_points
+            .iter()
+            .filter(|s| s.kind == SpecialKind::Hopf)
+            .collect();
+        assert_eq!(hopf.len(), 1);
+        assert!(
+            (hopf[0].p - (1.0 + a * a)).abs() < 1e-10 * (1.0 + a * a),
+            "{}",
+            hopf[0].p
+        );
+    }
+
+    /// x' = p - 1 - x^2 has equilibria x = +-sqrt(p - 1) meeting in a fold at p = 1.
+    #[test]
+    fn continuation_of_equilibria_locates_the_fold() {
+        use crate::branch::{ContinuationParams, SpecialKind, continuation};
+        struct Saddle;
+        impl VectorField for Saddle {
+            fn dim(&self) -> usize {
+                1
+            }
+            fn eval(&self, x: &[f64], p: f64, f: &mut [f64]) {
+                f[0] = p - 1.0 - x[0] * x[0];
+            }
+            fn jacobian(&self, x: &[f64], _p: f64, j: &mut DMatrix<f64>) {
+                j[(0, 0)] = -2.0 * x[0];
+            }
+            fn dfdp(&self, _x: &[f64], _p: f64, fp: &mut [f64]) {
+                fp[0] = 1.0;
+            }
+        }
+        let mut prob = EquilibriumProblem { field: Saddle };
+        let u0 = DVector::from_vec(vec![1.0]);
+        let params = ContinuationParams {
+            ds: 0.1,
+            p_min: 0.5,
+            p_max: 3.0,
+            ..Default::default()
+        };
+        let dir = DVector::from_vec(vec![-1.0, 0.0]);
+        let b = continuation(&mut prob, &u0, 2.0, Some(&dir), params, &mut |_| {}).unwrap();
+        let fold: Vec<_> = b
+            .special_points
+            .iter()
+            .filter(|s| s.kind == SpecialKind::Fold)
+            .collect();
+        assert_eq!(fold.len(), 1);
+        assert!((fold[0].p - 1.0).abs() < 1e-10, "{}", fold[0].p);
+        // stable (x > 0, eigenvalue -2x) before the fold, unstable after
+        assert_eq!(b.points[0].stable, Some(true));
+        assert_eq!(b.points.last().unwrap().stable, Some(false));
+    }
 
     /// The Brusselator's equilibrium is (a, b/a); it is stable iff b < 1 + a^2.
     #[test]

@@ -26,7 +26,7 @@ pub mod roots;
 pub mod system;
 pub mod test_problems;
 
-pub use equilibrium::{Equilibrium, solve_equilibrium};
+pub use equilibrium::{Equilibrium, EquilibriumProblem, solve_equilibrium};
 pub use error::{Error, Result};
 pub use flow::{FlowDerivatives, flow, flow_with_derivatives};
 pub use hopf::{HopfOptions, HopfPoint, locate_hopf};
