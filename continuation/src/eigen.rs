@@ -26,6 +26,19 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
         .map_err(|_| Error::EigenFailed { n })
 }
 
+/// The eigenvalues of a real square matrix by LAPACK's dgeev (nalgebra-lapack): a second,
+/// independent implementation for cross-checks (feature `lapack`).
+#[cfg(feature = "lapack")]
+pub fn eigenvalues_lapack(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
+    let n = m.nrows();
+    let e = nalgebra_lapack::Eigen::new(m.clone(), false, false).ok_or(Error::EigenFailed { n })?;
+    Ok(e.eigenvalues_re
+        .iter()
+        .zip(e.eigenvalues_im.iter())
+        .map(|(re, im)| Complex::new(*re, *im))
+        .collect())
+}
+
 /// The eigenvalues and right eigenvectors of a real square matrix.
 pub fn eigenpairs(m: &DMatrix<f64>) -> Result<Vec<EigenPair>> {
     let n = m.nrows();
@@ -52,6 +65,33 @@ pub fn eigenpairs(m: &DMatrix<f64>) -> Result<Vec<EigenPair>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// faer and LAPACK agree on the spectrum of a nonsymmetric matrix with a complex pair
+    /// and widely spread magnitudes (to 1e-12 of the spectral radius).
+    #[cfg(feature = "lapack")]
+    #[test]
+    fn faer_and_lapack_agree() {
+        let m = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -73.46, 8779.0, -144.8, 0.0, -466.2,
+                -333.1, 0.0, -139.95,
+            ],
+        );
+        let sort = |mut v: Vec<Complex<f64>>| {
+            v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+            v
+        };
+        let (a, b) = (
+            sort(eigenvalues(&m).unwrap()),
+            sort(eigenvalues_lapack(&m).unwrap()),
+        );
+        let scale = a.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).norm() < 1e-12 * scale, "{x} vs {y}");
+        }
+    }
 
     /// A rotation-dilation block has eigenvalues a +- i b; the eigenpairs satisfy
     /// M v = lambda v to round-off.
