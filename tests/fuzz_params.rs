@@ -35,7 +35,15 @@ proptest! {
                 prop_assert!(v.is_finite());
                 prop_assert_eq!(v, value.to_string().parse::<f64>().unwrap());
             }
-            Err(e) => prop_assert!(e.to_string().contains(name) || e.to_string().contains("--set")),
+            Err(e) => {
+                // Every domain admits finite positive values; only b and x_f can then still
+                // clash (b < x_f). So such a rejection would be a bug.
+                prop_assert!(
+                    !(value.is_finite() && value > 0.0) || name == "b" || name == "x_f",
+                    "{name} = {value} rejected: {e}"
+                );
+                prop_assert!(e.to_string().contains(name));
+            }
         }
     }
 
