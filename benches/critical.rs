@@ -1,31 +1,39 @@
-//! Critical speeds side by side: v_L alone, v_NL by continuation from the Hopf point to
-//! the fold (the `critical` command's work), and the ramping baseline at two rates.
+//! Critical speeds side by side: v_L alone, v_L and v_NL by continuation of the whole
+//! branch from the Hopf point (the `critical` command's work), and the ramping baseline at two rates.
 //! Run with `cargo bench --bench critical`; criterion prints each time, and the ratio
 //! of ramp to continuation is the comparison that matters.
 
-use bifur::critical::{
-    BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed,
-};
+use bifur::critical::{BranchOptions, CriticalOptions, critical_speeds, linear_critical_speed};
 use bifur::model::BogieParams;
 use bifur::ramp::{RampOptions, ramp};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-fn critical_speeds(c: &mut Criterion) {
+fn bench_critical(c: &mut Criterion) {
     let p = BogieParams::default();
-    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
     let opts = BranchOptions::default();
     let mut g = c.benchmark_group("critical speed");
     g.sample_size(10);
     g.bench_function("v_L (Hopf location)", |b| {
         b.iter(|| linear_critical_speed(black_box(&p), &CriticalOptions::default()).unwrap())
     });
-    g.bench_function("v_NL (continuation, Hopf to fold)", |b| {
-        b.iter(|| nonlinear_critical_speed(black_box(&p), &lin, &opts, 1.0).unwrap())
-    });
+    g.bench_function(
+        "v_L + v_NL (whole branch to 1.5 v_L, lowest stable orbit)",
+        |b| {
+            b.iter(|| {
+                critical_speeds(black_box(&p), &CriticalOptions::default(), &opts)
+                    .map(|r| r.1)
+                    .unwrap()
+            })
+        },
+    );
     let fast = BranchOptions::fold_search();
     g.bench_function("v_NL (fold-search settings, as in UQ)", |b| {
-        b.iter(|| nonlinear_critical_speed(black_box(&p), &lin, &fast, 1.0).unwrap())
+        b.iter(|| {
+            critical_speeds(black_box(&p), &CriticalOptions::default(), &fast)
+                .map(|r| r.1)
+                .unwrap()
+        })
     });
     for rate in [0.1, 0.01] {
         g.bench_function(format!("ramp at {rate} m/s^2"), |b| {
@@ -44,5 +52,5 @@ fn critical_speeds(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, critical_speeds);
+criterion_group!(benches, bench_critical);
 criterion_main!(benches);

@@ -3,7 +3,7 @@
 //! optionally a ramping trajectory.
 
 use crate::critical::{
-    BranchOptions, CriticalOptions, HuntingBranch, hunting_branch, linear_critical_speed,
+    BranchOptions, CriticalAnalysis, CriticalOptions, HuntingBranch, NonlinearCritical, analyze,
 };
 use crate::model::BogieParams;
 use crate::ramp::{RampOptions, RampResult, ramp};
@@ -21,9 +21,11 @@ pub struct Diagram {
     pub v_linear: f64,
     /// Hopf angular frequency [rad/s].
     pub hopf_omega: f64,
-    /// Nonlinear critical speed: the lowest fold of the periodic branch [m/s] (None if
-    /// the branch has no fold in the range).
+    /// Nonlinear critical speed [m/s], by the definition `bifur critical` uses (the
+    /// lowest speed of a stable orbit on the branch).
     pub v_nonlinear: Option<f64>,
+    /// v_NL with its case and every fold met.
+    pub nonlinear: NonlinearCritical,
     /// The periodic branch (orbits, folds, Hopf kind).
     pub branch: HuntingBranch,
     /// The ramping trajectory, when asked for.
@@ -32,18 +34,28 @@ pub struct Diagram {
     pub params: BogieParams,
 }
 
-/// Computes the diagram over [v_min, v_max]. `progress(step, v)` sees each orbit.
+/// Computes the diagram over [v_min, v_max]: the branch is followed over the union of
+/// that range and the window of `bifur critical` (`copts`), so v_NL is the same number
+/// `critical` reports. `progress(step, v)` sees each orbit.
 pub fn diagram(
     params: &BogieParams,
     v_min: f64,
     v_max: f64,
+    copts: &CriticalOptions,
     opts: &BranchOptions,
     ramp_opts: Option<&RampOptions>,
     progress: &mut dyn FnMut(usize, f64),
 ) -> Result<Diagram> {
-    let lin = linear_critical_speed(params, &CriticalOptions::default())?;
-    let branch = hunting_branch(params, &lin, opts, v_min, v_max, progress)?;
-    let v_nonlinear = branch.folds.iter().map(|f| f.v).reduce(f64::min);
+    let (lin, nonlinear, branch) =
+        match analyze(params, copts, opts, Some([v_min, v_max]), progress)? {
+            CriticalAnalysis::NoHopf(n) => anyhow::bail!("no bifurcation diagram: {}", n.reason),
+            CriticalAnalysis::Found {
+                linear,
+                nonlinear,
+                branch,
+            } => (linear, nonlinear, *branch),
+        };
+    let v_nonlinear = Some(nonlinear.v_nonlinear);
     let ramp = ramp_opts.map(|r| ramp(params, r)).transpose()?;
     Ok(Diagram {
         v_min,
@@ -51,6 +63,7 @@ pub fn diagram(
         v_linear: lin.v_linear,
         hopf_omega: lin.hopf_omega,
         v_nonlinear,
+        nonlinear,
         branch,
         ramp,
         params: params.clone(),

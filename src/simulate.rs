@@ -30,6 +30,14 @@ impl TimeSeries {
     }
 }
 
+/// Integrator steps allowed for `t_end` model seconds: 5,000 per second (the printed
+/// bogie in flange contact needs about 450), at least 200,000. The budget scales with the
+/// work instead of capping long runs, and still stops a run that crawls (a stiff
+/// parameter set) with a message.
+pub fn step_budget(t_end: f64) -> usize {
+    (5000.0 * t_end).clamp(200_000.0, 1e9) as usize
+}
+
 /// Integrates the bogie from x0 at speed v for t_end seconds, sampled every dt seconds.
 pub fn simulate(
     params: &BogieParams,
@@ -48,9 +56,12 @@ pub fn simulate(
         field: Bogie::new(params.clone()),
         p: v,
     };
-    let ys = Dop853::new(IntegratorOptions::with_tolerances(1e-10, 1e-13))
-        .sample(&mut ode, 0.0, &x0, &t)
-        .with_context(|| format!("integrating the bogie at v = {v} m/s from x0 = {x0:?}"))?;
+    let ys = Dop853::new(IntegratorOptions {
+        max_steps: step_budget(t_end),
+        ..IntegratorOptions::with_tolerances(1e-10, 1e-13)
+    })
+    .sample(&mut ode, 0.0, &x0, &t)
+    .with_context(|| format!("integrating the bogie at v = {v} m/s from x0 = {x0:?}"))?;
     let x = ys.into_iter().map(|y| [y[0], y[1], y[2], y[3]]).collect();
     Ok(TimeSeries { v, t, x })
 }

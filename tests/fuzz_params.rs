@@ -37,9 +37,13 @@ proptest! {
             }
             Err(e) => {
                 // Every domain admits finite positive values; only b and x_f can then still
-                // clash (b < x_f). So such a rejection would be a bug.
+                // clash (b < x_f), and the dead-band constants are tied by
+                // beta = exp(alpha/x_f), kappa = beta alpha/x_f^2 (alpha and x_f re-derive
+                // beta and kappa, which can overflow; a beta or kappa of its own breaks the
+                // relation). Any other rejection would be a bug.
+                let coupled = ["b", "x_f", "alpha", "beta", "kappa"].contains(&name);
                 prop_assert!(
-                    !(value.is_finite() && value > 0.0) || name == "b" || name == "x_f",
+                    !(value.is_finite() && value > 0.0) || coupled,
                     "{name} = {value} rejected: {e}"
                 );
                 prop_assert!(e.to_string().contains(name));

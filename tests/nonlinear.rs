@@ -3,7 +3,7 @@
 //! multiplier at 1), discretization independence, and the ramping cross-check.
 
 use bifur::critical::{
-    BranchOptions, CriticalOptions, hunting_branch, linear_critical_speed, nonlinear_critical_speed,
+    BranchOptions, CriticalOptions, critical_speeds, hunting_branch, linear_critical_speed,
 };
 use bifur::model::BogieParams;
 use bifur::ramp::{RampOptions, ramp};
@@ -12,10 +12,11 @@ use continuation::periodic::HopfKind;
 
 fn v_nl(segments: usize) -> bifur::critical::NonlinearCritical {
     let p = BogieParams::default();
-    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
     let mut o = BranchOptions::default();
     o.shooting.segments = segments;
-    nonlinear_critical_speed(&p, &lin, &o, 1.0).unwrap()
+    critical_speeds(&p, &CriticalOptions::default(), &o)
+        .map(|r| r.1)
+        .unwrap()
 }
 
 /// The Hopf point is subcritical and the fold lies below v_L. At the fold the two
@@ -177,13 +178,18 @@ fn fold_agrees_with_auto07p() {
     );
 }
 
-/// The cheaper settings used for UQ (step control on the state alone) give the same fold
-/// to 1e-8 m/s, with the trivial multiplier still within 1e-6 of 1 up to the fold.
+/// The cheaper settings used for UQ (looser tolerances) give the same v_NL to 1e-8 m/s,
+/// with the trivial multiplier within 1e-6 of 1 on the whole branch.
 #[test]
 fn fold_search_settings_agree_with_the_default() {
     let p = BogieParams::default();
-    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
-    let fast = nonlinear_critical_speed(&p, &lin, &BranchOptions::fold_search(), 1.0).unwrap();
+    let fast = critical_speeds(
+        &p,
+        &CriticalOptions::default(),
+        &BranchOptions::fold_search(),
+    )
+    .map(|r| r.1)
+    .unwrap();
     let full = v_nl(1);
     assert!(
         (fast.v_nonlinear - full.v_nonlinear).abs() < 1e-8,

@@ -1,9 +1,10 @@
 //! Parameter sets drawn out to 4 standard deviations: every result is either a verified
-//! fold (subcritical Hopf point, v_NL below v_L, two multipliers at +1 at the fold, the
-//! trivial multiplier at 1 along the branch) or an explicit failure with a reason.
+//! fold (v_NL at or below v_L, two multipliers at +1 at the fold, the trivial multiplier
+//! at 1 along the branch), a supercritical Hopf point with v_NL = v_L, or an explicit
+//! failure with a reason.
 
 use bifur::critical::{
-    BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed,
+    BranchOptions, CriticalOptions, NonlinearCase, critical_speeds, linear_critical_speed,
 };
 use bifur::model::BogieParams;
 use bifur::uq::inputs::{Preset, RandomInputs};
@@ -18,16 +19,19 @@ proptest! {
         let inputs = RandomInputs::preset(&["k6", "k4", "D2"], Preset::IndependentSides).unwrap();
         let p = inputs.params_at(&BogieParams::default(), &[z6, z4, zd]).unwrap();
         let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
-        match nonlinear_critical_speed(&p, &lin, &BranchOptions::fold_search(), 1.0) {
+        match critical_speeds(&p, &CriticalOptions::default(), &BranchOptions::fold_search()).map(|r| r.1) {
             Ok(nl) => {
-                if nl.hopf_kind == HopfKind::Subcritical {
+                if nl.case == NonlinearCase::Fold {
                     prop_assert!(nl.v_nonlinear < lin.v_linear, "{} >= {}", nl.v_nonlinear, lin.v_linear);
                     let near_one = nl.fold_multipliers.iter().filter(|m| ((m[0] - 1.0).powi(2) + m[1].powi(2)).sqrt() < 1e-3).count();
                     prop_assert_eq!(near_one, 2, "{:?}", nl.fold_multipliers);
                 } else {
+                    prop_assert_eq!(nl.case, NonlinearCase::HopfPoint);
+                    prop_assert_eq!(nl.hopf_kind, HopfKind::Supercritical);
                     prop_assert_eq!(nl.v_nonlinear, lin.v_linear);
                 }
-                prop_assert!(nl.max_trivial_multiplier_distance < 1e-6);
+                prop_assert!(nl.trivial_multiplier_distance_to_v_nl < 1e-6);
+                prop_assert!(nl.max_trivial_multiplier_distance < 1e-4);
             }
             Err(e) => {
                 let reason = format!("{e:#}");

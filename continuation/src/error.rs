@@ -61,6 +61,17 @@ pub enum Error {
         ds: f64,
         reason: String,
     },
+    /// No start amplitude gave first orbits that sit near the Hopf point and grow as the
+    /// amplitude equation predicts (see `periodic::start_at_hopf`).
+    #[error(
+        "the periodic branch could not be started at the Hopf point p = {p_hopf}: {attempts} amplitudes down to {smallest_amplitude:e} tried; the last gave {last}"
+    )]
+    HopfStartNotLocal {
+        p_hopf: f64,
+        attempts: usize,
+        smallest_amplitude: f64,
+        last: String,
+    },
     /// An argument a caller passed is out of its domain.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),

@@ -251,3 +251,79 @@ fn rossler_period_doubling_is_detected_and_located() {
         pd[0].p, pd[0].p_uncertainty
     );
 }
+
+/// A first orbit far from the Hopf point gives a wrong verdict: the circle of radius 1.2
+/// lies on the large, stable part of the branch at p = p0 + 0.63, on the side where the
+/// origin is unstable, so `orbit_near_hopf` calls the subcritical Hopf point
+/// supercritical. `start_at_hopf` rejects that start (offset 0.63 > 2e-3) and shrinks the
+/// amplitude until the orbits sit next to the Hopf point with the measured order 3.
+#[test]
+fn adaptive_start_refuses_orbits_far_from_the_hopf_point() {
+    use continuation::periodic::{HopfStartOptions, start_at_hopf};
+    let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
+    let mut prob = problem(1, true);
+    // rho = amplitude / (2 |q_0|) with |q_0| = 1/sqrt 2: the orbit's radius is sqrt(2) rho.
+    let rho = 1.2 / std::f64::consts::SQRT_2;
+    let naive = orbit_near_hopf(&mut prob, &hopf, rho, &NewtonOptions::default()).unwrap();
+    assert_eq!(
+        naive.kind,
+        HopfKind::Supercritical,
+        "the naive start is fooled"
+    );
+    assert!(
+        (naive.p - (SYS.p0 + 0.6336)).abs() < 1e-3,
+        "p = {}",
+        naive.p
+    );
+
+    let mut prob = problem(1, true);
+    let opts = HopfStartOptions {
+        amplitude: 1.2,
+        ..HopfStartOptions::default()
+    };
+    let start = start_at_hopf(&mut prob, &hopf, &opts).unwrap();
+    assert_eq!(start.kind, HopfKind::Subcritical);
+    assert!(start.attempts > 1, "attempts {}", start.attempts);
+    assert!(
+        start.relative_offset.abs() <= 2e-3,
+        "{}",
+        start.relative_offset
+    );
+    assert!(
+        (start.amplitude_order - 3.0).abs() < 0.05,
+        "{}",
+        start.amplitude_order
+    );
+    // The accepted orbit: radius r = sqrt(2) rho with p - p0 = -(c3 r^2 + c5 r^4).
+    let r = std::f64::consts::SQRT_2 * start.amplitude;
+    let mu = -(SYS.c3 * r * r + SYS.c5 * r.powi(4));
+    assert!(
+        (start.p - SYS.p0 - mu).abs() < 1e-9 * (1.0 + mu.abs()),
+        "{} vs {mu}",
+        start.p - SYS.p0
+    );
+}
+
+/// With no amplitude small enough in the allowed tries, the start is an error that says
+/// what the last try gave, not a verdict.
+#[test]
+fn adaptive_start_gives_up_with_the_numbers() {
+    use continuation::periodic::{HopfStartOptions, start_at_hopf};
+    let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
+    let mut prob = problem(1, true);
+    let opts = HopfStartOptions {
+        amplitude: 1.2,
+        max_attempts: 2,
+        ..HopfStartOptions::default()
+    };
+    let e = start_at_hopf(&mut prob, &hopf, &opts).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(
+            e,
+            continuation::Error::HopfStartNotLocal { attempts: 2, .. }
+        ),
+        "{msg}"
+    );
+    assert!(msg.contains("relative offset"), "{msg}");
+}

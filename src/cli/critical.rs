@@ -1,10 +1,10 @@
 //! `bifur critical`: the linear critical speed v_L (Hopf point) and the nonlinear
-//! critical speed v_NL (fold of the periodic branch).
+//! critical speed v_NL (the lowest speed of a stable orbit on the periodic branch).
 
 use super::ParamArgs;
-use crate::critical::{
-    BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed,
-};
+use super::input::{WindowArgs, orbit_progress, positive};
+use crate::critical::verify::{Verification, verify};
+use crate::critical::{BranchOptions, CriticalAnalysis, analyze};
 use anyhow::Result;
 use serde_json::json;
 
@@ -13,21 +13,45 @@ use serde_json::json;
 #[command(long_about = "Critical speeds of the Cooperrider bogie.\n\n\
     v_L, the linear critical speed: the speed where the trivial solution loses stability in a \
     Hopf bifurcation (a complex pair of eigenvalues of the Jacobian crosses the imaginary axis), \
-    located by Brent's method to about 1e-12 relative, with the Hopf frequency and period.\n\n\
-    v_NL, the nonlinear critical speed: the fold (limit point) of the branch of periodic hunting \
-    orbits that leaves the Hopf point, found by pseudo-arclength continuation of the orbits \
-    (half-period shooting with the variational equations) and located by Brent's method on the \
-    speed component of the branch tangent. For a supercritical Hopf point there is no fold below \
-    v_L and v_NL = v_L is reported with the reason.")]
+    searched in --v-range and located by Brent's method to about 1e-12 relative. A window without \
+    such a crossing is a result, not an error: v_L is null and the reason is given (the trivial \
+    solution is stable throughout, or no oscillatory mode exists).\n\n\
+    v_NL, the nonlinear critical speed: the lowest speed at which a stable periodic orbit of the \
+    branch from the Hopf point exists. The branch is followed by pseudo-arclength continuation \
+    (half-period shooting with the variational equations) from a first orbit verified to sit next \
+    to the Hopf point, past every fold, over [LO, min(HI, 1.5 v_L)]; every fold met is reported. \
+    The cases: a fold where the stable hunting orbits begin (subcritical Hopf point, or a later \
+    fold at a lower speed, or a supercritical branch that folds back below v_L), or v_NL = v_L \
+    for a supercritical Hopf point with no stable orbit below v_L. The output names the case. \
+    Stable orbits down to LO, a stability change without a located bifurcation, or a fold whose \
+    multipliers do not show the second +1 are failures (exit 1), never numbers.\n\n\
+    --verify integrates the model in time just above and just below v_NL (from the fold orbit; \
+    for v_NL = v_L from a small perturbation) for --verify-time seconds each and reports what \
+    it saw (about 0.3 s of wall time for the printed bogie).\n\n\
+    Budget: the branch may take at most --max-orbits orbits; past that the command stops with \
+    exit code 1 and says where the branch was. Progress is printed on stderr every second \
+    after the first.")]
 pub struct Args {
     #[command(flatten)]
     params: ParamArgs,
-    /// Number of shooting segments per half period.
+    #[command(flatten)]
+    window: WindowArgs,
+    /// Number of shooting segments per half period (1-64).
     #[arg(long, default_value_t = 1)]
     segments: usize,
-    /// Print one JSON object on stdout (keys v_linear [m/s], hopf_omega [rad/s],
-    /// hopf_period [s], v_nonlinear [m/s], fold_period [s], fold_amplitude_q1 [m],
-    /// hopf_kind, lyapunov_coefficient, params, ...).
+    /// Largest number of orbits on the branch before giving up (exit 1).
+    #[arg(long = "max-orbits", default_value_t = 1500)]
+    max_orbits: usize,
+    /// Check v_NL by direct simulation on both sides of it.
+    #[arg(long)]
+    verify: bool,
+    /// Model time of each --verify run [s].
+    #[arg(long = "verify-time", default_value_t = 300.0)]
+    verify_time: f64,
+    /// Print one JSON object on stdout (keys v_linear [m/s] (null without a Hopf point,
+    /// with `reason`), hopf_omega [rad/s], hopf_period [s], v_nonlinear [m/s], case,
+    /// folds, fold_period [s], fold_amplitude_q1 [m], hopf_kind, lyapunov_coefficient,
+    /// branch_window, verification, params, ...).
     #[arg(long)]
     json: bool,
 }
@@ -36,25 +60,74 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let params = args.params.resolve()?;
     let segments = super::input::segments(args.segments)?;
-    let lin = linear_critical_speed(&params, &CriticalOptions::default())?;
+    let copts = args.window.options()?;
+    let verify_time = positive("--verify-time", args.verify_time)?;
+    if args.max_orbits == 0 {
+        return Err(super::InputError("--max-orbits 0 must be at least 1".into()).into());
+    }
     let mut opts = BranchOptions::default();
     opts.shooting.segments = segments;
-    let nl = nonlinear_critical_speed(&params, &lin, &opts, 1.0)?;
+    opts.continuation.max_steps = args.max_orbits;
+    let analysis = analyze(
+        &params,
+        &copts,
+        &opts,
+        None,
+        &mut orbit_progress("periodic branch"),
+    )?;
+    let (lin, nl, branch) = match analysis {
+        CriticalAnalysis::NoHopf(none) => {
+            if args.json {
+                let out = json!({
+                    "v_linear": null,
+                    "v_nonlinear": null,
+                    "reason": none.reason,
+                    "v_range": [none.v_min, none.v_max],
+                    "max_real_part": none.max_real_part,
+                    "max_complex_real_part": none.max_complex_real_part,
+                    "params": params,
+                });
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                println!(
+                    "linear critical speed    v_L  = none in [{}, {}] m/s",
+                    none.v_min, none.v_max
+                );
+                println!("nonlinear critical speed v_NL = none (no Hopf point, no hunting branch)");
+                println!("  {}", none.reason);
+            }
+            return Ok(());
+        }
+        CriticalAnalysis::Found {
+            linear,
+            nonlinear,
+            branch,
+        } => (linear, nonlinear, branch),
+    };
+    let verification: Option<Verification> = args
+        .verify
+        .then(|| verify(&params, &lin, &nl, &branch, verify_time))
+        .transpose()?;
     if args.json {
         let out = json!({
             "v_linear": lin.v_linear,
             "hopf_omega": lin.hopf_omega,
             "hopf_period": lin.hopf_period,
             "v_nonlinear": nl.v_nonlinear,
+            "case": nl.case,
+            "folds": nl.folds,
             "fold_period": nl.fold_period,
             "fold_amplitude_q1": nl.fold_amplitude_q1,
             "fold_multipliers": nl.fold_multipliers,
             "hopf_kind": nl.hopf_kind,
             "lyapunov_coefficient": nl.lyapunov_coefficient,
             "lyapunov_order": nl.amplitude_order,
+            "branch_start": branch.start,
+            "branch_window": branch.window,
             "max_trivial_multiplier_distance": nl.max_trivial_multiplier_distance,
             "orbits_computed": nl.orbits_computed,
             "method": nl.method,
+            "verification": verification,
             "params": params,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -75,15 +148,60 @@ pub fn run(args: Args) -> Result<()> {
             nl.hopf_kind, nl.lyapunov_coefficient, nl.amplitude_order
         );
         println!("nonlinear critical speed v_NL = {:.10} m/s", nl.v_nonlinear);
+        println!("  case: {}", nl.case.describe(nl.hopf_kind));
+        if nl.fold_amplitude_q1 > 0.0 {
+            println!(
+                "  orbit at v_NL: period {:.10} s, max |q1| {:.6} mm",
+                nl.fold_period,
+                nl.fold_amplitude_q1 * 1e3
+            );
+        }
+        for (k, f) in nl.folds.iter().enumerate() {
+            let side = |s: bool| if s { "stable" } else { "unstable" };
+            println!(
+                "  fold {}: v = {:.10} m/s, period {:.6} s, max |q1| {:.4} mm, {} -> {} along the branch",
+                k + 1,
+                f.v,
+                f.period,
+                f.amplitude_q1 * 1e3,
+                side(f.stable_before),
+                side(f.stable_after)
+            );
+        }
         println!(
-            "  orbit at the fold: period {:.10} s, max |q1| {:.6} mm",
-            nl.fold_period,
-            nl.fold_amplitude_q1 * 1e3
+            "  {} (trivial multiplier within {:.1e} of 1)",
+            nl.method, nl.max_trivial_multiplier_distance
         );
-        println!(
-            "  {} ({} orbits; trivial multiplier within {:.1e} of 1)",
-            nl.method, nl.orbits_computed, nl.max_trivial_multiplier_distance
-        );
+        if let Some(v) = &verification {
+            println!(
+                "verification by simulation: {} ({:.2} s)",
+                if v.verified {
+                    "verified"
+                } else {
+                    "NOT verified"
+                },
+                v.wall_time_s
+            );
+            for r in [&v.above, &v.below] {
+                println!(
+                    "  v = {:.4} m/s for {} s: max |q1| {:.4} mm -> {:.4} mm; expected {}: {}",
+                    r.v,
+                    r.t_end,
+                    r.initial_amplitude_q1 * 1e3,
+                    r.final_amplitude_q1 * 1e3,
+                    r.expected,
+                    if r.as_expected { "yes" } else { "NO" }
+                );
+            }
+        }
+    }
+    if let Some(v) = &verification {
+        if !v.verified {
+            anyhow::bail!(
+                "--verify: the simulation does not confirm v_NL = {} m/s (see above)",
+                nl.v_nonlinear
+            );
+        }
     }
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `bifur diagram`: the paper's Fig. 2 as SVG, with the numbers as JSON.
 
 use super::ParamArgs;
-use super::input::{InputError, check_output_path, positive};
+use super::input::{InputError, WindowArgs, check_output_path, orbit_progress, positive};
 use crate::critical::BranchOptions;
 use crate::diagram::diagram;
 use crate::output::write_atomic;
@@ -22,6 +22,8 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     params: ParamArgs,
+    #[command(flatten)]
+    window: WindowArgs,
     /// SVG file to write.
     #[arg(long, value_name = "FILE.svg", default_value = "fig2.svg")]
     out: PathBuf,
@@ -67,20 +69,16 @@ pub fn run(args: Args) -> Result<()> {
     if ramp.is_some() {
         positive("--ramp-rate", args.ramp_rate)?;
     }
+    let copts = args.window.options()?;
     let start = std::time::Instant::now();
-    let mut last_report = start;
     let d = diagram(
         &params,
         v_min,
         v_max,
+        &copts,
         &opts,
         ramp.as_ref(),
-        &mut |step, v| {
-            if last_report.elapsed().as_secs_f64() > 1.0 {
-                eprintln!("  orbit {step}: v = {v:.4} m/s");
-                last_report = std::time::Instant::now();
-            }
-        },
+        &mut orbit_progress("periodic branch"),
     )?;
     let svg = diagram_svg(&d)?;
     write_atomic(&args.out, svg.as_bytes())?;

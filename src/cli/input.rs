@@ -221,3 +221,48 @@ mod tests {
         );
     }
 }
+
+/// The speed window of the critical-speed search, shared by the commands that compute
+/// critical speeds.
+#[derive(Debug, Clone, Default, Args)]
+pub struct WindowArgs {
+    /// Speed window LO,HI [m/s] (0 < LO < HI): the Hopf point of the trivial solution is
+    /// searched in it, and the periodic branch is followed in [LO, min(HI, 1.5 v_L)].
+    /// Default 5,300.
+    #[arg(long = "v-range", value_name = "LO,HI", allow_hyphen_values = true)]
+    pub v_range: Option<String>,
+}
+
+impl WindowArgs {
+    /// The critical-speed options with this window.
+    pub fn options(&self) -> Result<crate::critical::CriticalOptions, InputError> {
+        let mut o = crate::critical::CriticalOptions::default();
+        if let Some(s) = &self.v_range {
+            let [lo, hi] = parse_vector::<2>("--v-range", s)?;
+            if !(lo > 0.0 && hi > lo) {
+                return Err(InputError(format!(
+                    "--v-range {s}: needs 0 < LO < HI [m/s]"
+                )));
+            }
+            o.v_min = lo;
+            o.v_max = hi;
+        }
+        Ok(o)
+    }
+}
+
+/// A progress reporter for long branch traces: after the first second, one line on
+/// stderr per second (also when stderr is not a terminal, so logs show it).
+pub fn orbit_progress(label: &'static str) -> impl FnMut(usize, f64) {
+    let start = std::time::Instant::now();
+    let mut last = start;
+    move |step, v| {
+        if last.elapsed().as_secs_f64() >= 1.0 {
+            eprintln!(
+                "  {label}: orbit {step}, v = {v:.4} m/s, {:.0} s elapsed",
+                start.elapsed().as_secs_f64()
+            );
+            last = std::time::Instant::now();
+        }
+    }
+}

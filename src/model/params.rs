@@ -117,6 +117,9 @@ const TABLE: [(&str, &str, Domain); 20] = [
     ("x_f", "m", Domain::Positive),
 ];
 
+/// How closely beta and kappa must satisfy their relations to alpha and x_f.
+pub const DEAD_BAND_TOL: f64 = 1e-6;
+
 /// A parameter name or value that cannot be used.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamError {
@@ -213,8 +216,32 @@ impl BogieParams {
         let slot = self
             .slot(name)
             .ok_or_else(|| ParamError::UnknownName(name.to_string()))?;
+        let old = *slot;
         *slot = value;
+        if name == "alpha" || name == "x_f" {
+            let beta = (self.alpha / self.x_f).exp();
+            if !(beta.is_finite() && (beta * self.alpha / (self.x_f * self.x_f)).is_finite()) {
+                let _ = self.slot(name).map(|s| *s = old);
+                return Err(ParamError::Inconsistent(format!(
+                    "{name} = {value} makes the derived dead-band constants beta = exp(alpha/x_f) and kappa = beta alpha/x_f^2 overflow (alpha/x_f = {:e})",
+                    if name == "alpha" {
+                        value / self.x_f
+                    } else {
+                        self.alpha / value
+                    }
+                )));
+            }
+            self.derive_dead_band();
+        }
         Ok(())
+    }
+
+    /// Recomputes the dead-band constants from alpha and x_f so that F_T(0) = 0 and
+    /// F_T'(0) = 0: beta = exp(alpha / x_f), kappa = beta alpha / x_f^2. Setting alpha or
+    /// x_f calls this; the printed beta and kappa satisfy both relations to 3e-10.
+    pub fn derive_dead_band(&mut self) {
+        self.beta = (self.alpha / self.x_f).exp();
+        self.kappa = self.beta * self.alpha / (self.x_f * self.x_f);
     }
 
     /// Checks every parameter's domain and their joint consistency.
@@ -224,6 +251,20 @@ impl BogieParams {
                 .get(name)
                 .ok_or_else(|| ParamError::UnknownName(name.to_string()))?;
             check_domain(name, value, domain)?;
+        }
+        let beta = (self.alpha / self.x_f).exp();
+        let kappa = beta * self.alpha / (self.x_f * self.x_f);
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(f64::MIN_POSITIVE);
+        if !beta.is_finite()
+            || rel(self.beta, beta) > DEAD_BAND_TOL
+            || rel(self.kappa, kappa) > DEAD_BAND_TOL
+        {
+            return Err(ParamError::Inconsistent(format!(
+                "beta = {} and kappa = {} must equal exp(alpha/x_f) = {beta} and exp(alpha/x_f) alpha/x_f^2 = {kappa} \
+                 (to {DEAD_BAND_TOL:e} relative; that makes F_T(0) = 0 and F_T'(0) = 0): set alpha and x_f and \
+                 bifur derives beta and kappa",
+                self.beta, self.kappa
+            )));
         }
         if self.b >= self.x_f {
             return Err(ParamError::Inconsistent(format!(
@@ -259,20 +300,45 @@ mod tests {
 
     #[test]
     fn every_name_round_trips() {
-        // Setting one name changes exactly the serde field of that name.
+        // Setting one name changes exactly the serde field of that name, and for alpha
+        // and x_f also the derived beta and kappa.
         let base = serde_json::to_value(BogieParams::default()).unwrap();
         for name in BogieParams::names() {
+            let derived =
+                |key: &str| (name == "alpha" || name == "x_f") && (key == "beta" || key == "kappa");
             let mut p = BogieParams::default();
             let v = p.get(name).unwrap() * 1.001;
             p.set(name, v).unwrap();
             assert_eq!(p.get(name), Some(v), "{name}");
             let changed = serde_json::to_value(&p).unwrap();
             for (key, value) in base.as_object().unwrap() {
-                assert_eq!(changed[key] != *value, key == name, "{name} vs field {key}");
+                assert_eq!(
+                    changed[key] != *value,
+                    key == name || derived(key),
+                    "{name} vs field {key}"
+                );
             }
             assert!(BogieParams::unit(name).is_some());
         }
         BogieParams::default().validate().unwrap();
+    }
+
+    /// Setting x_f (or alpha) re-derives beta and kappa, so F_T(0) = 0 and F_T'(0) = 0
+    /// still hold; a beta or kappa that breaks them is rejected, naming the relation.
+    #[test]
+    fn dead_band_constants_follow_alpha_and_x_f() {
+        let mut p = BogieParams::default();
+        p.set("x_f", 0.0095).unwrap();
+        assert!((p.beta - (p.alpha / 0.0095).exp()).abs() < 1e-15);
+        assert!((p.kappa - p.beta * p.alpha / (0.0095 * 0.0095)).abs() < 1e-12);
+        p.validate().unwrap();
+        let mut q = BogieParams::default();
+        q.set("beta", 1.1).unwrap();
+        let e = q.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("exp(alpha/x_f)") && e.contains("beta = 1.1"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -138,8 +138,14 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
                 font.clone(),
             )))
             .map_err(e)?;
-        for f in &d.branch.folds {
+        for f in d
+            .branch
+            .folds
+            .iter()
+            .filter(|f| f.v >= d.v_min && f.v <= d.v_max)
+        {
             let a = f.amplitude_q1 * 1e3;
+            let is_vnl = d.v_nonlinear == Some(f.v);
             chart
                 .draw_series(std::iter::once(TriangleMarker::new(
                     (f.v, a),
@@ -149,7 +155,11 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
                 .map_err(e)?;
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("fold v_NL = {:.3} m/s", f.v),
+                    if is_vnl {
+                        format!("fold v_NL = {:.3} m/s", f.v)
+                    } else {
+                        format!("fold {:.3} m/s", f.v)
+                    },
                     (f.v - 0.16 * (d.v_max - d.v_min), a - 0.09 * a_max),
                     font.clone(),
                 )))

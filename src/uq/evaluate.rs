@@ -3,9 +3,7 @@
 
 use super::checkpoint::Checkpoint;
 use super::study::StudyPlan;
-use crate::critical::{
-    BranchOptions, CriticalOptions, linear_critical_speed, nonlinear_critical_speed,
-};
+use crate::critical::{BranchOptions, CriticalOptions, critical_speeds as analyze_speeds};
 use crate::model::BogieParams;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -39,26 +37,40 @@ pub struct NodeFailure {
     pub reason: String,
 }
 
-/// The largest |mu_trivial - 1| accepted on a branch before a point counts as inaccurate.
+/// The largest |mu_trivial - 1| accepted from the Hopf point to the orbit that defines
+/// v_NL before a point counts as inaccurate.
 pub const TRIVIAL_MULTIPLIER_TOL: f64 = 1e-6;
 
-/// v_L and v_NL for one parameter set. If the continuation fails, or its trivial
+/// The largest |mu_trivial - 1| accepted on the rest of the branch (up to 1.5 v_L), where
+/// the number does not come from and only stability verdicts matter: a verdict could
+/// only flip for a multiplier within this distance of the unit circle, where the branch
+/// is at a bifurcation anyway. Measured: up to 3e-6 in hard flange contact at 4 sigma.
+pub const BRANCH_TRIVIAL_MULTIPLIER_TOL: f64 = 1e-4;
+
+/// v_L and v_NL for one parameter set, by the one definition of `crate::critical`
+/// (the whole branch, the lowest stable orbit). If the continuation fails, or its trivial
 /// multiplier drifts more than [`TRIVIAL_MULTIPLIER_TOL`] from 1, it is retried once with
 /// steps four times smaller and full error control before the failure is reported.
 pub fn critical_speeds(params: &BogieParams, opts: &BranchOptions) -> Result<CriticalSpeeds> {
-    let lin = linear_critical_speed(params, &CriticalOptions::default())?;
+    let copts = CriticalOptions::default();
     let checked = |o: &BranchOptions| {
-        let nl = nonlinear_critical_speed(params, &lin, o, 1.0)?;
-        if nl.max_trivial_multiplier_distance > TRIVIAL_MULTIPLIER_TOL {
+        let (lin, nl) = analyze_speeds(params, &copts, o)?;
+        if nl.trivial_multiplier_distance_to_v_nl > TRIVIAL_MULTIPLIER_TOL {
             anyhow::bail!(
-                "the trivial Floquet multiplier drifted {:.1e} from 1 on the branch (tolerance {TRIVIAL_MULTIPLIER_TOL:e})",
+                "the trivial Floquet multiplier drifted {:.1e} from 1 between the Hopf point and v_NL (tolerance {TRIVIAL_MULTIPLIER_TOL:e})",
+                nl.trivial_multiplier_distance_to_v_nl
+            );
+        }
+        if nl.max_trivial_multiplier_distance > BRANCH_TRIVIAL_MULTIPLIER_TOL {
+            anyhow::bail!(
+                "the trivial Floquet multiplier drifted {:.1e} from 1 on the branch (tolerance {BRANCH_TRIVIAL_MULTIPLIER_TOL:e})",
                 nl.max_trivial_multiplier_distance
             );
         }
-        Ok(nl)
+        Ok((lin, nl))
     };
-    let nl = match checked(opts) {
-        Ok(nl) => nl,
+    let (lin, nl) = match checked(opts) {
+        Ok(r) => r,
         Err(first) => {
             let mut fine = opts.clone();
             fine.continuation.ds /= 4.0;

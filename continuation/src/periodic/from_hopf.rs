@@ -61,6 +61,121 @@ pub struct HopfBranchStart {
     /// The coefficient a of that term divided by omega (for k = 3: the first Lyapunov
     /// coefficient).
     pub lyapunov_coefficient: f64,
+    /// (p_1 - p_H) / max(|p_H|, 1): how far the first orbit sits from the Hopf point.
+    pub relative_offset: f64,
+    /// Amplitudes tried before this one was accepted, this one included (1 for
+    /// [`orbit_near_hopf`]).
+    pub attempts: usize,
+}
+
+/// How [`start_at_hopf`] sizes the first orbits of a Hopf branch and checks that they
+/// belong to the Hopf point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HopfStartOptions {
+    /// The state component whose amplitude sizes the first orbit.
+    pub component: usize,
+    /// Amplitude max_t |x_c(t) - x_H,c| of that component for the first try, in the
+    /// component's own units.
+    pub amplitude: f64,
+    /// The first orbit must sit within this relative distance of the Hopf point:
+    /// |p_1 - p_H| <= max_relative_offset * max(|p_H|, 1).
+    pub max_relative_offset: f64,
+    /// The order k measured from the orbits of amplitude A and 2 A
+    /// (p - p_H ~ A^(k-1)) must lie in [min_order, max_order]: 3 for smooth fields, 2 for
+    /// |x| x nonlinearities; anything else means the orbits are not yet in the Hopf
+    /// point's neighbourhood.
+    pub min_order: f64,
+    /// See `min_order`.
+    pub max_order: f64,
+    /// A rejected amplitude is multiplied by this factor for the next try.
+    pub shrink: f64,
+    /// Tries before giving up.
+    pub max_attempts: usize,
+    /// Newton options of the first orbits.
+    pub newton: NewtonOptions,
+}
+
+impl Default for HopfStartOptions {
+    fn default() -> Self {
+        Self {
+            component: 0,
+            amplitude: 1e-3,
+            max_relative_offset: 2e-3,
+            min_order: 1.5,
+            max_order: 3.5,
+            shrink: 0.25,
+            max_attempts: 10,
+            newton: NewtonOptions::default(),
+        }
+    }
+}
+
+/// Starts the periodic branch at `hopf` with an amplitude chosen from the problem: the
+/// first try has `opts.amplitude` in component `opts.component`; while the first orbits
+/// sit further than `max_relative_offset` from the Hopf point, or their measured order
+/// leaves [min_order, max_order], or Newton fails, the amplitude shrinks by `shrink`.
+/// Far from the Hopf point (a nonlinearity that sets in at small amplitudes) the orbits
+/// of a fixed amplitude can lie anywhere on the branch, and the sub/supercritical verdict
+/// drawn from them would be meaningless; this refuses to give one.
+pub fn start_at_hopf<F: VectorField>(
+    problem: &mut PeriodicOrbitProblem<F>,
+    hopf: &HopfPoint,
+    opts: &HopfStartOptions,
+) -> Result<HopfBranchStart> {
+    let n = problem.field().dim();
+    if opts.component >= n {
+        return Err(Error::InvalidArgument(format!(
+            "start component {} of a {n}-dimensional field",
+            opts.component
+        )));
+    }
+    let qc = hopf.eigenvector[opts.component].norm();
+    if qc.is_nan() || qc <= 1e-12 {
+        return Err(Error::InvalidArgument(format!(
+            "component {} does not take part in the Hopf mode (|q_c| = {qc:e})",
+            opts.component
+        )));
+    }
+    if !(opts.shrink > 0.0 && opts.shrink < 1.0 && opts.max_attempts > 0) {
+        return Err(Error::InvalidArgument(format!(
+            "start shrink factor {} must lie in (0, 1) with at least one attempt",
+            opts.shrink
+        )));
+    }
+    let scale = hopf.p.abs().max(1.0);
+    let mut amplitude = opts.amplitude;
+    let mut last = String::new();
+    for attempt in 1..=opts.max_attempts {
+        let rho = amplitude / (2.0 * qc);
+        match orbit_near_hopf(problem, hopf, rho, &opts.newton) {
+            Ok(mut start) => {
+                let offset = (start.p - hopf.p).abs() / scale;
+                let order = start.amplitude_order;
+                if offset <= opts.max_relative_offset
+                    && order >= opts.min_order
+                    && order <= opts.max_order
+                {
+                    start.attempts = attempt;
+                    return Ok(start);
+                }
+                last = format!(
+                    "amplitude {amplitude:e}: first orbit at p = {} (relative offset {offset:.2e}, limit {:e}), measured order {order:.3} (limits {}..{})",
+                    start.p, opts.max_relative_offset, opts.min_order, opts.max_order
+                );
+            }
+            Err(e) => last = format!("amplitude {amplitude:e}: {e}"),
+        }
+        if attempt < opts.max_attempts {
+            amplitude *= opts.shrink;
+        }
+    }
+    Err(Error::HopfStartNotLocal {
+        p_hopf: hopf.p,
+        attempts: opts.max_attempts,
+        smallest_amplitude: amplitude,
+        last,
+    })
 }
 
 /// The adjoint eigenvector w of A for eigenvalue i omega with w^T q = 1.
@@ -219,5 +334,7 @@ pub fn orbit_near_hopf<F: VectorField>(
         transversality: mu_p,
         amplitude_order: order,
         lyapunov_coefficient: coefficient / hopf.omega,
+        relative_offset: (p1 - hopf.p) / hopf.p.abs().max(1.0),
+        attempts: 1,
     })
 }

@@ -6,5 +6,5 @@ mod from_hopf;
 mod shooting;
 
 pub use floquet::{product_eigenvalues, trivial_multiplier};
-pub use from_hopf::{HopfBranchStart, HopfKind, orbit_near_hopf};
+pub use from_hopf::{HopfBranchStart, HopfKind, HopfStartOptions, orbit_near_hopf, start_at_hopf};
 pub use shooting::{PeriodicOrbit, PeriodicOrbitProblem, ShootingOptions};

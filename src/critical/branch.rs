@@ -1,0 +1,274 @@
+//! The branch of periodic hunting orbits that leaves the Hopf point of the trivial
+//! solution: a verified start next to the Hopf point, pseudo-arclength continuation of the
+//! orbits (half-period shooting with the variational equations) over a speed window, and
+//! every fold and other special point met on the way, as plain data.
+
+use super::linear::LinearCritical;
+use super::options::BranchOptions;
+use crate::model::{Bogie, BogieParams};
+use anyhow::{Context, Result};
+use continuation::branch::{ContinuationParams, SpecialKind, Spectrum, StopReason, continuation};
+use continuation::periodic::{HopfKind, PeriodicOrbitProblem, start_at_hopf};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// One periodic orbit of the hunting branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HuntingOrbit {
+    /// Speed v [m/s].
+    pub v: f64,
+    /// Period [s].
+    pub period: f64,
+    /// max |q1| over the orbit [m].
+    pub amplitude_q1: f64,
+    /// max |q2| over the orbit [rad].
+    pub amplitude_q2: f64,
+    /// Whether the orbit is stable.
+    pub stable: bool,
+    /// Floquet multipliers (re, im), the trivial one included.
+    pub multipliers: Vec<[f64; 2]>,
+    /// |mu_trivial - 1|, an accuracy diagnostic.
+    pub trivial_multiplier_distance: f64,
+    /// Newton iterations of the corrector.
+    pub newton_iterations: usize,
+    /// Arclength step that reached the orbit.
+    pub step_size: f64,
+    /// A point of the orbit (q1 [m], q2 [rad], q1' [m/s], q2' [rad/s]), the start of
+    /// the shooting interval.
+    #[serde(default)]
+    pub x0: Vec<f64>,
+}
+
+impl HuntingOrbit {
+    /// The distance from +1 of the multiplier second closest to +1: zero at a fold of
+    /// cycles, where a second multiplier joins the trivial one.
+    pub fn second_unit_multiplier_distance(&self) -> f64 {
+        let mut d: Vec<f64> = self
+            .multipliers
+            .iter()
+            .map(|m| ((m[0] - 1.0).powi(2) + m[1].powi(2)).sqrt())
+            .collect();
+        d.sort_by(f64::total_cmp);
+        d.get(1).copied().unwrap_or(f64::NAN)
+    }
+}
+
+/// A special point of the branch (fold, period doubling, Neimark-Sacker) with its orbit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchSpecialPoint {
+    /// Its kind.
+    pub kind: SpecialKind,
+    /// The orbit there.
+    pub orbit: HuntingOrbit,
+    /// It lies between `orbits[after]` and `orbits[after + 1]`.
+    pub after: usize,
+    /// Whether the orbits on either side along the branch are stable: (orbits[after],
+    /// orbits[after + 1]).
+    pub stable_sides: (bool, bool),
+}
+
+/// How the branch was started at the Hopf point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchStart {
+    /// max |q1| of the first orbit tried [m].
+    pub first_amplitude_q1: f64,
+    /// max |q1| of the first orbit accepted [m] (linear estimate).
+    pub amplitude_q1: f64,
+    /// (v_1 - v_L) / v_L of the first orbit.
+    pub relative_offset: f64,
+    /// Amplitudes tried.
+    pub attempts: usize,
+}
+
+/// The periodic branch from the Hopf point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HuntingBranch {
+    /// The Hopf point's kind.
+    pub hopf_kind: HopfKind,
+    /// Leading amplitude-equation coefficient / omega (see `continuation::periodic`).
+    pub lyapunov_coefficient: f64,
+    /// Measured order of that term (3 for smooth fields; 2 here, since the creep law is
+    /// not twice differentiable at zero creepage).
+    pub amplitude_order: f64,
+    /// The verified start.
+    pub start: BranchStart,
+    /// The speed window the branch was followed in [m/s].
+    pub window: [f64; 2],
+    /// The orbits along the branch.
+    pub orbits: Vec<HuntingOrbit>,
+    /// Located folds (limit points of cycles), in order along the branch.
+    pub folds: Vec<HuntingOrbit>,
+    /// For each fold, the index of the orbit it follows in `orbits`.
+    pub fold_after: Vec<usize>,
+    /// Every located special point (folds included), in order along the branch.
+    pub special_points: Vec<BranchSpecialPoint>,
+    /// Other special points (period doubling, Neimark-Sacker) as (kind, v).
+    pub other_special_points: Vec<(SpecialKind, f64)>,
+    /// Why the continuation stopped.
+    pub stop_reason: StopReason,
+}
+
+impl HuntingBranch {
+    /// The largest |mu_trivial - 1| along the branch.
+    pub fn max_trivial_multiplier_distance(&self) -> f64 {
+        self.orbits
+            .iter()
+            .map(|o| o.trivial_multiplier_distance)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The shooting problem of the bogie: half-period shooting with the symmetry S = -I
+/// (the orbits satisfy x(t + T/2) = -x(t) because f is odd).
+pub fn bogie_orbit_problem(
+    params: &BogieParams,
+    opts: &BranchOptions,
+) -> Result<PeriodicOrbitProblem<Bogie>> {
+    let s = -DMatrix::<f64>::identity(4, 4);
+    Ok(PeriodicOrbitProblem::new(
+        Bogie::new(params.clone()),
+        opts.shooting.clone(),
+        Some(s),
+    )?)
+}
+
+/// The orbit data of a branch point or special point; `spectrum` (the multipliers the
+/// continuation already computed there) avoids integrating the orbit's variational
+/// equations again.
+fn hunting_orbit(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    u: &[f64],
+    v: f64,
+    spectrum: Option<&Spectrum>,
+    newton_iterations: usize,
+    step_size: f64,
+) -> Result<HuntingOrbit> {
+    let u = DVector::from_column_slice(u);
+    let orbit = match spectrum {
+        Some(s) => problem.orbit_with_multipliers(&u, v, s.values.clone())?,
+        None => problem.orbit(&u, v)?,
+    };
+    Ok(HuntingOrbit {
+        v,
+        period: orbit.period,
+        amplitude_q1: orbit.max_abs[0],
+        amplitude_q2: orbit.max_abs[1],
+        stable: orbit.stable,
+        multipliers: orbit.multipliers.iter().map(|m| [m.re, m.im]).collect(),
+        trivial_multiplier_distance: orbit.trivial_multiplier_distance,
+        newton_iterations,
+        step_size,
+        x0: orbit.segment_starts.first().cloned().unwrap_or_default(),
+    })
+}
+
+/// Continues the periodic branch of the bogie from the Hopf point `lin` over
+/// [v_min, v_max], from a first orbit verified to sit next to the Hopf point (its
+/// amplitude shrinks until it does; see `BranchOptions::hopf_start`). Lengths in `opts`
+/// are those of the printed bogie and are rescaled for `params`
+/// ([`BranchOptions::for_bogie`]). `observer` sees each accepted orbit's (step, v).
+/// Running out of the orbit budget (`opts.continuation.max_steps`) is an error that
+/// says where the branch was.
+pub fn hunting_branch(
+    params: &BogieParams,
+    lin: &LinearCritical,
+    opts: &BranchOptions,
+    v_min: f64,
+    v_max: f64,
+    observer: &mut dyn FnMut(usize, f64),
+) -> Result<HuntingBranch> {
+    let opts = opts.for_bogie(params);
+    let mut problem = bogie_orbit_problem(params, &opts)?;
+    let start = start_at_hopf(&mut problem, &lin.hopf, &opts.hopf_start()).with_context(|| {
+        format!(
+            "starting the periodic branch at the Hopf point v = {} m/s",
+            lin.v_linear
+        )
+    })?;
+    let cp = ContinuationParams {
+        p_min: v_min,
+        p_max: v_max,
+        ..opts.continuation.clone()
+    };
+    let mut step = 0;
+    let branch = continuation(
+        &mut problem,
+        &start.u,
+        start.p,
+        Some(&start.direction),
+        cp,
+        &mut |pt| {
+            observer(step, pt.p);
+            step += 1;
+        },
+    )
+    .with_context(|| {
+        format!(
+            "continuing the periodic branch from the Hopf point at {} m/s",
+            lin.v_linear
+        )
+    })?;
+    if branch.stop_reason == StopReason::MaxSteps {
+        let last = branch.points.last().map_or(f64::NAN, |p| p.p);
+        anyhow::bail!(
+            "the orbit budget of {} orbits was used up with the periodic branch at v = {last:.6} m/s, inside the window [{v_min}, {v_max}] m/s (raise the budget or narrow --v-range)",
+            opts.continuation.max_steps
+        );
+    }
+    let mut orbits = Vec::with_capacity(branch.points.len());
+    for pt in &branch.points {
+        orbits.push(hunting_orbit(
+            &mut problem,
+            &pt.u,
+            pt.p,
+            pt.spectrum.as_ref(),
+            pt.newton_iterations,
+            pt.step_size,
+        )?);
+    }
+    let mut special_points = Vec::new();
+    for sp in &branch.special_points {
+        let orbit = hunting_orbit(&mut problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?;
+        let side = |i: usize| orbits.get(i).is_some_and(|o: &HuntingOrbit| o.stable);
+        special_points.push(BranchSpecialPoint {
+            kind: sp.kind,
+            orbit,
+            after: sp.after,
+            stable_sides: (side(sp.after), side(sp.after + 1)),
+        });
+    }
+    let folds = special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .map(|s| s.orbit.clone())
+        .collect();
+    let fold_after = special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .map(|s| s.after)
+        .collect();
+    let other_special_points = special_points
+        .iter()
+        .filter(|s| s.kind != SpecialKind::Fold)
+        .map(|s| (s.kind, s.orbit.v))
+        .collect();
+    let q1 = 2.0 * lin.hopf.eigenvector[0].norm();
+    Ok(HuntingBranch {
+        hopf_kind: start.kind,
+        lyapunov_coefficient: start.lyapunov_coefficient,
+        amplitude_order: start.amplitude_order,
+        start: BranchStart {
+            first_amplitude_q1: opts.start_amplitude_q1,
+            amplitude_q1: start.amplitude * q1,
+            relative_offset: start.relative_offset,
+            attempts: start.attempts,
+        },
+        window: [v_min, v_max],
+        orbits,
+        folds,
+        fold_after,
+        special_points,
+        other_special_points,
+        stop_reason: branch.stop_reason,
+    })
+}

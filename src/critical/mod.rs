@@ -1,0 +1,83 @@
+//! Critical speeds. The linear critical speed v_L is the Hopf point of the trivial
+//! solution x = 0 ([`linear`]). The nonlinear critical speed v_NL is the lowest speed at
+//! which a stable periodic orbit of the branch from the Hopf point exists ([`nonlinear`]
+//! has the definition and its cases), found on the whole branch ([`branch`]) and, on
+//! demand, checked by direct simulation ([`verify`]). [`analyze`] is the one entry point
+//! that `critical`, `diagram`, `curve` and the UQ studies share.
+
+pub mod branch;
+pub mod linear;
+pub mod nonlinear;
+pub mod options;
+pub mod verify;
+
+pub use branch::{
+    BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem,
+    hunting_branch,
+};
+pub use linear::{LinearCritical, LinearOutcome, NoHopf, linear_critical_speed, linear_outcome};
+pub use nonlinear::{
+    FOLD_MULTIPLIER_TOL, FoldReport, NonlinearCase, NonlinearCritical, lowest_stable_speed,
+};
+pub use options::{BranchOptions, CriticalOptions, amplitude_scale};
+
+use crate::model::BogieParams;
+use anyhow::Result;
+
+/// Both critical speeds of one bogie, with the branch behind v_NL.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CriticalAnalysis {
+    /// No Hopf point in the window: no v_L, no hunting branch, and the reason.
+    NoHopf(NoHopf),
+    /// The Hopf point, the branch from it and v_NL by the definition.
+    Found {
+        /// v_L with the Hopf data.
+        linear: LinearCritical,
+        /// v_NL with its case and every fold met.
+        nonlinear: NonlinearCritical,
+        /// The branch the definition was applied to.
+        branch: Box<HuntingBranch>,
+    },
+}
+
+/// v_L and v_NL of `params`: the Hopf point in [v_min, v_max], the whole periodic branch
+/// over [v_min, min(v_max, upper_factor v_L)] (widened to `extra_window` when given, as
+/// the diagram does for its plot range), and the lowest stable speed on it. `observer`
+/// sees each orbit's (index, v).
+pub fn analyze(
+    params: &BogieParams,
+    copts: &CriticalOptions,
+    bopts: &BranchOptions,
+    extra_window: Option<[f64; 2]>,
+    observer: &mut dyn FnMut(usize, f64),
+) -> Result<CriticalAnalysis> {
+    let linear = match linear_outcome(params, copts)? {
+        LinearOutcome::Hopf(l) => l,
+        LinearOutcome::None(n) => return Ok(CriticalAnalysis::NoHopf(n)),
+    };
+    let mut window = [copts.v_min, copts.branch_top(linear.v_linear)];
+    if let Some([lo, hi]) = extra_window {
+        window = [window[0].min(lo), window[1].max(hi)];
+    }
+    let branch = hunting_branch(params, &linear, bopts, window[0], window[1], observer)?;
+    let nonlinear = lowest_stable_speed(&linear, &branch)?;
+    Ok(CriticalAnalysis::Found {
+        linear,
+        nonlinear,
+        branch: Box::new(branch),
+    })
+}
+
+/// v_L and v_NL of `params`, or an error (also when the window holds no Hopf point).
+pub fn critical_speeds(
+    params: &BogieParams,
+    copts: &CriticalOptions,
+    bopts: &BranchOptions,
+) -> Result<(LinearCritical, NonlinearCritical)> {
+    match analyze(params, copts, bopts, None, &mut |_, _| {})? {
+        CriticalAnalysis::NoHopf(n) => anyhow::bail!("no linear critical speed: {}", n.reason),
+        CriticalAnalysis::Found {
+            linear, nonlinear, ..
+        } => Ok((linear, nonlinear)),
+    }
+}

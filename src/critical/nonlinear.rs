@@ -1,0 +1,292 @@
+//! The nonlinear critical speed, defined once for every command:
+//!
+//! **v_NL is the lowest speed at which a stable periodic orbit of the branch from the
+//! Hopf point exists.** The branch is followed from the Hopf point past every fold, over
+//! the whole window [v_min, min(v_max, 1.5 v_L)], and v_NL is the lowest end of its stable
+//! stretches. That end is
+//! - a fold (limit point of cycles) where the branch turns and its orbits become stable:
+//!   the subcritical case of the printed bogie, a later fold at a lower speed on a
+//!   large-amplitude part of the branch, or a supercritical branch that folds back below
+//!   v_L; or
+//! - the Hopf point itself, v_NL = v_L: a supercritical Hopf point whose stable small
+//!   orbits are the lowest ones (the branch never holds a stable orbit below v_L); or
+//! - a period-doubling or Neimark-Sacker point where the branch's orbits lose stability
+//!   (reported with its kind).
+//!
+//! Anything else (stable orbits down to the window's lower end, a change of stability
+//! with no located bifurcation, a fold whose multipliers do not show the second +1) is an
+//! explicit failure with the reason, never a number.
+
+use super::branch::{HuntingBranch, HuntingOrbit};
+use super::linear::LinearCritical;
+use anyhow::{Result, bail};
+use continuation::branch::SpecialKind;
+use continuation::periodic::HopfKind;
+use serde::{Deserialize, Serialize};
+
+/// A fold whose second multiplier is further than this from +1 is not accepted as a
+/// fold of cycles. At a located fold it is 1e-6 to 1e-5 on the printed bogie (the
+/// multiplier moves like sqrt(v - v_fold), so a fold located to 1e-10 m/s shows it at
+/// about 1e-5); 1e-3 leaves room for sharper folds and still rejects a stray turn of
+/// the branch (a multiplier far from +1).
+pub const FOLD_MULTIPLIER_TOL: f64 = 1e-3;
+
+/// Which case of the definition gave v_NL.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NonlinearCase {
+    /// A fold of cycles where the branch's orbits become stable.
+    Fold,
+    /// The Hopf point: supercritical, with no stable orbit of the branch below v_L.
+    HopfPoint,
+    /// A period-doubling point where the branch's orbits lose stability.
+    PeriodDoubling,
+    /// A Neimark-Sacker point where the branch's orbits lose stability.
+    NeimarkSacker,
+}
+
+impl NonlinearCase {
+    /// The case in words, for the human output.
+    pub fn describe(self, kind: HopfKind) -> &'static str {
+        match (self, kind) {
+            (NonlinearCase::Fold, HopfKind::Subcritical) => {
+                "subcritical Hopf point; v_NL is the lowest fold of the branch, where its stable hunting orbits begin"
+            }
+            (NonlinearCase::Fold, HopfKind::Supercritical) => {
+                "supercritical Hopf point whose branch folds back below v_L; v_NL is the fold where the lowest stable hunting orbits begin"
+            }
+            (NonlinearCase::HopfPoint, _) => {
+                "supercritical Hopf point; no stable orbit of the branch exists below v_L, so v_NL = v_L"
+            }
+            (NonlinearCase::PeriodDoubling, _) => {
+                "the lowest stable orbits of the branch end at a period-doubling point"
+            }
+            (NonlinearCase::NeimarkSacker, _) => {
+                "the lowest stable orbits of the branch end at a Neimark-Sacker point"
+            }
+        }
+    }
+}
+
+/// A fold met on the branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FoldReport {
+    /// Speed [m/s].
+    pub v: f64,
+    /// Period of the orbit at the fold [s].
+    pub period: f64,
+    /// max |q1| at the fold [m].
+    pub amplitude_q1: f64,
+    /// Stability of the orbits just before and just after it along the branch.
+    pub stable_before: bool,
+    /// See `stable_before`.
+    pub stable_after: bool,
+    /// |mu - 1| of the multiplier second closest to +1 (the trivial one is the first).
+    pub second_unit_multiplier_distance: f64,
+}
+
+/// The nonlinear critical speed and the orbit that defines it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NonlinearCritical {
+    /// Nonlinear critical speed v_NL [m/s].
+    pub v_nonlinear: f64,
+    /// Which case of the definition applies.
+    pub case: NonlinearCase,
+    /// Period of the orbit at v_NL [s] (the Hopf period for [`NonlinearCase::HopfPoint`]).
+    pub fold_period: f64,
+    /// max |q1| of that orbit [m] (0 for [`NonlinearCase::HopfPoint`]).
+    pub fold_amplitude_q1: f64,
+    /// Its multipliers (re, im) (empty for [`NonlinearCase::HopfPoint`]).
+    pub fold_multipliers: Vec<[f64; 2]>,
+    /// A point of that orbit (empty for [`NonlinearCase::HopfPoint`]).
+    pub fold_x0: Vec<f64>,
+    /// Every fold met on the branch, in order along it.
+    pub folds: Vec<FoldReport>,
+    /// Sub- or supercritical Hopf point.
+    pub hopf_kind: HopfKind,
+    /// Leading amplitude-equation coefficient / omega.
+    pub lyapunov_coefficient: f64,
+    /// Its measured order.
+    pub amplitude_order: f64,
+    /// The largest |mu_trivial - 1| along the computed branch.
+    pub max_trivial_multiplier_distance: f64,
+    /// The largest |mu_trivial - 1| on the part of the branch from the Hopf point to the
+    /// orbit that defines v_NL (the accuracy of the number itself; beyond it, in hard
+    /// flange contact at high speed, only the stability verdicts and the turns matter).
+    pub trivial_multiplier_distance_to_v_nl: f64,
+    /// How v_NL was found, in words.
+    pub method: String,
+    /// Orbits computed on the way.
+    pub orbits_computed: usize,
+}
+
+/// A candidate for the lowest stable speed.
+#[derive(Debug, Clone, Copy)]
+enum Candidate {
+    Hopf,
+    Special(usize),
+    Orbit(usize),
+}
+
+/// Applies the definition to a branch traced from `lin` (see the module documentation).
+pub fn lowest_stable_speed(
+    lin: &LinearCritical,
+    branch: &HuntingBranch,
+) -> Result<NonlinearCritical> {
+    let orbits = &branch.orbits;
+    let first = orbits
+        .first()
+        .ok_or_else(|| anyhow::anyhow!("the periodic branch has no orbit"))?;
+    // The verdict at the Hopf point and the first orbit's stability must agree.
+    let supercritical = branch.hopf_kind == HopfKind::Supercritical;
+    if supercritical != first.stable {
+        bail!(
+            "the Hopf point at v_L = {} m/s is {:?} but the first orbit of its branch (v = {} m/s, max |q1| = {:.3e} m) is {}: the start is not trustworthy",
+            lin.v_linear,
+            branch.hopf_kind,
+            first.v,
+            first.amplitude_q1,
+            if first.stable { "stable" } else { "unstable" }
+        );
+    }
+    let speed = |c: Candidate| match c {
+        Candidate::Hopf => lin.v_linear,
+        Candidate::Special(k) => branch.special_points[k].orbit.v,
+        Candidate::Orbit(i) => orbits[i].v,
+    };
+    let mut best: Option<Candidate> = None;
+    let mut consider = |c: Candidate| {
+        if best.is_none_or(|b| speed(c) < speed(b)) {
+            best = Some(c);
+        }
+    };
+    // Each maximal run of stable orbits [i, j] with the special points on or inside its
+    // boundaries (a special point `after` k lies between orbits k and k + 1).
+    let mut i = 0;
+    while i < orbits.len() {
+        if !orbits[i].stable {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < orbits.len() && orbits[j + 1].stable {
+            j += 1;
+        }
+        if i == 0 {
+            consider(Candidate::Hopf);
+        }
+        (i..=j).for_each(|k| consider(Candidate::Orbit(k)));
+        for (k, sp) in branch.special_points.iter().enumerate() {
+            if sp.after + 1 >= i && sp.after <= j {
+                consider(Candidate::Special(k));
+            }
+        }
+        i = j + 1;
+    }
+    let folds: Vec<FoldReport> = branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .map(|s| FoldReport {
+            v: s.orbit.v,
+            period: s.orbit.period,
+            amplitude_q1: s.orbit.amplitude_q1,
+            stable_before: s.stable_sides.0,
+            stable_after: s.stable_sides.1,
+            second_unit_multiplier_distance: s.orbit.second_unit_multiplier_distance(),
+        })
+        .collect();
+    let [v_lo, v_hi] = branch.window;
+    let Some(best) = best else {
+        bail!(
+            "no stable periodic orbit on the branch from the Hopf point at {} m/s within [{v_lo}, {v_hi}] m/s ({} orbits, {} folds): the hunting branch never becomes stable in the window",
+            lin.v_linear,
+            orbits.len(),
+            folds.len()
+        );
+    };
+    let upto = match best {
+        Candidate::Hopf => 0,
+        Candidate::Special(k) => branch.special_points[k].after + 1,
+        Candidate::Orbit(i) => i,
+    };
+    let to_v_nl = orbits
+        .iter()
+        .take(upto + 1)
+        .map(|o| o.trivial_multiplier_distance)
+        .fold(0.0, f64::max);
+    let common = |v: f64, case: NonlinearCase, orbit: Option<&HuntingOrbit>, method: String| {
+        NonlinearCritical {
+            trivial_multiplier_distance_to_v_nl: to_v_nl,
+            v_nonlinear: v,
+            case,
+            fold_period: orbit.map_or(lin.hopf_period, |o| o.period),
+            fold_amplitude_q1: orbit.map_or(0.0, |o| o.amplitude_q1),
+            fold_multipliers: orbit.map_or_else(Vec::new, |o| o.multipliers.clone()),
+            fold_x0: orbit.map_or_else(Vec::new, |o| o.x0.clone()),
+            folds: folds.clone(),
+            hopf_kind: branch.hopf_kind,
+            lyapunov_coefficient: branch.lyapunov_coefficient,
+            amplitude_order: branch.amplitude_order,
+            max_trivial_multiplier_distance: branch.max_trivial_multiplier_distance(),
+            method,
+            orbits_computed: orbits.len(),
+        }
+    };
+    let window = format!(
+        "continuation of the periodic orbits from the Hopf point over [{v_lo}, {v_hi:.4}] m/s ({} orbits, {} folds; half-period shooting with the variational equations)",
+        orbits.len(),
+        folds.len()
+    );
+    match best {
+        Candidate::Hopf => {
+            let below = orbits.iter().map(|o| o.v).fold(f64::INFINITY, f64::min);
+            Ok(common(
+                lin.v_linear,
+                NonlinearCase::HopfPoint,
+                None,
+                format!(
+                    "supercritical Hopf point, no stable orbit of the branch below v_L (lowest orbit of the branch at {below:.6} m/s); {window}"
+                ),
+            ))
+        }
+        Candidate::Special(k) => {
+            let sp = &branch.special_points[k];
+            let case = match sp.kind {
+                SpecialKind::Fold => NonlinearCase::Fold,
+                SpecialKind::PeriodDoubling => NonlinearCase::PeriodDoubling,
+                SpecialKind::NeimarkSacker => NonlinearCase::NeimarkSacker,
+                SpecialKind::Hopf => bail!("a Hopf point on a branch of periodic orbits"),
+            };
+            if case == NonlinearCase::Fold {
+                let d = sp.orbit.second_unit_multiplier_distance();
+                if d.is_nan() || d > FOLD_MULTIPLIER_TOL {
+                    bail!(
+                        "the lowest turn of the branch, at v = {} m/s, is not a verified fold of cycles: its second multiplier is {d:.2e} from +1 (tolerance {FOLD_MULTIPLIER_TOL:e})",
+                        sp.orbit.v
+                    );
+                }
+            }
+            Ok(common(
+                sp.orbit.v,
+                case,
+                Some(&sp.orbit),
+                format!("{window}; located by Brent's method on the branch"),
+            ))
+        }
+        Candidate::Orbit(i) => {
+            let o = &orbits[i];
+            if i + 1 == orbits.len() && o.v <= v_lo {
+                bail!(
+                    "stable hunting orbits of the branch continue down to the lower end of the window, v = {} m/s (max |q1| = {:.3e} m): v_NL lies below {v_lo} m/s; lower --v-range",
+                    o.v,
+                    o.amplitude_q1
+                );
+            }
+            bail!(
+                "the branch's orbits change stability near v = {} m/s without a located bifurcation (fold, period doubling or Neimark-Sacker): the lowest stable speed cannot be certified",
+                o.v
+            );
+        }
+    }
+}

@@ -1,0 +1,155 @@
+//! Where and how the critical speeds are looked for: the speed window, the branch's
+//! discretization and continuation knobs, the branch start and the work budgets.
+
+use crate::model::BogieParams;
+use continuation::branch::ContinuationParams;
+use continuation::periodic::{HopfStartOptions, ShootingOptions};
+use continuation::{HopfOptions, IntegratorOptions, NewtonOptions};
+use serde::{Deserialize, Serialize};
+
+/// Where to look for the critical speeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CriticalOptions {
+    /// Lowest speed of the window [m/s]: the Hopf scan starts here and the periodic
+    /// branch is followed down to here.
+    pub v_min: f64,
+    /// Highest speed of the window [m/s]: the Hopf scan ends here.
+    pub v_max: f64,
+    /// The periodic branch is followed up to min(v_max, upper_factor * v_L): well above
+    /// v_L and above every fold met on the way (a branch that folds back from beyond
+    /// that speed is not followed; the output names the speed).
+    pub upper_factor: f64,
+    /// Options of the Hopf search (scan grid, tolerances).
+    pub hopf: HopfOptions,
+}
+
+impl Default for CriticalOptions {
+    fn default() -> Self {
+        Self {
+            v_min: 5.0,
+            v_max: 300.0,
+            upper_factor: 1.5,
+            hopf: HopfOptions {
+                scan_intervals: 59,
+                ..HopfOptions::default()
+            },
+        }
+    }
+}
+
+impl CriticalOptions {
+    /// The upper end of the branch window for a Hopf point at `v_linear`.
+    pub fn branch_top(&self, v_linear: f64) -> f64 {
+        self.v_max.min(self.upper_factor * v_linear)
+    }
+}
+
+/// How the periodic (hunting) branch is computed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct BranchOptions {
+    /// Shooting discretization (segments, integrator tolerances, scales). The state
+    /// scales are those of the printed bogie; [`BranchOptions::for_bogie`] rescales them
+    /// to the amplitudes at which a given bogie's nonlinearity sets in.
+    pub shooting: ShootingOptions,
+    /// Pseudo-arclength continuation parameters; `max_steps` is the orbit budget.
+    pub continuation: ContinuationParams,
+    /// Amplitude of q1 [m] of the first orbit tried next to the Hopf point (printed
+    /// bogie; rescaled like the state scales). Smaller ones are tried until the first
+    /// orbits verifiably belong to the Hopf point (see `continuation::periodic::start_at_hopf`).
+    pub start_amplitude_q1: f64,
+    /// Newton options of the first orbits.
+    pub newton: NewtonOptions,
+}
+
+impl Default for BranchOptions {
+    fn default() -> Self {
+        Self {
+            shooting: ShootingOptions {
+                segments: 1,
+                // Millimetres, milliradians, centimetres per second: the orbit's natural
+                // units, so that a unit step weighs state and speed alike.
+                state_scales: vec![1e-3, 1e-3, 1e-2, 1e-2],
+                period_scale: 1e-2,
+                state_guard: 100.0,
+                // The step size controls the state and the transition matrix, so the
+                // monodromy matrix is as accurate as the orbit: the trivial multiplier
+                // stays within 1e-6 of 1 on the whole branch, also in flange contact.
+                integrator: IntegratorOptions::with_tolerances(1e-11, 1e-14),
+                ..ShootingOptions::default()
+            },
+            continuation: ContinuationParams {
+                ds: 0.02,
+                ds_min: 1e-8,
+                ds_max: 1.0,
+                // The orbit budget: the printed bogie needs about 120 orbits from the
+                // Hopf point to 1.5 v_L, the widest parameter sets tried a few hundred.
+                max_steps: 1500,
+                param_scale: 1.0,
+                ..ContinuationParams::default()
+            },
+            start_amplitude_q1: 2e-5,
+            newton: NewtonOptions {
+                residual_tol: 1e-12,
+                ..NewtonOptions::default()
+            },
+        }
+    }
+}
+
+impl BranchOptions {
+    /// The options for many evaluations (UQ): full error control (state and transition
+    /// matrix) at tolerances 1e-10 / 1e-13 instead of 1e-11 / 1e-14. Measured on the
+    /// printed bogie's whole branch (Hopf point to 1.5 v_L): v_NL within 2e-11 m/s of the
+    /// default, the trivial multiplier within 6e-8 of 1, about two thirds of the time.
+    /// (Step control on the state alone, the earlier UQ setting, is cheaper still but
+    /// lets the trivial multiplier drift to 2e-4 in flange contact at high speed, which
+    /// the whole-branch definition of v_NL cannot afford.)
+    pub fn fold_search() -> Self {
+        let mut o = Self::default();
+        o.shooting.integrator.rtol = 1e-10;
+        o.shooting.integrator.atol = 1e-13;
+        o
+    }
+
+    /// These options for the bogie `params`: lengths (state scales, start amplitude,
+    /// the guard on wild iterates, absolute tolerances) scaled by [`amplitude_scale`].
+    pub fn for_bogie(&self, params: &BogieParams) -> Self {
+        let s = amplitude_scale(params);
+        let mut o = self.clone();
+        if s != 1.0 {
+            o.shooting.state_scales.iter_mut().for_each(|x| *x *= s);
+            o.shooting.state_guard /= s;
+            o.start_amplitude_q1 *= s;
+            // Absolute tolerances on the state follow the state's size.
+            o.shooting.integrator.atol *= s;
+            o.continuation.newton_tol *= s;
+            o.newton.residual_tol *= s;
+        }
+        o
+    }
+
+    /// The checks on the first orbits at the Hopf point.
+    pub fn hopf_start(&self) -> HopfStartOptions {
+        HopfStartOptions {
+            component: 0,
+            amplitude: self.start_amplitude_q1,
+            newton: self.newton.clone(),
+            ..HopfStartOptions::default()
+        }
+    }
+}
+
+/// The ratio of the amplitude at which a bogie's nonlinearity sets in to the printed
+/// bogie's, capped at 1: min(1, q_sat / delta), where q_sat = 3 mu N r0 / (G pi a b lambda)
+/// is the lateral displacement whose creepage lambda q / r0 saturates the creep law
+/// (u = 3) and delta the flange clearance. For the printed bogie q_sat = 42 mm > delta =
+/// 9.1 mm, so the scale is 1 and the flange sets the amplitudes; a small mu N (say 1 N
+/// instead of 1e4 N) makes the creep forces saturate at micrometres, and the orbits, the
+/// start amplitude and the continuation's units shrink with it.
+pub fn amplitude_scale(p: &BogieParams) -> f64 {
+    let q_sat = 3.0 * p.mu_n * p.r0 / (p.g_pi_ab * p.lambda);
+    let s = (q_sat / p.delta).min(1.0);
+    if s.is_finite() && s > 0.0 { s } else { 1.0 }
+}

@@ -1,0 +1,154 @@
+//! An independent check of v_NL by direct simulation (`bifur critical --verify`): the
+//! continuation says where stable hunting orbits begin; integrating the model in time on
+//! both sides of that speed shows whether hunting persists above it and dies below it.
+//!
+//! - At a fold (v_f, orbit x_f of amplitude A_f): from x_f at v_f + dv the motion must
+//!   stay on a hunting orbit (max |q1| over the last tenth of the run at least A_f / 2),
+//!   and from x_f at v_f - dv it must die out (below A_f / 2), with dv = 2e-3 v_f.
+//! - At a supercritical Hopf point (v_NL = v_L): a small perturbation (a tenth of the
+//!   branch orbit's amplitude a little above v_L, along that orbit) must not decay at
+//!   v_L + dv and must stay below twice the orbit's amplitude, and must decay at
+//!   v_L - dv, with dv = 1e-2 v_L.
+//!
+//! Each run lasts `t_end` model seconds (300 s by default: near the critical speeds
+//! the trivial solution decays at a few hundredths per second, so shorter runs cannot
+//! decide). Cost: two runs of 300 s, about 0.3 s of wall time for the printed bogie.
+
+use super::branch::HuntingBranch;
+use super::linear::LinearCritical;
+use super::nonlinear::{NonlinearCase, NonlinearCritical};
+use crate::model::BogieParams;
+use crate::simulate::simulate;
+use anyhow::Result;
+use serde::{Deserialize, Serialize};
+
+/// What one run saw.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VerifyRun {
+    /// Speed [m/s].
+    pub v: f64,
+    /// Model time integrated [s].
+    pub t_end: f64,
+    /// max |q1| at the start [m].
+    pub initial_amplitude_q1: f64,
+    /// max |q1| over the last tenth of the run [m].
+    pub final_amplitude_q1: f64,
+    /// What the run should show ("hunting persists", "decays", ...).
+    pub expected: String,
+    /// Whether it did.
+    pub as_expected: bool,
+}
+
+/// The outcome of `--verify`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verification {
+    /// Both runs behaved as the continuation predicts.
+    pub verified: bool,
+    /// The run above v_NL.
+    pub above: VerifyRun,
+    /// The run below v_NL.
+    pub below: VerifyRun,
+    /// Wall time of the check [s].
+    pub wall_time_s: f64,
+}
+
+/// Largest |q1| over t >= t_from of a run.
+fn amplitude_after(params: &BogieParams, v: f64, x0: [f64; 4], t_end: f64) -> Result<f64> {
+    let ts = simulate(params, v, x0, t_end, 2e-3)?;
+    let t_from = 0.9 * t_end;
+    Ok(ts
+        .t
+        .iter()
+        .zip(&ts.x)
+        .filter(|(t, _)| **t >= t_from)
+        .map(|(_, x)| x[0].abs())
+        .fold(0.0, f64::max))
+}
+
+fn state(x: &[f64], scale: f64) -> [f64; 4] {
+    let mut s = [0.0; 4];
+    for (o, v) in s.iter_mut().zip(x) {
+        *o = v * scale;
+    }
+    s
+}
+
+/// Checks `nl` by simulation (see the module documentation).
+pub fn verify(
+    params: &BogieParams,
+    lin: &LinearCritical,
+    nl: &NonlinearCritical,
+    branch: &HuntingBranch,
+    t_end: f64,
+) -> Result<Verification> {
+    let start = std::time::Instant::now();
+    let (above, below) = match nl.case {
+        NonlinearCase::HopfPoint => {
+            let v_up = lin.v_linear * 1.01;
+            // The stable orbit of the first stretch closest to v_up.
+            let orbit = branch
+                .orbits
+                .iter()
+                .take_while(|o| o.stable)
+                .min_by(|a, b| (a.v - v_up).abs().total_cmp(&(b.v - v_up).abs()))
+                .ok_or_else(|| anyhow::anyhow!("no stable orbit next to the Hopf point"))?;
+            let a0 = orbit.amplitude_q1;
+            let x0 = state(&orbit.x0, 0.1);
+            let a_init = 0.1 * a0;
+            let up = amplitude_after(params, orbit.v, x0, t_end)?;
+            let down_v = lin.v_linear * 0.99;
+            let down = amplitude_after(params, down_v, x0, t_end)?;
+            (
+                VerifyRun {
+                    v: orbit.v,
+                    t_end,
+                    initial_amplitude_q1: a_init,
+                    final_amplitude_q1: up,
+                    expected: format!(
+                        "a small perturbation grows or holds, staying below twice the small orbit's amplitude {a0:.3e} m"
+                    ),
+                    as_expected: up >= 0.9 * a_init && up <= 2.0 * a0,
+                },
+                VerifyRun {
+                    v: down_v,
+                    t_end,
+                    initial_amplitude_q1: a_init,
+                    final_amplitude_q1: down,
+                    expected: "the perturbation decays".into(),
+                    as_expected: down < a_init,
+                },
+            )
+        }
+        _ => {
+            let a_f = nl.fold_amplitude_q1;
+            let x0 = state(&nl.fold_x0, 1.0);
+            let dv = 2e-3 * nl.v_nonlinear;
+            let up = amplitude_after(params, nl.v_nonlinear + dv, x0, t_end)?;
+            let down = amplitude_after(params, nl.v_nonlinear - dv, x0, t_end)?;
+            (
+                VerifyRun {
+                    v: nl.v_nonlinear + dv,
+                    t_end,
+                    initial_amplitude_q1: a_f,
+                    final_amplitude_q1: up,
+                    expected: "hunting persists (amplitude at least half the fold orbit's)".into(),
+                    as_expected: up >= 0.5 * a_f,
+                },
+                VerifyRun {
+                    v: nl.v_nonlinear - dv,
+                    t_end,
+                    initial_amplitude_q1: a_f,
+                    final_amplitude_q1: down,
+                    expected: "hunting dies (amplitude below half the fold orbit's)".into(),
+                    as_expected: down < 0.5 * a_f,
+                },
+            )
+        }
+    };
+    Ok(Verification {
+        verified: above.as_expected && below.as_expected,
+        above,
+        below,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
