@@ -27,7 +27,7 @@ use serde_json::json;
     multipliers do not show the second +1 are failures (exit 1), never numbers.\n\n\
     --verify integrates the model in time just above and just below v_NL (from the fold orbit; \
     for v_NL = v_L from a small perturbation) for --verify-time seconds each and reports what \
-    it saw (about 0.3 s of wall time for the printed bogie).\n\n\
+    it saw (below a fold also from an orbit of every other stable stretch of the branch; about 0.3 s of wall time for the printed bogie).\n\n\
     Budget: the branch may take at most --max-orbits orbits; past that the command stops with \
     exit code 1 and says where the branch was. Progress is printed on stderr every second \
     after the first.")]
@@ -182,7 +182,7 @@ pub fn run(args: Args) -> Result<()> {
                 },
                 v.wall_time_s
             );
-            for r in [&v.above, &v.below] {
+            for r in [&v.above, &v.below].into_iter().chain(&v.below_other) {
                 println!(
                     "  v = {:.4} m/s for {} s: max |q1| {:.4} mm -> {:.4} mm; expected {}: {}",
                     r.v,

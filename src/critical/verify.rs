@@ -4,7 +4,10 @@
 //!
 //! - At a fold (v_f, orbit x_f of amplitude A_f): from x_f at v_f + dv the motion must
 //!   stay on a hunting orbit (max |q1| over the last tenth of the run at least A_f / 2),
-//!   and from x_f at v_f - dv it must die out (below A_f / 2), with dv = 2e-3 v_f.
+//!   and at v_f - dv it must die out (below A_f / 2), with dv = 2e-3 v_f, both from x_f
+//!   and from one orbit of every other stable stretch of the branch (the one nearest in
+//!   speed to v_f - dv): if a stable orbit of the branch existed below v_f, further along
+//!   it, this is where the motion would keep hunting.
 //! - At a supercritical Hopf point (v_NL = v_L): a small perturbation (a tenth of the
 //!   branch orbit's amplitude a little above v_L, along that orbit) must not decay at
 //!   v_L + dv and must stay below twice the orbit's amplitude, and must decay at
@@ -12,7 +15,8 @@
 //!
 //! Each run lasts `t_end` model seconds (300 s by default: near the critical speeds
 //! the trivial solution decays at a few hundredths per second, so shorter runs cannot
-//! decide). Cost: two runs of 300 s, about 0.3 s of wall time for the printed bogie.
+//! decide). Cost: two runs of 300 s plus one per further stable stretch of the branch;
+//! about 0.3 s of wall time for the printed bogie.
 
 use super::branch::HuntingBranch;
 use super::linear::LinearCritical;
@@ -48,6 +52,8 @@ pub struct Verification {
     pub above: VerifyRun,
     /// The run below v_NL.
     pub below: VerifyRun,
+    /// At a fold, the runs below v_NL from the other stable stretches of the branch.
+    pub below_other: Vec<VerifyRun>,
     /// Wall time of the check [s].
     pub wall_time_s: f64,
 }
@@ -63,6 +69,26 @@ fn amplitude_after(params: &BogieParams, v: f64, x0: [f64; 4], t_end: f64) -> Re
         .filter(|(t, _)| **t >= t_from)
         .map(|(_, x)| x[0].abs())
         .fold(0.0, f64::max))
+}
+
+/// The maximal stretches of consecutive stable orbits along the branch, as index ranges.
+fn stable_runs(branch: &HuntingBranch) -> Vec<std::ops::Range<usize>> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for (i, o) in branch.orbits.iter().enumerate() {
+        match (o.stable, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                runs.push(s..i);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        runs.push(s..branch.orbits.len());
+    }
+    runs
 }
 
 fn state(x: &[f64], scale: f64) -> [f64; 4] {
@@ -82,7 +108,7 @@ pub fn verify(
     t_end: f64,
 ) -> Result<Verification> {
     let start = std::time::Instant::now();
-    let (above, below) = match nl.case {
+    let (above, below, below_other) = match nl.case {
         NonlinearCase::HopfPoint => {
             let v_up = lin.v_linear * 1.01;
             // The stable orbit of the first stretch closest to v_up.
@@ -117,6 +143,7 @@ pub fn verify(
                     expected: "the perturbation decays".into(),
                     as_expected: down < a_init,
                 },
+                Vec::new(),
             )
         }
         _ => {
@@ -125,6 +152,36 @@ pub fn verify(
             let dv = 2e-3 * nl.v_nonlinear;
             let up = amplitude_after(params, nl.v_nonlinear + dv, x0, t_end)?;
             let down = amplitude_after(params, nl.v_nonlinear - dv, x0, t_end)?;
+            let v_test = nl.v_nonlinear - dv;
+            let mut below_other = Vec::new();
+            // The stretch that starts at the fold itself is the one checked from x_f.
+            let own: Vec<usize> = branch
+                .special_points
+                .iter()
+                .filter(|s| s.orbit.v == nl.v_nonlinear)
+                .flat_map(|s| [s.after, s.after + 1])
+                .collect();
+            for run in stable_runs(branch) {
+                if run.clone().any(|i| own.contains(&i)) {
+                    continue;
+                }
+                let o = branch.orbits[run]
+                    .iter()
+                    .min_by(|a, b| (a.v - v_test).abs().total_cmp(&(b.v - v_test).abs()))
+                    .expect("runs are not empty");
+                let end = amplitude_after(params, v_test, state(&o.x0, 1.0), t_end)?;
+                below_other.push(VerifyRun {
+                    v: v_test,
+                    t_end,
+                    initial_amplitude_q1: o.amplitude_q1,
+                    final_amplitude_q1: end,
+                    expected: format!(
+                        "hunting dies from the stable orbit of the branch at {:.3} m/s too",
+                        o.v
+                    ),
+                    as_expected: end < 0.5 * o.amplitude_q1.min(a_f),
+                });
+            }
             (
                 VerifyRun {
                     v: nl.v_nonlinear + dv,
@@ -142,13 +199,17 @@ pub fn verify(
                     expected: "hunting dies (amplitude below half the fold orbit's)".into(),
                     as_expected: down < 0.5 * a_f,
                 },
+                below_other,
             )
         }
     };
     Ok(Verification {
-        verified: above.as_expected && below.as_expected,
+        verified: above.as_expected
+            && below.as_expected
+            && below_other.iter().all(|r| r.as_expected),
         above,
         below,
+        below_other,
         wall_time_s: start.elapsed().as_secs_f64(),
     })
 }

@@ -1,0 +1,330 @@
+//! No silent wrong critical speed in the physical parameter box: the cases that fooled the
+//! first-fold rule (reproduced against independent AUTO-07p continuations), the muN
+//! scaling law, and seeded random bogies with m, I, k4, k6, D2, muN, Gpiab, lambda and a
+//! each scaled by a log-uniform factor in [1/4, 4]. Every random result must be a
+//! verified fold (the branch turns there, two multipliers at +1, the simulation confirms
+//! it), a verified supercritical Hopf point, no Hopf point in the window (a physical
+//! outcome, with its reason), or an explicit failure with a reason.
+//!
+//! The normal suite runs a few random bogies; the larger count is
+//! `cargo test --release --test wide_box -- --ignored --nocapture`, which prints the counts
+//! of each outcome (the README's table).
+
+use bifur::critical::verify::verify;
+use bifur::critical::{
+    BranchOptions, CriticalAnalysis, CriticalOptions, FOLD_MULTIPLIER_TOL, HuntingBranch,
+    LinearCritical, NonlinearCase, NonlinearCritical, analyze,
+};
+use bifur::model::BogieParams;
+use continuation::periodic::HopfKind;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+fn with(sets: &[(&str, f64)]) -> BogieParams {
+    let mut p = BogieParams::default();
+    for (n, v) in sets {
+        p.set(n, *v).unwrap();
+    }
+    p.validate().unwrap();
+    p
+}
+
+fn found(p: &BogieParams) -> (LinearCritical, NonlinearCritical, HuntingBranch) {
+    match analyze(
+        p,
+        &CriticalOptions::default(),
+        &BranchOptions::fold_search(),
+        None,
+        &mut |_, _| {},
+    )
+    .unwrap()
+    {
+        CriticalAnalysis::Found {
+            linear,
+            nonlinear,
+            branch,
+        } => (linear, nonlinear, *branch),
+        CriticalAnalysis::NoHopf(n) => panic!("no Hopf point: {}", n.reason),
+    }
+}
+
+/// Case 0 of the issue: a subcritical Hopf point at 69.390 m/s whose branch folds at
+/// 67.303 (stable), 78.637 (unstable) and 61.188 m/s (stable, flange contact). v_NL is the
+/// third fold, 61.188 m/s (AUTO-07p followed through three folds; a ramp keeps hunting
+/// down to 60.86 m/s). The first fold as v_NL would be 6.1 m/s too high, and the
+/// simulation check tells the two apart: below the first fold the fold orbit dies out,
+/// but from the stable stretch beyond the third fold the motion keeps hunting.
+#[test]
+fn the_lowest_fold_not_the_first() {
+    let p = with(&[
+        ("m", 4490.73),
+        ("I", 6898.42),
+        ("k4", 471097.0),
+        ("k6", 2.85757e6),
+        ("D2", 43083.5),
+        ("muN", 9993.71),
+        ("Gpiab", 1.0297e7),
+        ("lambda", 0.0444212),
+        ("a", 0.387237),
+    ]);
+    let (lin, nl, branch) = found(&p);
+    assert_eq!(nl.hopf_kind, HopfKind::Subcritical);
+    assert_eq!(nl.case, NonlinearCase::Fold);
+    // AUTO-07p's value is given to 1e-3 m/s.
+    assert!((nl.v_nonlinear - 61.188).abs() < 1e-3, "{}", nl.v_nonlinear);
+    let v: Vec<f64> = nl.folds.iter().map(|f| f.v).collect();
+    assert_eq!(v.len(), 3, "{v:?}");
+    assert!(
+        (v[0] - 67.303).abs() < 1e-3 && (v[1] - 78.637).abs() < 1e-3,
+        "{v:?}"
+    );
+    assert!(nl.folds[0].stable_after && !nl.folds[1].stable_after && nl.folds[2].stable_after);
+    let truth = verify(&p, &lin, &nl, &branch, 300.0).unwrap();
+    assert!(truth.verified, "{truth:?}");
+    // The first fold dressed up as v_NL: below it the motion keeps hunting.
+    let first = &branch.special_points[0].orbit;
+    let wrong = NonlinearCritical {
+        v_nonlinear: first.v,
+        fold_amplitude_q1: first.amplitude_q1,
+        fold_x0: first.x0.clone(),
+        ..nl.clone()
+    };
+    let check = verify(&p, &lin, &wrong, &branch, 300.0).unwrap();
+    assert!(!check.verified, "{check:?}");
+    assert!(
+        check.below.as_expected,
+        "the fold orbit itself dies: {check:?}"
+    );
+    assert!(
+        check.below_other.iter().any(|r| !r.as_expected),
+        "{check:?}"
+    );
+}
+
+/// Case 1: a supercritical Hopf point (17.3197 m/s) whose branch grows to a fold at
+/// 18.4075 m/s, comes back unstable below v_L and turns stable at 17.2306 m/s. AUTO-07p:
+/// 18.4072 and 17.2306 m/s (its Hopf point is 1e-3 m/s off from finite differences of the
+/// creep law, hence the 5e-4 on the first fold).
+#[test]
+fn a_supercritical_branch_that_folds_back_below_v_l() {
+    let p = with(&[
+        ("m", 4129.0),
+        ("I", 19522.0),
+        ("k4", 553500.0),
+        ("k6", 2539000.0),
+        ("D2", 17590.0),
+        ("muN", 4251.0),
+        ("Gpiab", 9100000.0),
+        ("lambda", 0.1626),
+        ("a", 0.2564),
+    ]);
+    let (lin, nl, branch) = found(&p);
+    assert_eq!(nl.hopf_kind, HopfKind::Supercritical);
+    assert_eq!(nl.case, NonlinearCase::Fold);
+    assert!(
+        (nl.v_nonlinear - 17.2306).abs() < 1e-4,
+        "{}",
+        nl.v_nonlinear
+    );
+    assert!(nl.v_nonlinear < lin.v_linear);
+    assert_eq!(nl.folds.len(), 2);
+    assert!((nl.folds[0].v - 18.4072).abs() < 5e-4, "{}", nl.folds[0].v);
+    let check = verify(&p, &lin, &nl, &branch, 300.0).unwrap();
+    assert!(check.verified, "{check:?}");
+}
+
+/// Case 2 and the muN scaling law: for muN from 1 to 100 the orbits stay clear of the
+/// flange, the creep forces scale with muN, so the orbits' amplitudes scale with muN and
+/// v_NL stays the same (AUTO-07p at muN = 10: 57.443 m/s). The amplitude-equation
+/// coefficient a / omega scales like 1 / muN. Measured spread of v_NL: 4e-6 m/s (the
+/// dead band's quadratic start, F_T ~ x |x|, breaks the scaling at that level); 1e-4
+/// allowed. muN = 1e5 (creep far from saturation) is subcritical too.
+#[test]
+fn mu_n_scaling_keeps_v_nl_and_the_verdict() {
+    let mut v = Vec::new();
+    for mu in [1.0, 10.0, 100.0] {
+        let (_, nl, _) = found(&with(&[("muN", mu)]));
+        assert_eq!(nl.hopf_kind, HopfKind::Subcritical, "muN = {mu}");
+        assert_eq!(nl.case, NonlinearCase::Fold, "muN = {mu}");
+        v.push((mu, nl));
+    }
+    let v10 = v[1].1.v_nonlinear;
+    assert!((v10 - 57.4427).abs() < 1e-3, "{v10}");
+    for (mu, nl) in &v {
+        assert!(
+            (nl.v_nonlinear - v10).abs() < 1e-4,
+            "muN = {mu}: {}",
+            nl.v_nonlinear
+        );
+        let a = nl.fold_amplitude_q1 / mu;
+        let a10 = v[1].1.fold_amplitude_q1 / 10.0;
+        assert!(
+            (a / a10 - 1.0).abs() < 0.01,
+            "muN = {mu}: amplitude / muN {a}"
+        );
+        let c = nl.lyapunov_coefficient * mu;
+        let c10 = v[1].1.lyapunov_coefficient * 10.0;
+        assert!(
+            (c / c10 - 1.0).abs() < 0.01,
+            "muN = {mu}: coefficient * muN {c}"
+        );
+    }
+    let (_, big, _) = found(&with(&[("muN", 1e5)]));
+    assert_eq!(big.hopf_kind, HopfKind::Subcritical);
+    assert!(big.lyapunov_coefficient > 0.0);
+}
+
+/// A stiff lateral suspension keeps the trivial solution stable over 5-300 m/s: a result
+/// with its reason, not an error.
+#[test]
+fn no_hopf_point_is_a_result() {
+    for set in [("k4", 1e8), ("Gpiab", 1.0)] {
+        let out = analyze(
+            &with(&[set]),
+            &CriticalOptions::default(),
+            &BranchOptions::fold_search(),
+            None,
+            &mut |_, _| {},
+        )
+        .unwrap();
+        match out {
+            CriticalAnalysis::NoHopf(n) => {
+                assert!(
+                    n.reason.contains("stable over the whole range"),
+                    "{}",
+                    n.reason
+                );
+                assert!(n.max_real_part.iter().all(|r| *r < 0.0));
+            }
+            other => panic!("{set:?}: {other:?}"),
+        }
+    }
+}
+
+/// The outcome of one random bogie.
+#[derive(Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Clone, Copy)]
+enum Outcome {
+    Fold,
+    Supercritical,
+    NoHopf,
+    Failure,
+}
+
+/// One random bogie: checks whatever it reports and says which outcome it was.
+fn check_random(p: &BogieParams, label: &str) -> Outcome {
+    let out = analyze(
+        p,
+        &CriticalOptions::default(),
+        &BranchOptions::fold_search(),
+        None,
+        &mut |_, _| {},
+    );
+    let (lin, nl, branch) = match out {
+        Err(e) => {
+            let reason = format!("{e:#}");
+            assert!(!reason.trim().is_empty(), "{label}: empty reason");
+            eprintln!("{label}: failure: {reason}");
+            return Outcome::Failure;
+        }
+        Ok(CriticalAnalysis::NoHopf(n)) => {
+            assert!(!n.reason.is_empty());
+            return Outcome::NoHopf;
+        }
+        Ok(CriticalAnalysis::Found {
+            linear,
+            nonlinear,
+            branch,
+        }) => (linear, nonlinear, *branch),
+    };
+    // No stable orbit of the branch lies below v_NL.
+    for o in branch.orbits.iter().filter(|o| o.stable) {
+        assert!(
+            o.v >= nl.v_nonlinear - 1e-9,
+            "{label}: stable orbit at {} < v_NL {}",
+            o.v,
+            nl.v_nonlinear
+        );
+    }
+    assert!(nl.v_nonlinear <= lin.v_linear + 1e-9, "{label}");
+    let check = verify(p, &lin, &nl, &branch, 300.0).unwrap();
+    assert!(
+        check.verified,
+        "{label}: v_NL {} not confirmed by simulation: {check:?}",
+        nl.v_nonlinear
+    );
+    match nl.case {
+        NonlinearCase::Fold => {
+            let sp = branch
+                .special_points
+                .iter()
+                .find(|s| s.orbit.v == nl.v_nonlinear)
+                .unwrap();
+            // The branch turns there: both neighbours lie above it ...
+            let (a, b) = (&branch.orbits[sp.after], &branch.orbits[sp.after + 1]);
+            assert!(
+                a.v >= sp.orbit.v - 1e-9 && b.v >= sp.orbit.v - 1e-9,
+                "{label}"
+            );
+            // ... and two multipliers sit at +1.
+            let d = sp.orbit.second_unit_multiplier_distance();
+            assert!(
+                d <= FOLD_MULTIPLIER_TOL,
+                "{label}: second multiplier {d:e} from 1"
+            );
+            Outcome::Fold
+        }
+        NonlinearCase::HopfPoint => {
+            assert_eq!(nl.hopf_kind, HopfKind::Supercritical, "{label}");
+            assert!(
+                branch.orbits[0].stable && branch.orbits[0].v > lin.v_linear,
+                "{label}"
+            );
+            Outcome::Supercritical
+        }
+        other => panic!("{label}: unexpected case {other:?}"),
+    }
+}
+
+/// Seeded random bogies in the box: each of the nine parameters times 4^u, u uniform
+/// in [-1, 1].
+fn random_bogies(seed: u64, count: usize) -> Vec<(String, BogieParams)> {
+    let names = ["m", "I", "k4", "k6", "D2", "muN", "Gpiab", "lambda", "a"];
+    let mut rng = Pcg64::seed_from_u64(seed);
+    (0..count)
+        .map(|i| {
+            let mut p = BogieParams::default();
+            let mut label = format!("bogie {i} (seed {seed}):");
+            for n in names {
+                let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+                let f = 4f64.powf(2.0 * u - 1.0);
+                let v = p.get(n).unwrap() * f;
+                p.set(n, v).unwrap();
+                label.push_str(&format!(" --set {n}={v:.6e}"));
+            }
+            (label, p)
+        })
+        .collect()
+}
+
+fn run_box(seed: u64, count: usize) -> std::collections::BTreeMap<Outcome, usize> {
+    let mut counts = std::collections::BTreeMap::new();
+    for (label, p) in random_bogies(seed, count) {
+        *counts.entry(check_random(&p, &label)).or_insert(0) += 1;
+    }
+    counts
+}
+
+#[test]
+fn random_bogies_in_the_wide_box() {
+    let counts = run_box(2026, 4);
+    eprintln!("{counts:?}");
+    assert_eq!(counts.values().sum::<usize>(), 4);
+}
+
+#[test]
+#[ignore = "about a minute in release: cargo test --release --test wide_box -- --ignored --nocapture"]
+fn many_random_bogies_in_the_wide_box() {
+    let counts = run_box(12, 100);
+    eprintln!("outcomes of 100 random bogies: {counts:?}");
+    assert_eq!(counts.values().sum::<usize>(), 100);
+}
