@@ -39,6 +39,69 @@ fn critical_json_has_the_documented_keys() {
     assert_eq!(v["hopf_kind"].as_str(), Some("Subcritical"));
     assert!(v["lyapunov_coefficient"].as_f64().unwrap() > 0.0);
     assert_eq!(v["params"]["I"].as_f64(), Some(8135.0));
+    assert_eq!(v["case"].as_str(), Some("fold"));
+    let folds = v["folds"].as_array().unwrap();
+    assert_eq!(folds.len(), 1);
+    assert_eq!(folds[0]["v"].as_f64(), Some(vnl));
+    assert_eq!(folds[0]["stable_after"].as_bool(), Some(true));
+    assert!(v["branch_window"][1].as_f64().unwrap() >= 1.5 * vl - 1e-9);
+    assert!(v["verification"].is_null());
+}
+
+/// No Hopf point in the window is a physical outcome: exit 0, v_linear null, the reason.
+#[test]
+fn no_hopf_point_is_reported_not_failed() {
+    let out = bifur(&["critical", "--json", "--set", "k4=1e8"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["v_linear"].is_null() && v["v_nonlinear"].is_null());
+    let reason = v["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("stable over the whole range [5, 300]"),
+        "{reason}"
+    );
+    // A window that ends below v_L says the same for that window.
+    let out = bifur(&["critical", "--json", "--v-range", "10,40"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["v_linear"].is_null());
+    assert!(v["reason"].as_str().unwrap().contains("[10, 40]"));
+}
+
+/// --verify reports what the simulations saw, and the verdict, in the JSON.
+#[test]
+fn verify_reports_the_simulations() {
+    let out = bifur(&["critical", "--json", "--verify", "--verify-time", "200"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ver = &v["verification"];
+    assert_eq!(ver["verified"].as_bool(), Some(true), "{ver}");
+    let vnl = v["v_nonlinear"].as_f64().unwrap();
+    assert!(ver["above"]["v"].as_f64().unwrap() > vnl);
+    assert!(ver["below"]["v"].as_f64().unwrap() < vnl);
+    assert!(ver["above"]["final_amplitude_q1"].as_f64().unwrap() > 0.008);
+    assert!(ver["below"]["final_amplitude_q1"].as_f64().unwrap() < 1e-3);
+    assert_eq!(ver["above"]["t_end"].as_f64(), Some(200.0));
+}
+
+/// The orbit budget stops the branch with exit code 1 and says where it was.
+#[test]
+fn the_orbit_budget_is_an_explicit_failure() {
+    let out = bifur(&["critical", "--max-orbits", "5"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("orbit budget of 5 orbits") && err.contains("v = "),
+        "{err}"
+    );
 }
 
 #[test]

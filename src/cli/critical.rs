@@ -46,7 +46,11 @@ pub struct Args {
     #[arg(long)]
     verify: bool,
     /// Model time of each --verify run [s].
-    #[arg(long = "verify-time", default_value_t = 300.0)]
+    #[arg(
+        long = "verify-time",
+        default_value_t = 300.0,
+        allow_hyphen_values = true
+    )]
     verify_time: f64,
     /// Print one JSON object on stdout (keys v_linear [m/s] (null without a Hopf point,
     /// with `reason`), hopf_omega [rad/s], hopf_period [s], v_nonlinear [m/s], case,
@@ -184,7 +188,7 @@ pub fn run(args: Args) -> Result<()> {
             );
             for r in [&v.above, &v.below].into_iter().chain(&v.below_other) {
                 println!(
-                    "  v = {:.4} m/s for {} s: max |q1| {:.4} mm -> {:.4} mm; expected {}: {}",
+                    "  v = {:.4} m/s for {:.0} s: max |q1| {:.4} mm -> {:.4} mm; expected {}: {}",
                     r.v,
                     r.t_end,
                     r.initial_amplitude_q1 * 1e3,

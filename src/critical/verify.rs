@@ -15,7 +15,9 @@
 //!
 //! Each run lasts `t_end` model seconds (300 s by default: near the critical speeds
 //! the trivial solution decays at a few hundredths per second, so shorter runs cannot
-//! decide). Cost: two runs of 300 s plus one per further stable stretch of the branch;
+//! decide). A run below v_NL lasts at least 3 / |Re lambda| as well, lambda the
+//! trivial solution's slowest eigenvalue there (at most 20 t_end): a fold just below v_L
+//! leaves a motion that dies only as slowly as x = 0 attracts. Cost: two runs of 300 s plus one per further stable stretch of the branch;
 //! about 0.3 s of wall time for the printed bogie.
 
 use super::branch::HuntingBranch;
@@ -91,6 +93,23 @@ fn stable_runs(branch: &HuntingBranch) -> Vec<std::ops::Range<usize>> {
     runs
 }
 
+/// How long a run below v_NL lasts: `t_end`, or 3 / |Re lambda| of the trivial
+/// solution's slowest eigenvalue at `v`, whichever is longer, at most 20 t_end.
+fn below_time(params: &BogieParams, v: f64, t_end: f64) -> Result<f64> {
+    let bogie = crate::model::Bogie::new(params.clone());
+    let eq = continuation::solve_equilibrium(&bogie, &[0.0; 4], v, &Default::default())?;
+    let slowest = eq
+        .eigenvalues
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok(if slowest < 0.0 {
+        (3.0 / -slowest).clamp(t_end, 20.0 * t_end)
+    } else {
+        t_end
+    })
+}
+
 fn state(x: &[f64], scale: f64) -> [f64; 4] {
     let mut s = [0.0; 4];
     for (o, v) in s.iter_mut().zip(x) {
@@ -151,8 +170,9 @@ pub fn verify(
             let x0 = state(&nl.fold_x0, 1.0);
             let dv = 2e-3 * nl.v_nonlinear;
             let up = amplitude_after(params, nl.v_nonlinear + dv, x0, t_end)?;
-            let down = amplitude_after(params, nl.v_nonlinear - dv, x0, t_end)?;
             let v_test = nl.v_nonlinear - dv;
+            let t_below = below_time(params, v_test, t_end)?;
+            let down = amplitude_after(params, v_test, x0, t_below)?;
             let mut below_other = Vec::new();
             // The stretch that starts at the fold itself is the one checked from x_f.
             let own: Vec<usize> = branch
@@ -169,10 +189,10 @@ pub fn verify(
                     .iter()
                     .min_by(|a, b| (a.v - v_test).abs().total_cmp(&(b.v - v_test).abs()))
                     .expect("runs are not empty");
-                let end = amplitude_after(params, v_test, state(&o.x0, 1.0), t_end)?;
+                let end = amplitude_after(params, v_test, state(&o.x0, 1.0), t_below)?;
                 below_other.push(VerifyRun {
                     v: v_test,
-                    t_end,
+                    t_end: t_below,
                     initial_amplitude_q1: o.amplitude_q1,
                     final_amplitude_q1: end,
                     expected: format!(
@@ -192,8 +212,8 @@ pub fn verify(
                     as_expected: up >= 0.5 * a_f,
                 },
                 VerifyRun {
-                    v: nl.v_nonlinear - dv,
-                    t_end,
+                    v: v_test,
+                    t_end: t_below,
                     initial_amplitude_q1: a_f,
                     final_amplitude_q1: down,
                     expected: "hunting dies (amplitude below half the fold orbit's)".into(),
