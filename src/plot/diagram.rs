@@ -47,7 +47,45 @@ fn stability_runs(d: &Diagram) -> Vec<(bool, Vec<(f64, f64)>)> {
             }
         }
     }
-    runs
+    // The branch is followed beyond the plotted speeds (the window of `bifur critical`):
+    // clip each run to [v_min, v_max], cutting segments at the edges.
+    let (lo, hi) = (d.v_min, d.v_max);
+    let mut clipped = Vec::new();
+    for (stable, run) in runs {
+        let mut part: Vec<(f64, f64)> = Vec::new();
+        for w in run.windows(2) {
+            let ((v0, a0), (v1, a1)) = (w[0], w[1]);
+            let cut = |v: f64| (v, a0 + (a1 - a0) * (v - v0) / (v1 - v0));
+            let inside = |v: f64| (lo..=hi).contains(&v);
+            match (inside(v0), inside(v1)) {
+                (true, true) => {
+                    if part.is_empty() {
+                        part.push((v0, a0));
+                    }
+                    part.push((v1, a1));
+                }
+                (true, false) => {
+                    if part.is_empty() {
+                        part.push((v0, a0));
+                    }
+                    part.push(cut(if v1 > hi { hi } else { lo }));
+                    clipped.push((stable, std::mem::take(&mut part)));
+                }
+                (false, true) => {
+                    part.push(cut(if v0 > hi { hi } else { lo }));
+                    part.push((v1, a1));
+                }
+                (false, false) => {}
+            }
+        }
+        if run.len() == 1 && (lo..=hi).contains(&run[0].0) {
+            part.push(run[0]);
+        }
+        if !part.is_empty() {
+            clipped.push((stable, part));
+        }
+    }
+    clipped
 }
 
 /// Renders the diagram as an SVG document.
@@ -61,6 +99,7 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
             .branch
             .orbits
             .iter()
+            .filter(|o| o.v >= d.v_min && o.v <= d.v_max)
             .map(|o| o.amplitude_q1 * 1e3)
             .chain(
                 d.ramp
@@ -160,7 +199,7 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
                     } else {
                         format!("fold {:.3} m/s", f.v)
                     },
-                    (f.v - 0.16 * (d.v_max - d.v_min), a - 0.09 * a_max),
+                    (f.v + 0.012 * (d.v_max - d.v_min), a + 0.12 * a_max),
                     font.clone(),
                 )))
                 .map_err(e)?;
