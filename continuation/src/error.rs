@@ -1,11 +1,14 @@
-//! The library's error type: every variant carries the numbers a user needs to see
-//! where and why a computation failed.
+//! The library's errors: one enum per algorithm (integration, Newton, Hopf location,
+//! continuation), each variant carrying the numbers a user needs to see where and why a
+//! computation failed, and the cause it came from ([`std::error::Error::source`]).
+//! [`Error`] gathers them, so that one `?` serves a whole computation and a caller can
+//! still match on the algorithm that failed.
 
 use thiserror::Error;
 
-/// Errors of integration, Newton solves, eigenvalue problems and bifurcation location.
+/// Failures of the ODE integrator.
 #[derive(Debug, Clone, PartialEq, Error)]
-pub enum Error {
+pub enum IntegrationError {
     /// The step-size controller wanted a step below the floating-point resolution of t.
     #[error(
         "integration step size collapsed to {h:e} at t = {t} (the solution may blow up or be discontinuous there)"
@@ -21,21 +24,28 @@ pub enum Error {
     /// The state became NaN or infinite.
     #[error("integration produced a non-finite state at t = {t}")]
     NonFiniteState { t: f64 },
+}
+
+/// Failures of Newton's method.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum NewtonError {
     /// Newton's method did not reach its tolerance.
     #[error(
         "Newton did not converge in {iterations} iterations (residual {residual:e}, tolerance {tolerance:e})"
     )]
-    NewtonDiverged {
+    Diverged {
         iterations: usize,
         residual: f64,
         tolerance: f64,
     },
     /// The Newton matrix was singular (or numerically so).
     #[error("singular Newton matrix at iteration {iteration} (residual {residual:e})")]
-    SingularJacobian { iteration: usize, residual: f64 },
-    /// The eigenvalue solver failed to converge.
-    #[error("eigenvalue computation failed to converge for a {n}x{n} matrix")]
-    EigenFailed { n: usize },
+    Singular { iteration: usize, residual: f64 },
+}
+
+/// Failures of Hopf location and of starting a periodic branch at a Hopf point.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum HopfError {
     /// No complex pair of eigenvalues crosses the imaginary axis in the searched interval.
     #[error(
         "no Hopf point in p = [{p_lo}, {p_hi}]: the largest real part of a complex pair is {re_lo:e} at p = {p_lo} and {re_hi:e} at p = {p_hi}"
@@ -46,6 +56,96 @@ pub enum Error {
         re_lo: f64,
         re_hi: f64,
     },
+    /// The adjoint and critical eigenvectors are orthogonal, or the first orbits do not
+    /// lie on one side of the Hopf point.
+    #[error("degenerate Hopf point at p = {p}: {what}")]
+    Degenerate { p: f64, what: String },
+    /// No start amplitude gave first orbits that sit near the Hopf point and grow as the
+    /// amplitude equation predicts (see `periodic::start_at_hopf`).
+    #[error(
+        "the periodic branch could not be started at the Hopf point p = {p_hopf}: {attempts} amplitudes down to {smallest_amplitude:e} tried; the last gave {last}"
+    )]
+    StartNotLocal {
+        p_hopf: f64,
+        attempts: usize,
+        smallest_amplitude: f64,
+        last: String,
+    },
+}
+
+/// What a problem's guard measured when it rejected a Newton iterate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Guarded {
+    /// The period of a periodic orbit.
+    Period,
+    /// A component of the state (its index).
+    StateComponent(usize),
+}
+
+/// A Newton iterate that a problem rejected before evaluating it (see
+/// `ContinuationProblem::check_iterate`): `value` left [`low`, `high`].
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+#[error("{quantity:?} = {value} left the admissible range [{low}, {high}]")]
+pub struct IterateRejection {
+    /// What was measured.
+    pub quantity: Guarded,
+    /// Its value.
+    pub value: f64,
+    /// Smallest admissible value.
+    pub low: f64,
+    /// Largest admissible value.
+    pub high: f64,
+}
+
+/// Failures of pseudo-arclength continuation.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ContinuationError {
+    /// The first point did not converge at fixed parameter.
+    #[error("the initial point at p = {p} does not converge: {source}")]
+    InitialPoint { p: f64, source: Box<Error> },
+    /// A step was rejected by the problem's guard.
+    #[error("iterate rejected at p = {p}: {rejection}")]
+    IterateRejected { p: f64, rejection: IterateRejection },
+    /// The tangent turned by more than `max_turn` in one step.
+    #[error("the tangent turned by {turn:.3} rad > max_turn {max_turn} (p = {p}, ds = {ds:e})")]
+    TangentTurned {
+        p: f64,
+        ds: f64,
+        turn: f64,
+        max_turn: f64,
+    },
+    /// The step size fell below `ds_min` after repeated failures.
+    #[error(
+        "continuation failed at step {step} (p = {p}): step size fell below ds_min = {ds_min:e}; last failure: {last}"
+    )]
+    StepBelowMinimum {
+        step: usize,
+        p: f64,
+        ds_min: f64,
+        last: Box<Error>,
+    },
+    /// Locating a special point between two accepted points failed.
+    #[error("locating a {kind} after step {step} (p = {p}): {source}")]
+    Locate {
+        kind: String,
+        step: usize,
+        p: f64,
+        source: Box<Error>,
+    },
+}
+
+/// Every error of this crate.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// The integrator failed.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+    /// Newton's method failed.
+    #[error(transparent)]
+    Newton(#[from] NewtonError),
+    /// The eigenvalue solver failed to converge.
+    #[error("eigenvalue computation failed to converge for a {n}x{n} matrix")]
+    EigenFailed { n: usize },
     /// A root bracket was not a bracket, or a root finder ran out of iterations.
     #[error("root finding failed on [{a}, {b}]: {reason}")]
     RootNotBracketed {
@@ -53,25 +153,12 @@ pub enum Error {
         b: f64,
         reason: &'static str,
     },
-    /// A continuation step failed for good (after cutting the step to its minimum).
-    #[error("continuation failed at step {step} (p = {p}, ds = {ds:e}): {reason}")]
-    ContinuationFailed {
-        step: usize,
-        p: f64,
-        ds: f64,
-        reason: String,
-    },
-    /// No start amplitude gave first orbits that sit near the Hopf point and grow as the
-    /// amplitude equation predicts (see `periodic::start_at_hopf`).
-    #[error(
-        "the periodic branch could not be started at the Hopf point p = {p_hopf}: {attempts} amplitudes down to {smallest_amplitude:e} tried; the last gave {last}"
-    )]
-    HopfStartNotLocal {
-        p_hopf: f64,
-        attempts: usize,
-        smallest_amplitude: f64,
-        last: String,
-    },
+    /// Hopf location or a branch start at a Hopf point failed.
+    #[error(transparent)]
+    Hopf(#[from] HopfError),
+    /// A continuation failed.
+    #[error(transparent)]
+    Continuation(#[from] ContinuationError),
     /// An argument a caller passed is out of its domain.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),

@@ -12,7 +12,7 @@
 
 use crate::eigen::eigenpairs;
 use crate::equilibrium::{Equilibrium, solve_equilibrium};
-use crate::error::{Error, Result};
+use crate::error::{Error, HopfError, Result};
 use crate::newton::NewtonOptions;
 use crate::roots::brent;
 use crate::system::VectorField;
@@ -102,12 +102,12 @@ pub fn locate_hopf<F: VectorField>(
         g_prev = g;
     }
     let Some((eq_a, ga, eq_b, gb)) = bracket else {
-        return Err(Error::NoHopfInInterval {
+        return Err(Error::Hopf(HopfError::NoHopfInInterval {
             p_lo,
             p_hi,
             re_lo: g_of(&first_eq),
             re_hi: g_prev,
-        });
+        }));
     };
     let mut x_warm = eq_a.x.clone();
     let xtol = opts.p_rel_tol * eq_a.p.abs().max(eq_b.p.abs()).max(f64::MIN_POSITIVE);
@@ -207,6 +207,9 @@ mod tests {
     fn no_hopf_is_an_error_with_the_numbers() {
         let sys = Brusselator { a: 1.0 };
         let e = locate_hopf(&sys, &[1.0, 1.0], 0.5, 1.5, &HopfOptions::default()).unwrap_err();
-        assert!(matches!(e, Error::NoHopfInInterval { .. }), "{e}");
+        assert!(
+            matches!(e, Error::Hopf(HopfError::NoHopfInInterval { .. })),
+            "{e}"
+        );
     }
 }

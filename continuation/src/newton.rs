@@ -1,7 +1,7 @@
 //! Newton's method for small dense systems r(x) = 0 with an analytic Jacobian, solved
 //! by LU with partial pivoting (nalgebra, allocation-light for the sizes used here).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, NewtonError, Result};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -54,11 +54,11 @@ where
         system(x, &mut r, &mut jac)?;
         residual = r.amax();
         if !residual.is_finite() {
-            return Err(Error::NewtonDiverged {
+            return Err(Error::Newton(NewtonError::Diverged {
                 iterations: iteration,
                 residual,
                 tolerance: opts.residual_tol,
-            });
+            }));
         }
         if residual <= opts.residual_tol {
             return Ok(NewtonReport {
@@ -71,17 +71,17 @@ where
         }
         let lu = jac.clone().lu();
         let Some(dx) = lu.solve(&r) else {
-            return Err(Error::SingularJacobian {
+            return Err(Error::Newton(NewtonError::Singular {
                 iteration,
                 residual,
-            });
+            }));
         };
         let step = dx.amax();
         if !step.is_finite() {
-            return Err(Error::SingularJacobian {
+            return Err(Error::Newton(NewtonError::Singular {
                 iteration,
                 residual,
-            });
+            }));
         }
         let scale = if step > opts.max_step {
             opts.max_step / step
@@ -97,11 +97,11 @@ where
             });
         }
     }
-    Err(Error::NewtonDiverged {
+    Err(Error::Newton(NewtonError::Diverged {
         iterations: opts.max_iter,
         residual,
         tolerance: opts.residual_tol,
-    })
+    }))
 }
 
 #[cfg(test)]
@@ -143,7 +143,10 @@ mod tests {
             &mut x,
             &NewtonOptions::default(),
         );
-        assert!(matches!(singular, Err(Error::SingularJacobian { .. })));
+        assert!(matches!(
+            singular,
+            Err(Error::Newton(NewtonError::Singular { .. }))
+        ));
         let mut x = DVector::from_vec(vec![0.5]);
         let diverged = newton(
             |x, r, j| {

@@ -140,3 +140,103 @@ fn bad_step_settings_are_rejected() {
     };
     assert!(continuation(&mut Parabola, &u0, 1.0, None, params, &mut |_| {}).is_err());
 }
+
+/// The stepper: every event in order, a caller's test function located in closed form,
+/// and a stop by the caller. On the parabola p = 1 - u^2 the test g = u - 0.5 vanishes at
+/// u = 0.5, p = 0.75 (after the fold).
+#[test]
+fn stepper_events_user_test_and_stop() {
+    use continuation::branch::{Continuation, Event};
+    let u0 = DVector::from_vec(vec![-0.8]);
+    let params = ContinuationParams {
+        ds: 0.1,
+        max_steps: 60,
+        p_min: 0.0,
+        ..Default::default()
+    };
+    let mut problem = Parabola;
+    let mut c = Continuation::new(&mut problem, params).unwrap();
+    c.start(&u0, 1.0 - 0.64, None).unwrap();
+    let k = c.add_test(|y: &[f64], _t: &[f64], _s: Option<&Spectrum>| y[0] - 0.5);
+    assert_eq!(k, 0);
+    let mut kinds = Vec::new();
+    let mut accepted = 0;
+    loop {
+        match c.step() {
+            Event::Accepted(i) => {
+                accepted += 1;
+                assert_eq!(i, accepted);
+            }
+            Event::Special(j) => kinds.push(c.special_points()[j].kind),
+            Event::Rejected { .. } => {}
+            Event::Finished(r) => {
+                assert_eq!(r, StopReason::Stopped);
+                break;
+            }
+        }
+        if kinds.contains(&SpecialKind::User(0)) {
+            c.stop();
+        }
+    }
+    assert_eq!(kinds, vec![SpecialKind::Fold, SpecialKind::User(0)]);
+    let user = c.special_points()[1].clone();
+    assert!(
+        (user.u[0] - 0.5).abs() < 1e-9 && (user.p - 0.75).abs() < 1e-9,
+        "{user:?}"
+    );
+    // Stopped right after the point that followed the user point.
+    assert_eq!(c.points().len(), accepted + 1);
+    assert_eq!(c.step(), Event::Finished(StopReason::Stopped));
+    let branch = c.into_branch();
+    assert_eq!(branch.stop_reason, StopReason::Stopped);
+    assert!(branch.failure.is_none());
+}
+
+/// The parabola, with a residual that cannot be evaluated beyond p = 0.9.
+struct Cliff;
+impl ContinuationProblem for Cliff {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn residual_jacobian(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        r: &mut DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> Result<()> {
+        if p > 0.9 {
+            return Err(continuation::Error::InvalidArgument(format!(
+                "no model beyond p = 0.9 (p = {p})"
+            )));
+        }
+        Parabola.residual_jacobian(u, p, r, j)
+    }
+}
+
+/// A failure mid-branch keeps the branch computed so far, says why it stopped, and the
+/// events show each rejected step with its reason.
+#[test]
+fn a_failure_mid_branch_keeps_the_points() {
+    let u0 = DVector::from_vec(vec![-0.8]);
+    let params = ContinuationParams {
+        ds: 0.1,
+        max_steps: 60,
+        ..Default::default()
+    };
+    let branch = continuation(&mut Cliff, &u0, 0.36, None, params, &mut |_| {}).unwrap();
+    assert_eq!(branch.stop_reason, StopReason::Failed);
+    assert!(branch.points.len() > 3);
+    assert!(branch.points.iter().all(|p| p.p <= 0.9));
+    let e = branch.failure.unwrap();
+    assert!(
+        matches!(
+            e,
+            continuation::Error::Continuation(
+                continuation::error::ContinuationError::StepBelowMinimum { .. }
+            )
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("no model beyond p = 0.9"), "{e}");
+}

@@ -321,7 +321,10 @@ fn adaptive_start_gives_up_with_the_numbers() {
     assert!(
         matches!(
             e,
-            continuation::Error::HopfStartNotLocal { attempts: 2, .. }
+            continuation::Error::Hopf(continuation::error::HopfError::StartNotLocal {
+                attempts: 2,
+                ..
+            })
         ),
         "{msg}"
     );

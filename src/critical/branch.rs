@@ -208,6 +208,18 @@ pub fn hunting_branch(
             lin.v_linear
         )
     })?;
+    if branch.stop_reason == StopReason::Failed {
+        let last = branch.points.last().map_or(f64::NAN, |p| p.p);
+        let why = branch
+            .failure
+            .as_ref()
+            .map_or_else(|| "unknown failure".to_string(), |e| e.to_string());
+        anyhow::bail!(
+            "continuing the periodic branch from the Hopf point at {} m/s: after {} orbits, the last at v = {last:.6} m/s: {why}",
+            lin.v_linear,
+            branch.points.len()
+        );
+    }
     if branch.stop_reason == StopReason::MaxSteps {
         let last = branch.points.last().map_or(f64::NAN, |p| p.p);
         anyhow::bail!(

@@ -8,6 +8,7 @@ use super::options::CriticalOptions;
 use crate::model::{Bogie, BogieParams};
 use anyhow::{Context, Result};
 use continuation::equilibrium::solve_equilibrium;
+use continuation::error::HopfError;
 use continuation::{Error as ContError, HopfPoint, locate_hopf};
 use serde::{Deserialize, Serialize};
 
@@ -70,7 +71,9 @@ pub fn linear_outcome(params: &BogieParams, opts: &CriticalOptions) -> Result<Li
             hopf_period: hopf.period,
             hopf,
         })),
-        Err(ContError::NoHopfInInterval { .. }) => Ok(LinearOutcome::None(no_hopf(&bogie, opts)?)),
+        Err(ContError::Hopf(HopfError::NoHopfInInterval { .. })) => {
+            Ok(LinearOutcome::None(no_hopf(&bogie, opts)?))
+        }
         Err(e) => Err(e).with_context(|| {
             format!(
                 "locating the Hopf point of the trivial solution between {} and {} m/s",

@@ -256,7 +256,9 @@ pub fn lowest_stable_speed(
                 SpecialKind::Fold => NonlinearCase::Fold,
                 SpecialKind::PeriodDoubling => NonlinearCase::PeriodDoubling,
                 SpecialKind::NeimarkSacker => NonlinearCase::NeimarkSacker,
-                SpecialKind::Hopf => bail!("a Hopf point on a branch of periodic orbits"),
+                SpecialKind::Hopf | SpecialKind::User(_) => {
+                    bail!("a {:?} point on a branch of periodic orbits", sp.kind)
+                }
             };
             if case == NonlinearCase::Fold {
                 let d = sp.orbit.second_unit_multiplier_distance();

@@ -33,6 +33,8 @@ pub enum SpecialKind {
     PeriodDoubling,
     /// Neimark-Sacker: a complex pair of multipliers crosses the unit circle.
     NeimarkSacker,
+    /// A zero of the caller's test function number k (see `Continuation::add_test`).
+    User(usize),
 }
 
 /// A located special point.
@@ -61,8 +63,10 @@ pub enum StopReason {
     ParameterBound,
     /// `max_steps` steps were taken.
     MaxSteps,
-    /// A fold was located and `stop_at_fold` was set.
-    Fold,
+    /// The caller stopped it (`Continuation::stop`).
+    Stopped,
+    /// A step failed for good; the error is in [`Branch::failure`].
+    Failed,
 }
 
 /// A computed branch.
@@ -74,4 +78,7 @@ pub struct Branch {
     pub special_points: Vec<SpecialPoint>,
     /// Why it stopped.
     pub stop_reason: StopReason,
+    /// With [`StopReason::Failed`]: what failed, after the last point.
+    #[serde(skip)]
+    pub failure: Option<crate::error::Error>,
 }

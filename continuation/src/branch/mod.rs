@@ -12,4 +12,4 @@ pub use data::{Branch, BranchPoint, SpecialKind, SpecialPoint, StopReason};
 pub use detect::SpectralTest;
 pub use params::ContinuationParams;
 pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};
-pub use solver::{Continuation, continuation};
+pub use solver::{Continuation, Event, TestFunction, continuation};

@@ -46,8 +46,6 @@ pub struct ContinuationParams {
     pub detect: bool,
     /// Relative tolerance on the parameter of a located special point.
     pub locate_tol: f64,
-    /// Stop at the first located fold.
-    pub stop_at_fold: bool,
 }
 
 impl Default for ContinuationParams {
@@ -69,7 +67,6 @@ impl Default for ContinuationParams {
             max_turn: 0.3,
             detect: true,
             locate_tol: 1e-10,
-            stop_at_fold: false,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! R(u, p) = 0 of N equations in N unknowns u and one parameter p, with its Jacobian, its
 //! scaling and its stability data.
 
-use crate::error::Result;
+use crate::error::{IterateRejection, Result};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -84,9 +84,13 @@ pub trait ContinuationProblem {
         DVector::from_element(self.dim(), 1.0)
     }
 
-    /// Rejects a wild Newton iterate before it is evaluated (return the reason); the
-    /// continuation then cuts its step. Default: everything is admissible.
-    fn check_iterate(&self, _u: &DVector<f64>, _p: f64) -> std::result::Result<(), String> {
+    /// Rejects a wild Newton iterate before it is evaluated (say what left which range);
+    /// the continuation then cuts its step. Default: everything is admissible.
+    fn check_iterate(
+        &self,
+        _u: &DVector<f64>,
+        _p: f64,
+    ) -> std::result::Result<(), IterateRejection> {
         Ok(())
     }
 

@@ -1,5 +1,10 @@
-//! Pseudo-arclength continuation: tangent predictor, Newton corrector on the bordered
-//! system, adaptive steps, and detection of special points between accepted points.
+//! Pseudo-arclength continuation as a stepper: tangent predictor, Newton corrector on the
+//! bordered system, adaptive steps, and detection of special points between accepted
+//! points. [`Continuation::step`] advances by one event (a point accepted, a special point
+//! located, a step rejected with its reason, the end with its [`StopReason`]), so a caller
+//! can observe every attempt, stop the run, or add its own [`TestFunction`];
+//! [`Continuation::run`] is a thin loop over it. A failure mid-branch ends the run with
+//! [`StopReason::Failed`] and keeps every point computed before it.
 //!
 //! With y = (u, p), a scaled inner product <a, b>_W = sum a_i b_i / s_i^2 (s the problem's
 //! scales, and `param_scale` for p) and the unit tangent t at the last point y0, the
@@ -17,12 +22,48 @@ use super::data::{Branch, BranchPoint, SpecialKind, SpecialPoint, StopReason};
 use super::detect::spectral_tests;
 use super::params::ContinuationParams;
 use super::problem::{ContinuationProblem, Spectrum};
-use crate::error::{Error, Result};
+use crate::error::{ContinuationError, Error, NewtonError, Result};
 use crate::roots::brent;
 use nalgebra::{DMatrix, DVector};
+use std::collections::VecDeque;
 
 /// A test function of (y, tangent, spectrum) whose zero is a special point.
-type TestFn = dyn Fn(&DVector<f64>, &DVector<f64>, &Option<Spectrum>) -> f64;
+type TestFn<'f> = dyn Fn(&DVector<f64>, &DVector<f64>, &Option<Spectrum>) -> f64 + 'f;
+
+/// A caller's test function: a special point lies where its value changes sign between
+/// two accepted points; it is then located by Brent's method in the arclength and
+/// reported as [`SpecialKind::User`] with the test's index.
+pub trait TestFunction {
+    /// The value at a solution y = (u, p) with unit tangent `tangent` and `spectrum`.
+    fn value(&self, y: &[f64], tangent: &[f64], spectrum: Option<&Spectrum>) -> f64;
+}
+
+impl<F: Fn(&[f64], &[f64], Option<&Spectrum>) -> f64> TestFunction for F {
+    fn value(&self, y: &[f64], tangent: &[f64], spectrum: Option<&Spectrum>) -> f64 {
+        self(y, tangent, spectrum)
+    }
+}
+
+/// What one call of [`Continuation::step`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// A point was accepted: its index in [`Continuation::points`].
+    Accepted(usize),
+    /// A special point was located between the last two accepted points: its index in
+    /// [`Continuation::special_points`] (reported before the point that follows it).
+    Special(usize),
+    /// A step failed and was cut; the continuation goes on with the smaller step.
+    Rejected {
+        /// Parameter of the point the step left from.
+        p: f64,
+        /// The step that failed.
+        ds: f64,
+        /// Why.
+        reason: Error,
+    },
+    /// The continuation has ended (every further call returns this again).
+    Finished(StopReason),
+}
 
 /// A solution on the branch with its tangent and Newton count.
 #[derive(Debug, Clone)]
@@ -32,12 +73,22 @@ struct State {
     iterations: usize,
 }
 
-/// Runs a continuation. See the module documentation; `observer` sees every accepted point.
+/// A continuation of one problem; see the module documentation.
 pub struct Continuation<'a, P: ContinuationProblem> {
     problem: &'a mut P,
     params: ContinuationParams,
     w: DVector<f64>,
     n: usize,
+    cur: Option<State>,
+    points: Vec<BranchPoint>,
+    special: Vec<SpecialPoint>,
+    tests: Vec<Box<dyn TestFunction + 'a>>,
+    test_values: Vec<f64>,
+    pending: VecDeque<Event>,
+    ds: f64,
+    step: usize,
+    finished: Option<StopReason>,
+    failure: Option<Error>,
 }
 
 impl<'a, P: ContinuationProblem> Continuation<'a, P> {
@@ -69,11 +120,22 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             w[i] = 1.0 / (scales[i] * scales[i]);
         }
         w[n] = 1.0 / (params.param_scale * params.param_scale);
+        let ds = params.ds;
         Ok(Self {
             problem,
             params,
             w,
             n,
+            cur: None,
+            points: Vec::new(),
+            special: Vec::new(),
+            tests: Vec::new(),
+            test_values: Vec::new(),
+            pending: VecDeque::new(),
+            ds,
+            step: 0,
+            finished: None,
+            failure: None,
         })
     }
 
@@ -106,31 +168,26 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             let (u, p) = self.split(&y);
             self.problem
                 .check_iterate(&u, p)
-                .map_err(|reason| Error::ContinuationFailed {
-                    step: 0,
-                    p,
-                    ds: s,
-                    reason,
-                })?;
+                .map_err(|rejection| ContinuationError::IterateRejected { p, rejection })?;
             self.problem.residual_jacobian(&u, p, &mut r, &mut jac)?;
             let arc = self.dot(&(&y - base), t_base) - s;
             let res = r.amax().max(arc.abs());
             if !res.is_finite() {
-                return Err(Error::NewtonDiverged {
+                return Err(Error::Newton(NewtonError::Diverged {
                     iterations: it,
                     residual: res,
                     tolerance: self.params.newton_tol,
-                });
+                }));
             }
             if res <= self.params.newton_tol {
                 return Ok((y, jac, it));
             }
             if it == self.params.newton_max_iter {
-                return Err(Error::NewtonDiverged {
+                return Err(Error::Newton(NewtonError::Diverged {
                     iterations: it,
                     residual: res,
                     tolerance: self.params.newton_tol,
-                });
+                }));
             }
             let mut a = DMatrix::zeros(n + 1, n + 1);
             a.view_mut((0, 0), (n, n + 1)).copy_from(&jac);
@@ -138,7 +195,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             let mut rhs = DVector::zeros(n + 1);
             rhs.rows_mut(0, n).copy_from(&r);
             rhs[n] = arc;
-            let dy = a.lu().solve(&rhs).ok_or(Error::SingularJacobian {
+            let dy = a.lu().solve(&rhs).ok_or(NewtonError::Singular {
                 iteration: it,
                 residual: res,
             })?;
@@ -163,16 +220,16 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             .copy_from(&t_old.component_mul(&self.w).transpose());
         let mut rhs = DVector::zeros(n + 1);
         rhs[n] = 1.0;
-        let t = a.lu().solve(&rhs).ok_or(Error::SingularJacobian {
+        let t = a.lu().solve(&rhs).ok_or(NewtonError::Singular {
             iteration: 0,
             residual: 0.0,
         })?;
         let norm = self.dot(&t, &t).sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
-            return Err(Error::SingularJacobian {
+            return Err(Error::Newton(NewtonError::Singular {
                 iteration: 0,
                 residual: 0.0,
-            });
+            }));
         }
         Ok(t / norm)
     }
@@ -204,15 +261,16 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         Ok(())
     }
 
-    /// Continues from the solution (u0, p0) in the direction `direction` (a guess of the
-    /// tangent (du, dp); `None` means increasing p).
-    pub fn run(
-        mut self,
+    /// Starts the continuation at the solution (u0, p0), corrected at fixed p, heading in
+    /// `direction` (a guess of the tangent (du, dp); `None` means increasing p). Returns
+    /// the first point. A first point that does not converge is an error (there is no
+    /// branch yet).
+    pub fn start(
+        &mut self,
         u0: &DVector<f64>,
         p0: f64,
         direction: Option<&DVector<f64>>,
-        observer: &mut dyn FnMut(&BranchPoint),
-    ) -> Result<Branch> {
+    ) -> Result<&BranchPoint> {
         let n = self.n;
         if u0.len() != n {
             return Err(Error::InvalidArgument(format!(
@@ -241,106 +299,236 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         // The first point: corrected at fixed p (the hyperplane orthogonal to e_p).
         let mut e_p = DVector::zeros(n + 1);
         e_p[n] = self.params.param_scale * self.params.param_scale;
-        let (y, jac, iterations) =
-            self.correct(y0.clone(), &y0, &e_p, 0.0)
-                .map_err(|e| Error::ContinuationFailed {
-                    step: 0,
-                    p: p0,
-                    ds: 0.0,
-                    reason: format!("the initial point does not converge: {e}"),
-                })?;
+        let (y, jac, iterations) = self.correct(y0.clone(), &y0, &e_p, 0.0).map_err(|e| {
+            ContinuationError::InitialPoint {
+                p: p0,
+                source: Box::new(e),
+            }
+        })?;
         let t = self.tangent(&jac, &t_guess)?;
         let mut cur = State { y, t, iterations };
         self.accept(&mut cur)?;
         let first = self.point(&cur, 0.0)?;
-        observer(&first);
-        let mut points = vec![first];
-        let mut special = Vec::new();
-        let mut ds = self.params.ds;
-        let mut stop_reason = StopReason::MaxSteps;
-        let mut step = 0;
-        while step < self.params.max_steps {
-            let guess = &cur.y + &cur.t * ds;
-            let attempt = self
-                .correct(guess, &cur.y, &cur.t, ds)
-                .and_then(|(y, jac, it)| {
-                    let t = self.tangent(&jac, &cur.t)?;
-                    let turn = self.dot(&t, &cur.t).clamp(-1.0, 1.0).acos();
-                    if turn > self.params.max_turn {
-                        return Err(Error::ContinuationFailed {
-                            step,
-                            p: y[n],
-                            ds,
-                            reason: format!(
-                                "the tangent turned by {turn:.3} rad > max_turn {}",
-                                self.params.max_turn
-                            ),
-                        });
+        self.test_values = self.user_values(&cur, &first);
+        self.points = vec![first];
+        self.special.clear();
+        self.pending.clear();
+        self.cur = Some(cur);
+        self.ds = self.params.ds;
+        self.step = 0;
+        self.finished = None;
+        self.failure = None;
+        Ok(&self.points[0])
+    }
+
+    /// Adds a test function; its special points are reported as
+    /// `SpecialKind::User(k)`, k the order in which the tests were added (from 0).
+    pub fn add_test(&mut self, test: impl TestFunction + 'a) -> usize {
+        self.tests.push(Box::new(test));
+        if let (Some(cur), Some(last)) = (&self.cur, self.points.last()) {
+            let k = self.tests.len() - 1;
+            let v = self.tests[k].value(cur.y.as_slice(), cur.t.as_slice(), last.spectrum.as_ref());
+            self.test_values.push(v);
+        }
+        self.tests.len() - 1
+    }
+
+    /// Ends the continuation: the next [`Continuation::step`] returns
+    /// `Finished(StopReason::Stopped)`.
+    pub fn stop(&mut self) {
+        self.finish(StopReason::Stopped);
+    }
+
+    /// The accepted points so far.
+    pub fn points(&self) -> &[BranchPoint] {
+        &self.points
+    }
+
+    /// The special points located so far.
+    pub fn special_points(&self) -> &[SpecialPoint] {
+        &self.special
+    }
+
+    /// The current step size.
+    pub fn step_size(&self) -> f64 {
+        self.ds
+    }
+
+    fn finish(&mut self, reason: StopReason) {
+        if self.finished.is_none() {
+            self.finished = Some(reason);
+            self.pending.push_back(Event::Finished(reason));
+        }
+    }
+
+    fn fail(&mut self, e: Error) {
+        self.failure = Some(e);
+        self.finish(StopReason::Failed);
+    }
+
+    fn user_values(&self, st: &State, pt: &BranchPoint) -> Vec<f64> {
+        self.tests
+            .iter()
+            .map(|t| t.value(st.y.as_slice(), st.t.as_slice(), pt.spectrum.as_ref()))
+            .collect()
+    }
+
+    /// Advances by one event (see [`Event`]). Before [`Continuation::start`] it returns
+    /// `Finished(Failed)`.
+    pub fn step(&mut self) -> Event {
+        if let Some(e) = self.pending.pop_front() {
+            return e;
+        }
+        if let Some(r) = self.finished {
+            return Event::Finished(r);
+        }
+        let Some(cur) = self.cur.clone() else {
+            self.fail(Error::InvalidArgument(
+                "step() called before start()".into(),
+            ));
+            return self.step();
+        };
+        if self.step >= self.params.max_steps {
+            self.finish(StopReason::MaxSteps);
+            return self.step();
+        }
+        let n = self.n;
+        let ds = self.ds;
+        let step = self.step;
+        let guess = &cur.y + &cur.t * ds;
+        let attempt = self
+            .correct(guess, &cur.y, &cur.t, ds)
+            .and_then(|(y, jac, it)| {
+                let t = self.tangent(&jac, &cur.t)?;
+                let turn = self.dot(&t, &cur.t).clamp(-1.0, 1.0).acos();
+                if turn > self.params.max_turn {
+                    return Err(ContinuationError::TangentTurned {
+                        p: y[n],
+                        ds,
+                        turn,
+                        max_turn: self.params.max_turn,
                     }
-                    Ok(State {
-                        y,
-                        t,
-                        iterations: it,
-                    })
-                });
-            let next = match attempt {
-                Ok(next) => next,
-                Err(e) => {
-                    ds *= self.params.shrink;
-                    if ds < self.params.ds_min {
-                        return Err(Error::ContinuationFailed {
+                    .into());
+                }
+                Ok(State {
+                    y,
+                    t,
+                    iterations: it,
+                })
+            });
+        let mut next = match attempt {
+            Ok(next) => next,
+            Err(e) => {
+                self.ds *= self.params.shrink;
+                if self.ds < self.params.ds_min {
+                    self.fail(
+                        ContinuationError::StepBelowMinimum {
                             step: step + 1,
                             p: cur.y[n],
-                            ds,
-                            reason: format!(
-                                "step size fell below ds_min = {}; last failure: {e}",
-                                self.params.ds_min
-                            ),
-                        });
-                    }
-                    continue;
+                            ds_min: self.params.ds_min,
+                            last: Box::new(e.clone()),
+                        }
+                        .into(),
+                    );
                 }
-            };
-            step += 1;
-            let mut next = next;
-            self.accept(&mut next)?;
-            let p = next.y[n];
-            let point = self.point(&next, ds)?;
-            if self.params.detect {
-                let found = self.detect(
-                    &cur,
-                    &next,
+                return Event::Rejected {
+                    p: cur.y[n],
                     ds,
-                    points.last().expect("a first point"),
-                    &point,
-                    points.len() - 1,
-                )?;
-                let fold = found.iter().any(|s| s.kind == SpecialKind::Fold);
-                special.extend(found);
-                if fold && self.params.stop_at_fold {
-                    observer(&point);
-                    points.push(point);
-                    stop_reason = StopReason::Fold;
-                    break;
+                    reason: e,
+                };
+            }
+        };
+        self.step += 1;
+        if let Err(e) = self.advance(&cur, &mut next, ds) {
+            self.fail(e);
+            return self.step();
+        }
+        let p = next.y[n];
+        let out_of_bounds = p < self.params.p_min || p > self.params.p_max;
+        let easy = next.iterations <= self.params.easy_iterations;
+        self.cur = Some(next);
+        if out_of_bounds {
+            self.finish(StopReason::ParameterBound);
+        } else if easy {
+            self.ds = (self.ds * self.params.grow).min(self.params.ds_max);
+        }
+        self.step()
+    }
+
+    /// Accepts `next` after `cur`: its point, the special points between them, the
+    /// events.
+    fn advance(&mut self, cur: &State, next: &mut State, ds: f64) -> Result<()> {
+        self.accept(next)?;
+        let point = self.point(next, ds)?;
+        let after = self.points.len() - 1;
+        let mut found = Vec::new();
+        if self.params.detect {
+            let last = self.points.last().expect("a first point").clone();
+            found = self.detect(cur, next, ds, &last, &point, after)?;
+        }
+        let values = self.user_values(next, &point);
+        // `locate` needs `&mut self`: the tests are taken out while it runs.
+        let tests = std::mem::take(&mut self.tests);
+        let mut located = Ok(());
+        for (k, test) in tests.iter().enumerate() {
+            let (ga, gb) = (self.test_values[k], values[k]);
+            if ga.is_finite() && gb.is_finite() && ga != 0.0 && ga.signum() != gb.signum() {
+                let g = |y: &DVector<f64>, t: &DVector<f64>, s: &Option<Spectrum>| {
+                    test.value(y.as_slice(), t.as_slice(), s.as_ref())
+                };
+                match self.locate(cur, ds, ga, gb, SpecialKind::User(k), &g, after) {
+                    Ok(sp) => found.push(sp),
+                    Err(e) => {
+                        located = Err(e);
+                        break;
+                    }
                 }
-            }
-            observer(&point);
-            points.push(point);
-            let out_of_bounds = p < self.params.p_min || p > self.params.p_max;
-            cur = next;
-            if out_of_bounds {
-                stop_reason = StopReason::ParameterBound;
-                break;
-            }
-            if cur.iterations <= self.params.easy_iterations {
-                ds = (ds * self.params.grow).min(self.params.ds_max);
             }
         }
-        Ok(Branch {
-            points,
-            special_points: special,
-            stop_reason,
-        })
+        self.tests = tests;
+        located?;
+        self.test_values = values;
+        for sp in found {
+            self.special.push(sp);
+            self.pending
+                .push_back(Event::Special(self.special.len() - 1));
+        }
+        self.points.push(point);
+        self.pending
+            .push_back(Event::Accepted(self.points.len() - 1));
+        Ok(())
+    }
+
+    /// Continues from the solution (u0, p0) in the direction `direction` until the
+    /// continuation finishes; `observer` sees every accepted point. A failure after the
+    /// first point ends the branch with `StopReason::Failed` (the error in
+    /// [`Branch::failure`]); only a first point that does not converge is an error.
+    pub fn run(
+        mut self,
+        u0: &DVector<f64>,
+        p0: f64,
+        direction: Option<&DVector<f64>>,
+        observer: &mut dyn FnMut(&BranchPoint),
+    ) -> Result<Branch> {
+        observer(self.start(u0, p0, direction)?);
+        loop {
+            match self.step() {
+                Event::Accepted(i) => observer(&self.points[i]),
+                Event::Finished(_) => break,
+                Event::Special(_) | Event::Rejected { .. } => {}
+            }
+        }
+        Ok(self.into_branch())
+    }
+
+    /// The branch computed so far.
+    pub fn into_branch(self) -> Branch {
+        Branch {
+            points: self.points,
+            special_points: self.special,
+            stop_reason: self.finished.unwrap_or(StopReason::Stopped),
+            failure: self.failure,
+        }
     }
 
     /// Special points between two accepted neighbours.
@@ -393,7 +581,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         ga: f64,
         gb: f64,
         kind: SpecialKind,
-        g: &TestFn,
+        g: &TestFn<'_>,
         after: usize,
     ) -> Result<SpecialPoint> {
         let n = self.n;
@@ -419,11 +607,11 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             gb,
             1e-13 * ds,
         )
-        .map_err(|e| Error::ContinuationFailed {
+        .map_err(|e| ContinuationError::Locate {
+            kind: format!("{kind:?}"),
             step: after + 1,
             p: a.y[n],
-            ds,
-            reason: format!("locating a {kind:?}: {e}"),
+            source: Box::new(e),
         })?;
         // Make sure the returned data belong to s_star (Brent's last evaluation may not).
         let (y, jac, _) = self.correct(&a.y + &a.t * s_star, &a.y, &a.t, s_star)?;

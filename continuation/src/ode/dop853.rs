@@ -3,7 +3,7 @@
 
 use super::Ode;
 use super::dop853_tableau::{A, C, D, E3, E5, STAGES, STAGES_DENSE};
-use crate::error::{Error, Result};
+use crate::error::{Error, IntegrationError, Result};
 use serde::{Deserialize, Serialize};
 
 /// Tolerances and limits of the integrator.
@@ -186,7 +186,9 @@ impl Dop853 {
             )));
         }
         if y0.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteState { t: t0 });
+            return Err(Error::Integration(IntegrationError::NonFiniteState {
+                t: t0,
+            }));
         }
         if self.n != n || self.k.len() != STAGES_DENSE {
             self.n = n;
@@ -318,11 +320,11 @@ impl Dop853 {
         const SAFE: f64 = 0.9;
         loop {
             if self.steps_this_call >= self.opts.max_steps {
-                return Err(Error::TooManySteps {
+                return Err(Error::Integration(IntegrationError::TooManySteps {
                     t: self.t,
                     t_end: t_stop,
                     max_steps: self.opts.max_steps,
-                });
+                }));
             }
             let remaining = t_stop - self.t;
             if remaining.abs() <= 4.0 * f64::EPSILON * self.t.abs() {
@@ -338,7 +340,10 @@ impl Dop853 {
                 h = remaining;
             }
             if h.abs() <= 4.0 * f64::EPSILON * self.t.abs().max(1e-300) {
-                return Err(Error::StepSizeTooSmall { t: self.t, h });
+                return Err(Error::Integration(IntegrationError::StepSizeTooSmall {
+                    t: self.t,
+                    h,
+                }));
             }
             self.try_step(ode, h);
             let finite = self.ytmp.iter().all(|v| v.is_finite());
@@ -353,7 +358,9 @@ impl Dop853 {
                 self.stats.rejected += 1;
                 self.last_rejected = true;
                 if self.opts.fixed_step {
-                    return Err(Error::NonFiniteState { t: self.t + h });
+                    return Err(Error::Integration(IntegrationError::NonFiniteState {
+                        t: self.t + h,
+                    }));
                 }
                 let fac = if err.is_finite() {
                     (err.powf(1.0 / 8.0) / SAFE).min(3.0)

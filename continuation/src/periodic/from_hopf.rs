@@ -24,7 +24,7 @@ use super::shooting::PeriodicOrbitProblem;
 use crate::branch::ContinuationProblem;
 use crate::eigen::eigenpairs;
 use crate::equilibrium::solve_equilibrium;
-use crate::error::{Error, Result};
+use crate::error::{Error, HopfError, Result};
 use crate::hopf::HopfPoint;
 use crate::newton::{NewtonOptions, newton};
 use crate::system::VectorField;
@@ -170,12 +170,13 @@ pub fn start_at_hopf<F: VectorField>(
             amplitude *= opts.shrink;
         }
     }
-    Err(Error::HopfStartNotLocal {
+    Err(HopfError::StartNotLocal {
         p_hopf: hopf.p,
         attempts: opts.max_attempts,
         smallest_amplitude: amplitude,
         last,
-    })
+    }
+    .into())
 }
 
 /// The adjoint eigenvector w of A for eigenvalue i omega with w^T q = 1.
@@ -191,9 +192,11 @@ fn adjoint_vector(a: &DMatrix<f64>, omega: f64, q: &[Complex<f64>]) -> Result<Ve
         .ok_or(Error::EigenFailed { n: a.nrows() })?;
     let s: Complex<f64> = pair.vector.iter().zip(q).map(|(w, q)| w * q).sum();
     if s.norm() < 1e-12 {
-        return Err(Error::InvalidArgument(
-            "degenerate Hopf point: adjoint and critical eigenvectors are orthogonal".into(),
-        ));
+        return Err(HopfError::Degenerate {
+            p: f64::NAN,
+            what: "adjoint and critical eigenvectors are orthogonal".into(),
+        }
+        .into());
     }
     Ok(pair.vector.into_iter().map(|w| w / s).collect())
 }
@@ -306,10 +309,14 @@ pub fn orbit_near_hopf<F: VectorField>(
     let (u2, p2) = solve_at_amplitude(problem, &w_re, &hopf.x, 2.0 * rho, &u_guess, p_guess, opts)?;
     let (d1, d2) = (p1 - hopf.p, p2 - hopf.p);
     if d1 == 0.0 || d1.signum() != d2.signum() {
-        return Err(Error::InvalidArgument(format!(
-            "degenerate Hopf point: the orbits of amplitude {rho} and {} sit at p - p_H = {d1:e} and {d2:e}",
-            2.0 * rho
-        )));
+        return Err(HopfError::Degenerate {
+            p: hopf.p,
+            what: format!(
+                "the orbits of amplitude {rho} and {} sit at p - p_H = {d1:e} and {d2:e}",
+                2.0 * rho
+            ),
+        }
+        .into());
     }
     let order = 1.0 + (d2 / d1).log2();
     let k = order.round();

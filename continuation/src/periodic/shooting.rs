@@ -18,7 +18,7 @@
 
 use super::floquet::{product_eigenvalues, trivial_multiplier};
 use crate::branch::{ContinuationProblem, Spectrum, SpectrumKind};
-use crate::error::{Error, Result};
+use crate::error::{Error, Guarded, IterateRejection, Result};
 use crate::flow::{FieldOde, FlowDerivatives, flow, flow_with_derivatives};
 use crate::newton::{NewtonOptions, NewtonReport, newton};
 use crate::ode::{Dop853, IntegratorOptions};
@@ -445,16 +445,20 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         s
     }
 
-    fn check_iterate(&self, u: &DVector<f64>, _p: f64) -> std::result::Result<(), String> {
+    fn check_iterate(
+        &self,
+        u: &DVector<f64>,
+        _p: f64,
+    ) -> std::result::Result<(), IterateRejection> {
         let t = self.period(u);
         let g = self.opts.period_ratio_guard;
         if !(t > self.t_ref / g && t < self.t_ref * g) {
-            return Err(format!(
-                "period {t} left [{}, {}] around the last orbit's {}",
-                self.t_ref / g,
-                self.t_ref * g,
-                self.t_ref
-            ));
+            return Err(IterateRejection {
+                quantity: Guarded::Period,
+                value: t,
+                low: self.t_ref / g,
+                high: self.t_ref * g,
+            });
         }
         for (i, x) in u.iter().enumerate().take(self.n * self.segments()) {
             let s = self
@@ -464,11 +468,13 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
                 .copied()
                 .unwrap_or(1.0);
             if !x.is_finite() || (x / s).abs() > self.opts.state_guard {
-                return Err(format!(
-                    "state component {} = {x} is beyond the guard {} x scale {s}",
-                    i % self.n,
-                    self.opts.state_guard
-                ));
+                let limit = self.opts.state_guard * s;
+                return Err(IterateRejection {
+                    quantity: Guarded::StateComponent(i % self.n),
+                    value: *x,
+                    low: -limit,
+                    high: limit,
+                });
             }
         }
         Ok(())
