@@ -17,4 +17,4 @@ pub mod output;
 pub mod plot;
 pub mod ramp;
 pub mod simulate;
-pub mod uq;
+pub mod studies;

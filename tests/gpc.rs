@@ -3,11 +3,11 @@
 //! decays (v < v_NL for the whole distribution) and q1(t, Z) is smooth in Z.
 
 use bifur::model::BogieParams;
-use bifur::uq::cubature::tensor_rule;
-use bifur::uq::inputs::{Preset, RandomInputs};
-use bifur::uq::transient::{
+use bifur::studies::inputs::{Preset, RandomInputs};
+use bifur::studies::transient::{
     MomentSeries, TransientOptions, collocation, galerkin, monte_carlo_series, output_grid,
 };
+use uq::cubature::tensor_rule;
 
 fn setup() -> (RandomInputs, BogieParams, TransientOptions, Vec<f64>) {
     let inputs = RandomInputs::preset(&["k6", "k4", "D2"], Preset::IndependentSides).unwrap();

@@ -7,7 +7,7 @@ use bifur::critical::{
     BranchOptions, CriticalOptions, NonlinearCase, critical_speeds, linear_critical_speed,
 };
 use bifur::model::BogieParams;
-use bifur::uq::inputs::{Preset, RandomInputs};
+use bifur::studies::inputs::{Preset, RandomInputs};
 use continuation::periodic::HopfKind;
 use proptest::prelude::*;
 

@@ -4,8 +4,8 @@
 //! full Table 1 is `bifur table1` (README).
 
 use bifur::model::BogieParams;
-use bifur::uq::inputs::{Preset, RandomInputs};
-use bifur::uq::study::{Method, StudyOptions, StudyResult, run_study};
+use bifur::studies::inputs::{Preset, RandomInputs};
+use bifur::studies::study::{Method, StudyOptions, StudyResult, run_study};
 
 fn study(names: &[&str], method: Method, order: usize, samples: usize) -> StudyResult {
     let inputs = RandomInputs::preset(names, Preset::IndependentSides).unwrap();

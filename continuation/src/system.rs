@@ -112,3 +112,85 @@ pub fn dfdp_fd<F: VectorField + ?Sized>(field: &F, x: &[f64], p: f64, rel_step: 
         .map(|(a, b)| (a - b) / (2.0 * h))
         .collect()
 }
+
+/// A vector field given by its right-hand side alone, with df/dx and df/dp by central
+/// differences: the way in for a user who has only `eval`.
+///
+/// The step is h = eps^(1/3) max(|x_c|, 1) (and likewise for p), which balances the
+/// O(h^2) truncation error of central differences against the O(eps / h) rounding
+/// error: the derivatives are good to about 1e-10 relative for a smooth, well-scaled
+/// field (against 1e-16 for analytic ones), and each Jacobian costs 2n + 2 evaluations
+/// of f. That is enough for Newton and for Floquet multipliers to about 1e-9; where a
+/// field is not smooth (|x| x terms, switches) or badly scaled, write the derivatives.
+#[derive(Debug, Clone)]
+pub struct FiniteDifferences<F> {
+    n: usize,
+    f: F,
+}
+
+impl<F: Fn(&[f64], f64, &mut [f64])> FiniteDifferences<F> {
+    /// The field x' = f(x, p) of dimension `n`; `f(x, p, out)` writes f into `out`.
+    pub fn new(n: usize, f: F) -> Self {
+        Self { n, f }
+    }
+}
+
+/// The central-difference step for a value of size `x`.
+fn fd_step(x: f64) -> f64 {
+    f64::EPSILON.cbrt() * x.abs().max(1.0)
+}
+
+impl<F: Fn(&[f64], f64, &mut [f64])> VectorField for FiniteDifferences<F> {
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn eval(&self, x: &[f64], p: f64, f: &mut [f64]) {
+        (self.f)(x, p, f)
+    }
+    fn jacobian(&self, x: &[f64], p: f64, jac: &mut DMatrix<f64>) {
+        let n = self.n;
+        let mut xp = x.to_vec();
+        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+        for c in 0..n {
+            let h = fd_step(x[c]);
+            xp[c] = x[c] + h;
+            (self.f)(&xp, p, &mut fp);
+            xp[c] = x[c] - h;
+            (self.f)(&xp, p, &mut fm);
+            xp[c] = x[c];
+            for r in 0..n {
+                jac[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
+            }
+        }
+    }
+    fn dfdp(&self, x: &[f64], p: f64, out: &mut [f64]) {
+        let h = fd_step(p);
+        let (mut fp, mut fm) = (vec![0.0; self.n], vec![0.0; self.n]);
+        (self.f)(x, p + h, &mut fp);
+        (self.f)(x, p - h, &mut fm);
+        for ((o, a), b) in out.iter_mut().zip(&fp).zip(&fm) {
+            *o = (a - b) / (2.0 * h);
+        }
+    }
+}
+
+#[cfg(test)]
+mod fd_tests {
+    use super::*;
+    use crate::test_problems::Brusselator;
+
+    /// The adapter's derivatives agree with the Brusselator's analytic ones to 1e-9.
+    #[test]
+    fn finite_differences_match_analytic_derivatives() {
+        let exact = Brusselator { a: 1.3 };
+        let fd = FiniteDifferences::new(2, |x: &[f64], b: f64, f: &mut [f64]| exact.eval(x, b, f));
+        for (x, b) in [([1.3, 2.0], 2.5), ([0.4, -1.0], 0.7)] {
+            let (ja, jf) = (exact.jacobian_mat(&x, b), fd.jacobian_mat(&x, b));
+            assert!((ja - jf).amax() < 1e-9);
+            let (mut pa, mut pf) = (vec![0.0; 2], vec![0.0; 2]);
+            exact.dfdp(&x, b, &mut pa);
+            fd.dfdp(&x, b, &mut pf);
+            assert!((pa[0] - pf[0]).abs() < 1e-9 && (pa[1] - pf[1]).abs() < 1e-9);
+        }
+    }
+}

@@ -1,11 +1,11 @@
 //! `bifur gpc`: the time-dependent problem of the paper's Fig. 3.
 
 use super::ParamArgs;
+use super::choices::PresetArg;
 use super::input::{InputError, check_output_path, parse_vector, positive};
 use crate::output::write_atomic;
 use crate::plot::fig3::fig3_svg;
-use crate::uq::inputs::Preset;
-use crate::uq::transient::{TransientOptions, transient};
+use crate::studies::transient::{TransientOptions, transient};
 use anyhow::Result;
 use serde_json::json;
 use std::path::PathBuf;
@@ -43,7 +43,7 @@ pub struct Args {
     uncertain: String,
     /// How the per-side k4 and D2 enter (MODEL.md, typo 3).
     #[arg(long, value_enum, default_value = "independent-sides")]
-    preset: Preset,
+    preset: PresetArg,
     /// Collocation nodes per dimension.
     #[arg(long = "scm-points", default_value_t = 6)]
     scm_points: usize,
@@ -67,7 +67,7 @@ pub struct Args {
 /// Runs `bifur gpc`.
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
-    let inputs = super::uq::resolve_inputs(&args.uncertain, args.preset, None)?;
+    let inputs = super::uq::resolve_inputs(&args.uncertain, args.preset.into(), None)?;
     if !(1..=8).contains(&args.order) {
         return Err(InputError(format!(
             "--order {} is invalid: it must be between 1 and 8",
@@ -136,7 +136,7 @@ pub fn run(args: Args) -> Result<()> {
         dv / peak_var
     );
     if let Some(path) = &args.json {
-        let series = |m: &crate::uq::transient::MomentSeries| json!({"mean_q1": m.mean_q1, "var_q1": m.var_q1, "wall_time_s": m.wall_time_s, "solves": m.solves});
+        let series = |m: &crate::studies::transient::MomentSeries| json!({"mean_q1": m.mean_q1, "var_q1": m.var_q1, "wall_time_s": m.wall_time_s, "solves": m.solves});
         let out = json!({
             "equations": r.equations,
             "t": r.t,

@@ -1,6 +1,7 @@
 //! The command-line interface: argument types and dispatch. One file per subcommand;
 //! each parses, calls the library, prints.
 
+mod choices;
 mod critical;
 mod diagram;
 mod gpc;

@@ -3,7 +3,7 @@
 use super::ParamArgs;
 use super::input::InputError;
 use crate::output::write_atomic;
-use crate::uq::table1::{Table1Options, markdown, table1};
+use crate::studies::table1::{Table1Options, markdown, table1};
 use anyhow::Result;
 use std::path::PathBuf;
 

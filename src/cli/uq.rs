@@ -1,11 +1,12 @@
 //! `bifur uq`: one UQ study of v_L and v_NL.
 
 use super::ParamArgs;
+use super::choices::{MethodArg, PresetArg};
 use super::input::{InputError, check_output_path};
 use crate::output::write_atomic;
-use crate::uq::inputs::{Preset, RandomInputs};
-use crate::uq::shard::{ShardPart, eval_shard, merge, parse_shard};
-use crate::uq::study::{
+use crate::studies::inputs::{Preset, RandomInputs};
+use crate::studies::shard::{ShardPart, eval_shard, merge, parse_shard};
+use crate::studies::study::{
     Method, Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_plan,
 };
 use anyhow::Result;
@@ -85,7 +86,7 @@ enum Action {
 pub struct StudyArgs {
     /// The method.
     #[arg(long, value_enum, default_value = "scm")]
-    method: Method,
+    method: MethodArg,
     /// Order (scm) or level (sparse).
     #[arg(long, default_value_t = 4)]
     order: usize,
@@ -102,7 +103,7 @@ pub struct StudyArgs {
     uncertain: String,
     /// How the per-side k4 and D2 enter the equations (MODEL.md, typo 3).
     #[arg(long, value_enum, default_value = "independent-sides")]
-    preset: Preset,
+    preset: PresetArg,
     /// TOML file of distributions instead of the presets: `[k6]` with `mean` and `variance`.
     #[arg(long, value_name = "FILE.toml")]
     inputs: Option<PathBuf>,
@@ -226,10 +227,10 @@ impl StudyArgs {
     /// The plan this study evaluates.
     fn plan(&self) -> Result<StudyPlan> {
         let base = self.params.resolve()?;
-        let inputs = resolve_inputs(&self.uncertain, self.preset, self.inputs.as_ref())?;
-        check_size(self.method, self.order, self.samples, inputs.dim())?;
+        let inputs = resolve_inputs(&self.uncertain, self.preset.into(), self.inputs.as_ref())?;
+        check_size(self.method.into(), self.order, self.samples, inputs.dim())?;
         let opts = StudyOptions {
-            method: self.method,
+            method: self.method.into(),
             order: self.order,
             samples: self.samples,
             seed: self.seed,

@@ -4,7 +4,7 @@ use super::ParamArgs;
 use super::input::InputError;
 use crate::output::write_atomic;
 use crate::plot::uq::uq_figure_svg;
-use crate::uq::figures::uq_figure;
+use crate::studies::figures::uq_figure;
 use anyhow::Result;
 use std::path::PathBuf;
 

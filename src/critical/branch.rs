@@ -3,10 +3,10 @@
 //! orbits (half-period shooting with the variational equations) over a speed window, and
 //! every fold and other special point met on the way, as plain data.
 
+use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
 use super::options::BranchOptions;
 use crate::model::{Bogie, BogieParams};
-use anyhow::{Context, Result};
 use continuation::branch::{ContinuationParams, SpecialKind, Spectrum, StopReason, continuation};
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem, start_at_hopf};
 use nalgebra::{DMatrix, DVector};
@@ -123,13 +123,10 @@ impl HuntingBranch {
 pub fn bogie_orbit_problem(
     params: &BogieParams,
     opts: &BranchOptions,
-) -> Result<PeriodicOrbitProblem<Bogie>> {
+) -> CriticalResult<PeriodicOrbitProblem<Bogie>> {
     let s = -DMatrix::<f64>::identity(4, 4);
-    Ok(PeriodicOrbitProblem::new(
-        Bogie::new(params.clone()),
-        opts.shooting.clone(),
-        Some(s),
-    )?)
+    PeriodicOrbitProblem::new(Bogie::new(params.clone()), opts.shooting.clone(), Some(s))
+        .map_err(numerical("setting up the shooting problem"))
 }
 
 /// The orbit data of a branch point or special point; `spectrum` (the multipliers the
@@ -142,12 +139,13 @@ fn hunting_orbit(
     spectrum: Option<&Spectrum>,
     newton_iterations: usize,
     step_size: f64,
-) -> Result<HuntingOrbit> {
+) -> CriticalResult<HuntingOrbit> {
     let u = DVector::from_column_slice(u);
     let orbit = match spectrum {
-        Some(s) => problem.orbit_with_multipliers(&u, v, s.values.clone())?,
-        None => problem.orbit(&u, v)?,
-    };
+        Some(s) => problem.orbit_with_multipliers(&u, v, s.values.clone()),
+        None => problem.orbit(&u, v),
+    }
+    .map_err(numerical(format!("the orbit at v = {v} m/s")))?;
     Ok(HuntingOrbit {
         v,
         period: orbit.period,
@@ -176,14 +174,14 @@ pub fn hunting_branch(
     v_min: f64,
     v_max: f64,
     observer: &mut dyn FnMut(usize, f64),
-) -> Result<HuntingBranch> {
+) -> CriticalResult<HuntingBranch> {
     let opts = opts.for_bogie(params);
     let mut problem = bogie_orbit_problem(params, &opts)?;
-    let start = start_at_hopf(&mut problem, &lin.hopf, &opts.hopf_start()).with_context(|| {
-        format!(
-            "starting the periodic branch at the Hopf point v = {} m/s",
-            lin.v_linear
-        )
+    let start = start_at_hopf(&mut problem, &lin.hopf, &opts.hopf_start()).map_err(|source| {
+        CriticalError::Start {
+            v_linear: lin.v_linear,
+            source,
+        }
     })?;
     let cp = ContinuationParams {
         p_min: v_min,
@@ -202,30 +200,28 @@ pub fn hunting_branch(
             step += 1;
         },
     )
-    .with_context(|| {
-        format!(
-            "continuing the periodic branch from the Hopf point at {} m/s",
-            lin.v_linear
-        )
+    .map_err(|source| CriticalError::Start {
+        v_linear: lin.v_linear,
+        source,
     })?;
+    let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
     if branch.stop_reason == StopReason::Failed {
-        let last = branch.points.last().map_or(f64::NAN, |p| p.p);
-        let why = branch
-            .failure
-            .as_ref()
-            .map_or_else(|| "unknown failure".to_string(), |e| e.to_string());
-        anyhow::bail!(
-            "continuing the periodic branch from the Hopf point at {} m/s: after {} orbits, the last at v = {last:.6} m/s: {why}",
-            lin.v_linear,
-            branch.points.len()
-        );
+        return Err(CriticalError::Branch {
+            v_linear: lin.v_linear,
+            orbits: branch.points.len(),
+            last_v,
+            source: branch.failure.clone().unwrap_or_else(|| {
+                continuation::Error::InvalidArgument("a failure without its error".into())
+            }),
+        });
     }
     if branch.stop_reason == StopReason::MaxSteps {
-        let last = branch.points.last().map_or(f64::NAN, |p| p.p);
-        anyhow::bail!(
-            "the orbit budget of {} orbits was used up with the periodic branch at v = {last:.6} m/s, inside the window [{v_min}, {v_max}] m/s (raise the budget or narrow --v-range)",
-            opts.continuation.max_steps
-        );
+        return Err(CriticalError::Budget {
+            max_orbits: opts.continuation.max_steps,
+            last_v,
+            v_lo: v_min,
+            v_hi: v_max,
+        });
     }
     let mut orbits = Vec::with_capacity(branch.points.len());
     for pt in &branch.points {

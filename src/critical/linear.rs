@@ -4,9 +4,9 @@
 //! outcome (the trivial solution is stable throughout, or no oscillatory mode exists),
 //! reported as such rather than as a failure.
 
+use super::error::{CriticalError, CriticalResult, numerical};
 use super::options::CriticalOptions;
 use crate::model::{Bogie, BogieParams};
-use anyhow::{Context, Result};
 use continuation::equilibrium::solve_equilibrium;
 use continuation::error::HopfError;
 use continuation::{Error as ContError, HopfPoint, locate_hopf};
@@ -54,15 +54,18 @@ pub enum LinearOutcome {
 pub fn linear_critical_speed(
     params: &BogieParams,
     opts: &CriticalOptions,
-) -> Result<LinearCritical> {
+) -> CriticalResult<LinearCritical> {
     match linear_outcome(params, opts)? {
         LinearOutcome::Hopf(l) => Ok(l),
-        LinearOutcome::None(n) => anyhow::bail!("{}", n.reason),
+        LinearOutcome::None(n) => Err(CriticalError::NoHopf { reason: n.reason }),
     }
 }
 
 /// The Hopf point of the trivial solution in [v_min, v_max], or the reason it has none.
-pub fn linear_outcome(params: &BogieParams, opts: &CriticalOptions) -> Result<LinearOutcome> {
+pub fn linear_outcome(
+    params: &BogieParams,
+    opts: &CriticalOptions,
+) -> CriticalResult<LinearOutcome> {
     let bogie = Bogie::new(params.clone());
     match locate_hopf(&bogie, &[0.0; 4], opts.v_min, opts.v_max, &opts.hopf) {
         Ok(hopf) => Ok(LinearOutcome::Hopf(LinearCritical {
@@ -74,23 +77,21 @@ pub fn linear_outcome(params: &BogieParams, opts: &CriticalOptions) -> Result<Li
         Err(ContError::Hopf(HopfError::NoHopfInInterval { .. })) => {
             Ok(LinearOutcome::None(no_hopf(&bogie, opts)?))
         }
-        Err(e) => Err(e).with_context(|| {
-            format!(
-                "locating the Hopf point of the trivial solution between {} and {} m/s",
-                opts.v_min, opts.v_max
-            )
-        }),
+        Err(e) => Err(numerical(format!(
+            "locating the Hopf point of the trivial solution between {} and {} m/s",
+            opts.v_min, opts.v_max
+        ))(e)),
     }
 }
 
 /// The spectrum of x = 0 at both ends of the window, in words.
-fn no_hopf(bogie: &Bogie, opts: &CriticalOptions) -> Result<NoHopf> {
+fn no_hopf(bogie: &Bogie, opts: &CriticalOptions) -> CriticalResult<NoHopf> {
     let tol = opts.hopf.imag_tol;
     let mut max_re = [0.0; 2];
     let mut max_complex = [None; 2];
     for (k, v) in [opts.v_min, opts.v_max].into_iter().enumerate() {
         let eq = solve_equilibrium(bogie, &[0.0; 4], v, &opts.hopf.newton)
-            .with_context(|| format!("the trivial solution at v = {v} m/s"))?;
+            .map_err(numerical(format!("the trivial solution at v = {v} m/s")))?;
         max_re[k] = eq
             .eigenvalues
             .iter()

@@ -6,6 +6,7 @@
 //! that `critical`, `diagram`, `curve` and the UQ studies share.
 
 pub mod branch;
+pub mod error;
 pub mod linear;
 pub mod nonlinear;
 pub mod options;
@@ -15,6 +16,7 @@ pub use branch::{
     BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem,
     hunting_branch,
 };
+pub use error::{CriticalError, CriticalResult};
 pub use linear::{LinearCritical, LinearOutcome, NoHopf, linear_critical_speed, linear_outcome};
 pub use nonlinear::{
     FOLD_MULTIPLIER_TOL, FoldReport, NonlinearCase, NonlinearCritical, lowest_stable_speed,
@@ -22,7 +24,6 @@ pub use nonlinear::{
 pub use options::{BranchOptions, CriticalOptions, amplitude_scale};
 
 use crate::model::BogieParams;
-use anyhow::Result;
 
 /// Both critical speeds of one bogie, with the branch behind v_NL.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,7 +51,7 @@ pub fn analyze(
     bopts: &BranchOptions,
     extra_window: Option<[f64; 2]>,
     observer: &mut dyn FnMut(usize, f64),
-) -> Result<CriticalAnalysis> {
+) -> CriticalResult<CriticalAnalysis> {
     let linear = match linear_outcome(params, copts)? {
         LinearOutcome::Hopf(l) => l,
         LinearOutcome::None(n) => return Ok(CriticalAnalysis::NoHopf(n)),
@@ -73,9 +74,9 @@ pub fn critical_speeds(
     params: &BogieParams,
     copts: &CriticalOptions,
     bopts: &BranchOptions,
-) -> Result<(LinearCritical, NonlinearCritical)> {
+) -> CriticalResult<(LinearCritical, NonlinearCritical)> {
     match analyze(params, copts, bopts, None, &mut |_, _| {})? {
-        CriticalAnalysis::NoHopf(n) => anyhow::bail!("no linear critical speed: {}", n.reason),
+        CriticalAnalysis::NoHopf(n) => Err(CriticalError::NoHopf { reason: n.reason }),
         CriticalAnalysis::Found {
             linear, nonlinear, ..
         } => Ok((linear, nonlinear)),

@@ -18,8 +18,8 @@
 //! explicit failure with the reason, never a number.
 
 use super::branch::{HuntingBranch, HuntingOrbit};
+use super::error::{CriticalError, CriticalResult};
 use super::linear::LinearCritical;
-use anyhow::{Result, bail};
 use continuation::branch::SpecialKind;
 use continuation::periodic::HopfKind;
 use serde::{Deserialize, Serialize};
@@ -132,22 +132,22 @@ enum Candidate {
 pub fn lowest_stable_speed(
     lin: &LinearCritical,
     branch: &HuntingBranch,
-) -> Result<NonlinearCritical> {
+) -> CriticalResult<NonlinearCritical> {
     let orbits = &branch.orbits;
     let first = orbits
         .first()
-        .ok_or_else(|| anyhow::anyhow!("the periodic branch has no orbit"))?;
+        .ok_or_else(|| CriticalError::Uncertified("the periodic branch has no orbit".into()))?;
     // The verdict at the Hopf point and the first orbit's stability must agree.
     let supercritical = branch.hopf_kind == HopfKind::Supercritical;
     if supercritical != first.stable {
-        bail!(
+        return Err(CriticalError::Uncertified(format!(
             "the Hopf point at v_L = {} m/s is {:?} but the first orbit of its branch (v = {} m/s, max |q1| = {:.3e} m) is {}: the start is not trustworthy",
             lin.v_linear,
             branch.hopf_kind,
             first.v,
             first.amplitude_q1,
             if first.stable { "stable" } else { "unstable" }
-        );
+        )));
     }
     let speed = |c: Candidate| match c {
         Candidate::Hopf => lin.v_linear,
@@ -198,12 +198,12 @@ pub fn lowest_stable_speed(
         .collect();
     let [v_lo, v_hi] = branch.window;
     let Some(best) = best else {
-        bail!(
+        return Err(CriticalError::Uncertified(format!(
             "no stable periodic orbit on the branch from the Hopf point at {} m/s within [{v_lo}, {v_hi}] m/s ({} orbits, {} folds): the hunting branch never becomes stable in the window",
             lin.v_linear,
             orbits.len(),
             folds.len()
-        );
+        )));
     };
     let upto = match best {
         Candidate::Hopf => 0,
@@ -257,16 +257,19 @@ pub fn lowest_stable_speed(
                 SpecialKind::PeriodDoubling => NonlinearCase::PeriodDoubling,
                 SpecialKind::NeimarkSacker => NonlinearCase::NeimarkSacker,
                 SpecialKind::Hopf | SpecialKind::User(_) => {
-                    bail!("a {:?} point on a branch of periodic orbits", sp.kind)
+                    return Err(CriticalError::Uncertified(format!(
+                        "a {:?} point on a branch of periodic orbits",
+                        sp.kind
+                    )));
                 }
             };
             if case == NonlinearCase::Fold {
                 let d = sp.orbit.second_unit_multiplier_distance();
                 if d.is_nan() || d > FOLD_MULTIPLIER_TOL {
-                    bail!(
+                    return Err(CriticalError::Uncertified(format!(
                         "the lowest turn of the branch, at v = {} m/s, is not a verified fold of cycles: its second multiplier is {d:.2e} from +1 (tolerance {FOLD_MULTIPLIER_TOL:e})",
                         sp.orbit.v
-                    );
+                    )));
                 }
             }
             Ok(common(
@@ -279,16 +282,15 @@ pub fn lowest_stable_speed(
         Candidate::Orbit(i) => {
             let o = &orbits[i];
             if i + 1 == orbits.len() && o.v <= v_lo {
-                bail!(
+                return Err(CriticalError::Uncertified(format!(
                     "stable hunting orbits of the branch continue down to the lower end of the window, v = {} m/s (max |q1| = {:.3e} m): v_NL lies below {v_lo} m/s; lower --v-range",
-                    o.v,
-                    o.amplitude_q1
-                );
+                    o.v, o.amplitude_q1
+                )));
             }
-            bail!(
+            Err(CriticalError::Uncertified(format!(
                 "the branch's orbits change stability near v = {} m/s without a located bifurcation (fold, period doubling or Neimark-Sacker): the lowest stable speed cannot be certified",
                 o.v
-            );
+            )))
         }
     }
 }

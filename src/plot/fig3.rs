@@ -3,7 +3,7 @@
 //! deviation band, and the collocation mean overlaid.
 
 use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh};
-use crate::uq::transient::TransientResult;
+use crate::studies::transient::TransientResult;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 

@@ -3,7 +3,7 @@
 //! surrogate samples (right).
 
 use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend};
-use crate::uq::figures::UqFigure;
+use crate::studies::figures::UqFigure;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 

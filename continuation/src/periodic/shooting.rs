@@ -318,6 +318,16 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         self.orbit_with_multipliers(u, p, multipliers)
     }
 
+    /// The orbit of a branch point as plain data (period, segment starts, multipliers,
+    /// stability, extent), reusing the multipliers the continuation computed there.
+    pub fn orbit_at(&mut self, point: &crate::branch::BranchPoint) -> Result<PeriodicOrbit> {
+        let u = DVector::from_column_slice(&point.u);
+        match &point.spectrum {
+            Some(s) => self.orbit_with_multipliers(&u, point.p, s.values.clone()),
+            None => self.orbit(&u, point.p),
+        }
+    }
+
     /// The orbit as plain data, from multipliers already computed (e.g. the spectrum of a
     /// branch point), which saves integrating the variational equations again.
     pub fn orbit_with_multipliers(

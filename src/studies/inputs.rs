@@ -28,7 +28,7 @@ impl GaussianInput {
 }
 
 /// How the paper's per-side k4 and D2 enter the equations (MODEL.md, typo 3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Preset {
     /// The equation's k4 (D2) is the sum of two independent per-side springs (dampers),
     /// each with the printed distribution: mean 2 x, variance 2 x the printed ones.

@@ -2,8 +2,8 @@
 //! of Gauss-Hermite rules, and Smolyak sparse grids built from the same rules by the
 //! combination technique with merged nodes.
 
-use super::hermite::{Rule1d, gauss_hermite};
-use super::multi_index::{binomial, total_degree};
+use crate::hermite::{Rule1d, gauss_hermite};
+use crate::multi_index::{binomial, total_degree};
 use std::collections::BTreeMap;
 
 /// A cubature rule: nodes z in R^d and weights (summing to 1; sparse-grid weights may be
@@ -115,7 +115,7 @@ mod tests {
     fn tensor_rule_is_exact_per_variable() {
         let c = tensor_rule(3, 4);
         assert_eq!(c.nodes.len(), 64);
-        for k in super::super::multi_index::tensor(3, 7) {
+        for k in crate::multi_index::tensor(3, 7) {
             let q = c.integrate(|z| monomial(z, &k));
             assert!((q - moment(&k)).abs() < 1e-9 * moment(&k).max(1.0), "{k:?}");
         }

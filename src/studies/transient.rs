@@ -2,10 +2,8 @@
 //! mean and variance of q1(t, Z) by Galerkin gPC, by collocation on tensor Gauss-Hermite
 //! nodes, and by Monte Carlo.
 
-use super::cubature::{Cubature, tensor_rule};
 use super::galerkin::GalerkinBogie;
 use super::inputs::RandomInputs;
-use super::sampling::monte_carlo;
 use crate::model::{Bogie, BogieParams};
 use anyhow::{Context, Result};
 use continuation::flow::FieldOde;
@@ -13,6 +11,9 @@ use continuation::{Dop853, IntegratorOptions, VectorField};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+use uq::cubature::{Cubature, tensor_rule};
+use uq::moments::weighted_moments;
+use uq::sampling::monte_carlo;
 
 /// Settings of a transient study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,29 +90,6 @@ fn trajectory_q1(params: &BogieParams, opts: &TransientOptions, t: &[f64]) -> Re
     };
     let ys = integrator().sample(&mut ode, 0.0, &opts.x0, t)?;
     Ok(ys.iter().map(|y| y[0]).collect())
-}
-
-/// Weighted mean and variance of trajectories (weights summing to 1; `unbiased` uses the
-/// M / (M - 1) correction of equal-weight samples).
-fn weighted_moments(runs: &[Vec<f64>], weights: &[f64], unbiased: bool) -> (Vec<f64>, Vec<f64>) {
-    let n = runs.first().map_or(0, |r| r.len());
-    let m = runs.len() as f64;
-    let mut mean = vec![0.0; n];
-    let mut var = vec![0.0; n];
-    for (r, w) in runs.iter().zip(weights) {
-        for i in 0..n {
-            mean[i] += w * r[i];
-        }
-    }
-    for (r, w) in runs.iter().zip(weights) {
-        for i in 0..n {
-            var[i] += w * (r[i] - mean[i]).powi(2);
-        }
-    }
-    if unbiased && m > 1.0 {
-        var.iter_mut().for_each(|v| *v *= m / (m - 1.0));
-    }
-    (mean, var)
 }
 
 /// Deterministic solves at the nodes of `rule`, in parallel, and their weighted moments.

@@ -3,11 +3,11 @@
 //! direct Monte Carlo values against samples of the chaos surrogate).
 
 use super::inputs::{Preset, RandomInputs};
-use super::sampling::monte_carlo;
 use super::study::{Method, StudyOptions, run_study};
 use crate::model::BogieParams;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
+use uq::sampling::monte_carlo;
 
 /// SCM at one order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

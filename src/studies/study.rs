@@ -2,35 +2,21 @@
 //! Monte Carlo, quasi-Monte Carlo), evaluate v_L and v_NL there, and estimate their
 //! moments (and, for the spectral methods, Sobol indices and a surrogate).
 
-use super::chaos::Chaos;
-use super::cubature::{Cubature, sparse_grid, tensor_rule};
-use super::estimators::sample_stats;
 use super::evaluate::{CriticalSpeeds, NodeFailure, evaluate_subset};
 use super::inputs::RandomInputs;
-use super::multi_index::{tensor, total_degree};
-use super::sampling::{monte_carlo, random_shift, sobol_normal};
+
 use crate::critical::BranchOptions;
 use crate::model::BogieParams;
 use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
-
-/// The UQ method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// Stochastic collocation on the tensor Gauss-Hermite rule with order + 1 points per
-    /// dimension, chaos of degree <= order in each variable.
-    Scm,
-    /// Smolyak sparse grid of level `order` on Gauss-Hermite rules, chaos of total degree
-    /// <= order.
-    Sparse,
-    /// Monte Carlo with `samples` seeded pseudo-random points.
-    Mc,
-    /// Quasi-Monte Carlo with `samples` Sobol points (randomized replicates if `scrambles`).
-    Qmc,
-}
+use uq::chaos::Chaos;
+use uq::cubature::Cubature;
+pub use uq::engine::Method;
+use uq::engine::{Design, nodes};
+use uq::estimators::sample_stats;
+use uq::multi_index::{tensor, total_degree};
 
 /// Settings of a study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -253,43 +239,18 @@ pub fn plan_study(
     base: &BogieParams,
     opts: &StudyOptions,
 ) -> Result<StudyPlan> {
-    let d = inputs.dim();
-    let (points, weights, groups) = match opts.method {
-        Method::Scm | Method::Sparse => {
-            let rule = if opts.method == Method::Scm {
-                tensor_rule(d, opts.order + 1)
-            } else {
-                sparse_grid(d, opts.order)
-            };
-            let n = rule.nodes.len();
-            (rule.nodes, rule.weights, vec![(0, n)])
-        }
-        Method::Mc | Method::Qmc => {
-            if opts.samples < 2 {
-                bail!("sampling needs at least 2 samples, got {}", opts.samples);
-            }
-            let replicates = if opts.method == Method::Qmc {
-                opts.scrambles.max(1)
-            } else {
-                1
-            };
-            let mut all_z = Vec::new();
-            let mut groups = Vec::new();
-            for r in 0..replicates {
-                let z = match opts.method {
-                    Method::Mc => monte_carlo(d, opts.samples, opts.seed),
-                    _ if opts.scrambles > 0 => {
-                        sobol_normal(d, opts.samples, Some(&random_shift(d, opts.seed, r as u64)))
-                    }
-                    _ => sobol_normal(d, opts.samples, None),
-                };
-                groups.push((all_z.len(), all_z.len() + z.len()));
-                all_z.extend(z);
-            }
-            let w = vec![1.0 / all_z.len() as f64; all_z.len()];
-            (all_z, w, groups)
-        }
+    let design = Design {
+        method: opts.method,
+        order: opts.order,
+        samples: opts.samples,
+        seed: opts.seed,
+        scrambles: opts.scrambles,
     };
+    let uq::engine::Nodes {
+        points,
+        weights,
+        groups,
+    } = nodes(inputs.dim(), &design)?;
     Ok(StudyPlan {
         options: opts.clone(),
         inputs: inputs.clone(),

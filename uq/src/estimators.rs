@@ -39,7 +39,7 @@ pub fn sample_stats(values: &[f64]) -> SampleStats {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::uq::sampling::monte_carlo;
+    use crate::sampling::monte_carlo;
 
     #[test]
     fn closed_form_small_sample() {

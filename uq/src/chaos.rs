@@ -4,8 +4,8 @@
 //! c_alpha = sum_q w_q f(z_q) Psi_alpha(z_q) / gamma_alpha over a cubature rule.
 //! Moments and Sobol sensitivity indices follow from the coefficients.
 
-use super::cubature::Cubature;
-use super::hermite::{hermite_norm, hermite_values};
+use crate::cubature::Cubature;
+use crate::hermite::{hermite_norm, hermite_values};
 use serde::{Deserialize, Serialize};
 
 /// A polynomial chaos expansion.
@@ -112,8 +112,8 @@ impl Chaos {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::uq::cubature::{sparse_grid, tensor_rule};
-    use crate::uq::multi_index::{tensor, total_degree};
+    use crate::cubature::{sparse_grid, tensor_rule};
+    use crate::multi_index::{tensor, total_degree};
 
     /// f = 1 + 2 Z1 + 3 Z1 Z2 + He_2(Z2): mean 1, variance 4 + 9 + 2 = 15, first-order
     /// indices 4/15 and 2/15, total indices 13/15 and 11/15.

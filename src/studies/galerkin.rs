@@ -14,39 +14,14 @@
 //! the rule is a high-order quadrature of a C1 integrand, and `tests/gpc.rs` checks that
 //! doubling the points changes the moments by far less than the Galerkin truncation.
 
-use super::chaos::{basis_norm, basis_values};
-use super::cubature::{Cubature, tensor_rule};
-use super::hermite::triple_product;
 use super::inputs::RandomInputs;
-use super::multi_index::total_degree;
 use crate::model::{Bogie, BogieParams};
 use continuation::VectorField;
 use nalgebra::{DMatrix, DVector};
-
-/// M_i with (M_i)_{kj} = E[Z_i Psi_j Psi_k] / gamma_k: the Galerkin projection of
-/// "multiply by Z_i" on the basis `indices`.
-pub fn multiplication_matrix(indices: &[Vec<usize>], i: usize) -> DMatrix<f64> {
-    let k = indices.len();
-    let mut m = DMatrix::zeros(k, k);
-    for (row, ak) in indices.iter().enumerate() {
-        for (col, aj) in indices.iter().enumerate() {
-            let others_equal = ak
-                .iter()
-                .zip(aj)
-                .enumerate()
-                .all(|(l, (a, b))| l == i || a == b);
-            if others_equal {
-                let t = triple_product(1, aj[i], ak[i]);
-                if t != 0.0 {
-                    // the other coordinates contribute prod_l alpha_l! = gamma_k / alpha_k[i]!
-                    let rest: f64 = basis_norm(ak) / basis_norm(&[ak[i]]);
-                    m[(row, col)] = t * rest / basis_norm(ak);
-                }
-            }
-        }
-    }
-    m
-}
+use uq::chaos::{basis_norm, basis_values};
+use uq::cubature::{Cubature, tensor_rule};
+use uq::multi_index::total_degree;
+use uq::product::multiplication_matrix;
 
 /// Which state equation a linearly entering parameter acts in, and on which state.
 #[derive(Debug, Clone, Copy)]
@@ -303,7 +278,7 @@ impl VectorField for GalerkinBogie {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::uq::inputs::Preset;
+    use crate::studies::inputs::Preset;
     use continuation::system::jacobian_fd;
 
     /// u' = -Z u, Z ~ N(0, 1): the Galerkin system x' = -M x of degree P has the solution

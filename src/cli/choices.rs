@@ -1,0 +1,51 @@
+//! The command line's names for the domain's choices (clap value enums), kept here so
+//! that the domain types carry no CLI code.
+
+use crate::studies::inputs::Preset;
+use crate::studies::study::Method;
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// Stochastic collocation on the tensor Gauss-Hermite rule with order + 1 points per
+    /// dimension, chaos of degree <= order in each variable.
+    Scm,
+    /// Smolyak sparse grid of level `order` on Gauss-Hermite rules, chaos of total degree
+    /// <= order.
+    Sparse,
+    /// Monte Carlo with `samples` seeded pseudo-random points.
+    Mc,
+    /// Quasi-Monte Carlo with `samples` Sobol points (randomized replicates if `scrambles`).
+    Qmc,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Scm => Method::Scm,
+            MethodArg::Sparse => Method::Sparse,
+            MethodArg::Mc => Method::Mc,
+            MethodArg::Qmc => Method::Qmc,
+        }
+    }
+}
+
+/// `--preset`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresetArg {
+    /// The equation's k4 (D2) is the sum of two independent per-side springs (dampers),
+    /// each with the printed distribution: mean 2 x, variance 2 x the printed ones.
+    IndependentSides,
+    /// The equation's k4 (D2) is twice one per-side spring (damper), fully correlated
+    /// sides: mean 2 x, variance 4 x the printed ones.
+    CorrelatedSides,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::IndependentSides => Preset::IndependentSides,
+            PresetArg::CorrelatedSides => Preset::CorrelatedSides,
+        }
+    }
+}

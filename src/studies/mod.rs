@@ -1,0 +1,13 @@
+//! Studies of the bogie under uncertain parameters: the bogie's random inputs, the
+//! critical-speed quantity with its retry policy, the UQ studies of the critical speeds
+//! (built on the railway-agnostic `uq` crate), Table 1, Figs. 4-6, and the stochastic
+//! transient by Galerkin chaos (`GalerkinBogie`).
+
+pub mod evaluate;
+pub mod figures;
+pub mod galerkin;
+pub mod inputs;
+pub mod shard;
+pub mod study;
+pub mod table1;
+pub mod transient;

@@ -1,0 +1,86 @@
+//! Sharded evaluation of a study for clusters: a plan is split round-robin into N shards,
+//! each evaluated by an independent process into a part file; merging the parts gives the
+//! same result as one run (every value and key, except the wall time, which is the sum of
+//! the parts').
+
+use super::evaluate::{IndexedValue, NodeFailure, evaluate_subset};
+use super::study::{StudyPlan, StudyResult, assemble};
+use anyhow::Result;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::time::Instant;
+pub use uq::engine::{parse_shard, shard_indices};
+
+/// The values of one shard, with the plan they belong to.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShardPart {
+    /// The whole plan (so that merging needs nothing else).
+    pub plan: StudyPlan,
+    /// A digest of the plan, to refuse merging parts of different plans.
+    pub plan_digest: String,
+    /// This shard, from 1.
+    pub shard: usize,
+    /// The number of shards.
+    pub shards: usize,
+    /// (point index, value or None where it failed).
+    pub values: Vec<IndexedValue>,
+    /// The failed points.
+    pub failures: Vec<NodeFailure>,
+    /// Wall time of this shard [s].
+    pub wall_time_s: f64,
+}
+
+/// The plan's identity (the `uq` engine's digest of its JSON), shared by checkpoints and
+/// shard parts.
+pub fn plan_digest(plan: &StudyPlan) -> Result<String> {
+    Ok(uq::engine::digest(plan)?)
+}
+
+/// Evaluates one shard of a plan.
+pub fn eval_shard(
+    plan: &StudyPlan,
+    shard: usize,
+    shards: usize,
+    checkpoint: Option<&Path>,
+) -> Result<ShardPart> {
+    let start = Instant::now();
+    let indices = shard_indices(plan.points.len(), shard, shards);
+    let label = format!("shard {shard}/{shards}");
+    let (values, failures) = evaluate_subset(plan, &indices, &label, checkpoint)?;
+    Ok(ShardPart {
+        plan: plan.clone(),
+        plan_digest: plan_digest(plan)?,
+        shard,
+        shards,
+        values,
+        failures,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Merges the parts of all shards into the study result (the checks are the engine's:
+/// one plan, every shard once, every point once).
+pub fn merge(parts: &[ShardPart]) -> Result<StudyResult> {
+    let views: Vec<_> = parts
+        .iter()
+        .map(|p| (p.shard, p.shards, p.plan_digest.as_str(), &p.values[..]))
+        .collect();
+    let first = parts
+        .first()
+        .ok_or_else(|| anyhow::Error::from(uq::engine::ShardError::Empty))?;
+    let plan = &first.plan;
+    if let Some(p) = parts.iter().find(|p| p.plan != *plan) {
+        anyhow::bail!(
+            "shard {}/{} belongs to a different plan (its plan differs from shard {}/{}'s)",
+            p.shard,
+            p.shards,
+            first.shard,
+            first.shards
+        );
+    }
+    let values = uq::engine::merge_values(&views, plan.points.len())?;
+    let mut failures: Vec<NodeFailure> = parts.iter().flat_map(|p| p.failures.clone()).collect();
+    failures.sort_by_key(|f| f.index);
+    let wall: f64 = parts.iter().map(|p| p.wall_time_s).sum();
+    assemble(plan, &values, failures, wall)
+}

@@ -1,0 +1,132 @@
+//! Where the nodes of a study come from: tensor Gauss-Hermite collocation, a Smolyak
+//! sparse grid, seeded Monte Carlo, or Sobol quasi-Monte Carlo (optionally randomized
+//! replicates), all in standard normal coordinates.
+
+use crate::cubature::{sparse_grid, tensor_rule};
+use crate::sampling::{monte_carlo, random_shift, sobol_normal};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// The UQ method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Stochastic collocation on the tensor Gauss-Hermite rule with order + 1 points per
+    /// dimension, chaos of degree <= order in each variable.
+    Scm,
+    /// Smolyak sparse grid of level `order` on Gauss-Hermite rules, chaos of total degree
+    /// <= order.
+    Sparse,
+    /// Monte Carlo with `samples` seeded pseudo-random points.
+    Mc,
+    /// Quasi-Monte Carlo with `samples` Sobol points (randomized replicates if `scrambles`).
+    Qmc,
+}
+
+impl Method {
+    /// The lower-case name ("scm", "sparse", "mc", "qmc").
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Scm => "scm",
+            Method::Sparse => "sparse",
+            Method::Mc => "mc",
+            Method::Qmc => "qmc",
+        }
+    }
+
+    /// Whether the method projects onto a chaos (collocation, sparse grid) rather than
+    /// sampling.
+    pub fn is_spectral(self) -> bool {
+        matches!(self, Method::Scm | Method::Sparse)
+    }
+}
+
+/// How the nodes are chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Design {
+    /// The method.
+    pub method: Method,
+    /// Order (SCM) or level (sparse).
+    pub order: usize,
+    /// Samples (MC, QMC; per replicate for randomized QMC).
+    pub samples: usize,
+    /// Seed of MC and of the QMC shifts.
+    pub seed: u64,
+    /// Randomized QMC replicates (0: the plain Sobol sequence).
+    pub scrambles: usize,
+}
+
+/// A design that cannot be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PlanError {
+    /// Sampling needs at least two samples for a variance.
+    #[error("sampling needs at least 2 samples, got {0}")]
+    TooFewSamples(usize),
+    /// No uncertain input.
+    #[error("a study needs at least one uncertain input")]
+    NoInputs,
+}
+
+/// The nodes of a design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Nodes {
+    /// Standard normal coordinates, in evaluation order.
+    pub points: Vec<Vec<f64>>,
+    /// Cubature weights, or 1/M for sampling.
+    pub weights: Vec<f64>,
+    /// Index ranges [start, end) of the randomized-QMC replicates (one range otherwise).
+    pub groups: Vec<(usize, usize)>,
+}
+
+/// The nodes of `design` in `d` dimensions.
+pub fn nodes(d: usize, design: &Design) -> Result<Nodes, PlanError> {
+    if d == 0 {
+        return Err(PlanError::NoInputs);
+    }
+    Ok(match design.method {
+        Method::Scm | Method::Sparse => {
+            let rule = if design.method == Method::Scm {
+                tensor_rule(d, design.order + 1)
+            } else {
+                sparse_grid(d, design.order)
+            };
+            let n = rule.nodes.len();
+            Nodes {
+                points: rule.nodes,
+                weights: rule.weights,
+                groups: vec![(0, n)],
+            }
+        }
+        Method::Mc | Method::Qmc => {
+            if design.samples < 2 {
+                return Err(PlanError::TooFewSamples(design.samples));
+            }
+            let replicates = if design.method == Method::Qmc {
+                design.scrambles.max(1)
+            } else {
+                1
+            };
+            let mut points = Vec::new();
+            let mut groups = Vec::new();
+            for r in 0..replicates {
+                let z = match design.method {
+                    Method::Mc => monte_carlo(d, design.samples, design.seed),
+                    _ if design.scrambles > 0 => sobol_normal(
+                        d,
+                        design.samples,
+                        Some(&random_shift(d, design.seed, r as u64)),
+                    ),
+                    _ => sobol_normal(d, design.samples, None),
+                };
+                groups.push((points.len(), points.len() + z.len()));
+                points.extend(z);
+            }
+            let weights = vec![1.0 / points.len() as f64; points.len()];
+            Nodes {
+                points,
+                weights,
+                groups,
+            }
+        }
+    })
+}

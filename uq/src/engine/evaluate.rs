@@ -1,0 +1,156 @@
+//! The parallel evaluation of a user's function at a plan's nodes: nodes already in the
+//! checkpoint are read, not recomputed; each newly finished node is recorded there at
+//! once; an observer sees the progress; a failed node is kept with its kind and reason.
+
+use super::checkpoint::{Checkpoint, CheckpointError};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::Display;
+
+/// An error of the user's function: its message, and a short kind a study records.
+pub trait NodeError: Display {
+    /// A short name of the kind of failure (default "error").
+    fn kind(&self) -> String {
+        "error".into()
+    }
+}
+
+/// Why a node failed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Failure {
+    /// [`NodeError::kind`].
+    pub kind: String,
+    /// The message.
+    pub reason: String,
+}
+
+/// The outcome at one node: its index and its outputs, or why it failed.
+pub type NodeResult = (usize, Result<Vec<f64>, Failure>);
+
+/// Progress of an evaluation. Called from the worker threads.
+pub trait Observer: Sync {
+    /// The evaluation starts: `total` nodes, of which `reused` come from the checkpoint.
+    fn started(&self, _total: usize, _reused: usize) {}
+    /// A node finished (computed or read).
+    fn node_done(&self, _index: usize) {}
+    /// Every node is done.
+    fn finished(&self) {}
+}
+
+/// An observer that ignores everything.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+impl Observer for Silent {}
+
+/// Evaluates `f` at `points[i]` for every i in `indices`, in parallel (rayon), reusing
+/// and filling `checkpoint`. `outputs` is the number of values `f` returns; a result of
+/// another length is a failure of kind "outputs". The results come back in the order
+/// of `indices`.
+pub fn evaluate<F, E>(
+    points: &[Vec<f64>],
+    indices: &[usize],
+    outputs: usize,
+    f: F,
+    checkpoint: Option<&Checkpoint>,
+    observer: &dyn Observer,
+) -> Result<Vec<NodeResult>, CheckpointError>
+where
+    F: Fn(&[f64]) -> Result<Vec<f64>, E> + Sync,
+    E: NodeError,
+{
+    let reused: Vec<Option<Vec<f64>>> = indices
+        .iter()
+        .map(|&i| checkpoint.and_then(|c| c.load(i, &points[i])))
+        .collect();
+    observer.started(indices.len(), reused.iter().flatten().count());
+    let results: Vec<Result<NodeResult, CheckpointError>> = indices
+        .par_iter()
+        .zip(reused)
+        .map(|(&i, old)| {
+            if let Some(v) = old {
+                observer.node_done(i);
+                return Ok((i, Ok(v)));
+            }
+            let z = &points[i];
+            let r = match f(z) {
+                Ok(v) if v.len() == outputs => Ok(v),
+                Ok(v) => Err(Failure {
+                    kind: "outputs".into(),
+                    reason: format!("{} outputs, expected {outputs}", v.len()),
+                }),
+                Err(e) => Err(Failure {
+                    kind: e.kind(),
+                    reason: e.to_string(),
+                }),
+            };
+            if let (Ok(v), Some(c)) = (&r, checkpoint) {
+                c.store(i, z, v)?;
+            }
+            observer.node_done(i);
+            Ok((i, r))
+        })
+        .collect();
+    observer.finished();
+    results.into_iter().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    struct Odd;
+    impl Display for Odd {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("odd node")
+        }
+    }
+    impl NodeError for Odd {
+        fn kind(&self) -> String {
+            "odd".into()
+        }
+    }
+
+    struct Count(AtomicUsize, AtomicUsize);
+    impl Observer for Count {
+        fn started(&self, _total: usize, reused: usize) {
+            self.1.store(reused, Ordering::SeqCst);
+        }
+        fn node_done(&self, _: usize) {
+            self.0.fetch_add(1, Ordering::SeqCst);
+        }
+    }
+
+    /// Values in index order, failures with their kind, a resumed run reads what the
+    /// first one stored and computes only the rest.
+    #[test]
+    fn evaluates_in_order_with_failures_and_resumes() {
+        let points: Vec<Vec<f64>> = (0..6).map(|i| vec![i as f64]).collect();
+        let f = |z: &[f64]| -> Result<Vec<f64>, Odd> {
+            if z[0] as usize % 2 == 1 {
+                Err(Odd)
+            } else {
+                Ok(vec![z[0] * z[0], -z[0]])
+            }
+        };
+        let dir = std::env::temp_dir().join(format!("uq-eval-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let ck = Checkpoint::open(&dir, "d1", "{}").unwrap();
+        let obs = Count(AtomicUsize::new(0), AtomicUsize::new(0));
+        let r = evaluate(&points, &[4, 1, 0], 2, f, Some(&ck), &obs).unwrap();
+        assert_eq!(r[0], (4, Ok(vec![16.0, -4.0])));
+        assert_eq!(r[1].1.as_ref().unwrap_err().kind, "odd");
+        assert_eq!(r[2], (0, Ok(vec![0.0, -0.0])));
+        assert_eq!(obs.0.load(Ordering::SeqCst), 3);
+        let computed = AtomicUsize::new(0);
+        let g = |z: &[f64]| -> Result<Vec<f64>, Odd> {
+            computed.fetch_add(1, Ordering::SeqCst);
+            f(z)
+        };
+        let again = evaluate(&points, &[0, 1, 2, 4], 2, g, Some(&ck), &obs).unwrap();
+        assert_eq!(again[3], (4, Ok(vec![16.0, -4.0])));
+        assert_eq!(obs.1.load(Ordering::SeqCst), 2, "nodes 0 and 4 reused");
+        assert_eq!(computed.load(Ordering::SeqCst), 2, "nodes 1 and 2 computed");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
