@@ -238,3 +238,53 @@ fn vector_field_is_odd() {
         }
     }
 }
+
+/// The model's affine parts are its equations: at random states (flange contact and
+/// saturated creep included) the Jacobian's dependence on k4, D2, k6 is exactly A_q
+/// (J(x; q) - J(x; q = 0) = q A_q, since f is linear in each), f(x; q) - f(x; q = 0) =
+/// q A_q x, the kinematic rows are K, and with k4 = D2 = k6 = 0 the rest of f outside
+/// `nonlinear_rows` is K x. Tolerance 1e-12 relative: rounding only.
+#[test]
+fn affine_parts_are_the_equations() {
+    let base = BogieParams::default();
+    let parts = Bogie::new(base.clone()).affine_parts();
+    let mut zero = base.clone();
+    for (name, _) in &parts.suspension {
+        zero.set(name, 0.0).unwrap();
+    }
+    let (full, bare) = (Bogie::new(base.clone()), Bogie::new(zero.clone()));
+    let mut seed = 7u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for _ in 0..50 {
+        let x = [0.012 * next(), 0.01 * next(), 0.2 * next(), 0.2 * next()];
+        let v = 60.0 + 20.0 * next();
+        let (jf, jb) = (full.jacobian_mat(&x, v), bare.jacobian_mat(&x, v));
+        let mut sum = nalgebra::DMatrix::zeros(4, 4);
+        for (name, a) in &parts.suspension {
+            sum += a * base.get(name).unwrap();
+        }
+        let d = &jf - &jb - &sum;
+        assert!(d.amax() <= 1e-12 * jf.amax(), "{d}");
+        let (ff, fb) = (full.eval_vec(&x, v), bare.eval_vec(&x, v));
+        let xs = nalgebra::DVector::from_column_slice(&x);
+        let fx = &sum * &xs;
+        let kx = &parts.kinematics * &xs;
+        for r in 0..4 {
+            assert!(
+                (ff[r] - fb[r] - fx[r]).abs() <= 1e-12 * ff[r].abs().max(1.0),
+                "row {r}"
+            );
+            if !parts.nonlinear_rows.contains(&r) {
+                assert_eq!(fb[r], kx[r], "row {r} is kinematic");
+                for c in 0..4 {
+                    assert_eq!(jf[(r, c)], parts.kinematics[(r, c)]);
+                }
+            }
+        }
+    }
+}

@@ -4,6 +4,18 @@
 use crate::error::{Error, Result};
 use nalgebra::{Complex, DMatrix};
 
+/// An eigenvalue or multiplier z counts as real when |Im z| <= REAL_TOL (1 + |z|): the
+/// one tolerance of the crate (Hopf location, Hopf detection on a branch, period
+/// doubling and Neimark-Sacker tests). Eigensolvers return a real eigenvalue with an
+/// imaginary part at rounding level, 1e-14 relative or so; a genuine complex pair of a
+/// Hopf point has |Im| = omega, far above.
+pub const REAL_TOL: f64 = 1e-9;
+
+/// Whether `z` counts as real (see [`REAL_TOL`]).
+pub fn is_real(z: &Complex<f64>) -> bool {
+    z.im.abs() <= REAL_TOL * (1.0 + z.norm())
+}
+
 /// One eigenvalue with its right eigenvector (unit 2-norm).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EigenPair {

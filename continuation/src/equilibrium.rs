@@ -140,6 +140,19 @@ mod tests {
             "{}",
             hopf[0].p
         );
+        // The same Hopf point type as `locate_hopf` gives, with the same numbers.
+        let opts = crate::HopfOptions::default();
+        let from_branch =
+            crate::HopfPoint::from_special_point(&prob.field, hopf[0], &opts).unwrap();
+        let located = crate::locate_hopf(&prob.field, &[a, 1.0 / a], 1.0, 5.0, &opts).unwrap();
+        assert!((from_branch.p - located.p).abs() < 1e-10 * located.p);
+        assert!((from_branch.omega - a).abs() < 1e-9 && (located.omega - a).abs() < 1e-10);
+        assert!(
+            from_branch.destabilizing_with_increasing_p && located.destabilizing_with_increasing_p
+        );
+        for (q, r) in from_branch.eigenvector.iter().zip(&located.eigenvector) {
+            assert!((q - r).norm() < 1e-8, "{q} vs {r}");
+        }
     }
 
     /// x' = p - 1 - x^2 has equilibria x = +-sqrt(p - 1) meeting in a fold at p = 1.

@@ -38,7 +38,7 @@ impl Default for HopfOptions {
         Self {
             scan_intervals: 40,
             p_rel_tol: 1e-14,
-            imag_tol: 1e-9,
+            imag_tol: crate::eigen::REAL_TOL,
             newton: NewtonOptions::default(),
         }
     }
@@ -123,23 +123,62 @@ pub fn locate_hopf<F: VectorField>(
         gb,
         xtol,
     )?;
-    let eq = solve_equilibrium(field, &x_warm, p_star, &opts.newton)?;
-    let jac = field.jacobian_mat(&eq.x, p_star);
-    let critical = eigenpairs(&jac)?
-        .into_iter()
-        .filter(|e| e.value.im > opts.imag_tol * (1.0 + e.value.norm()))
-        .max_by(|a, b| a.value.re.total_cmp(&b.value.re))
-        .ok_or(Error::EigenFailed { n: field.dim() })?;
-    let omega = critical.value.im;
-    Ok(HopfPoint {
-        p: p_star,
-        x: eq.x,
-        omega,
-        period: 2.0 * std::f64::consts::PI / omega,
-        real_part: critical.value.re,
-        eigenvector: normalize_phase(critical.vector),
-        destabilizing_with_increasing_p: (gb > ga) == (eq_b.p > eq_a.p),
-    })
+    let mut hopf = HopfPoint::at(field, &x_warm, p_star, opts)?;
+    hopf.destabilizing_with_increasing_p = (gb > ga) == (eq_b.p > eq_a.p);
+    Ok(hopf)
+}
+
+impl HopfPoint {
+    /// The Hopf point at parameter `p` (already located, by [`locate_hopf`] or as a
+    /// special point of an equilibrium branch): the equilibrium near `x_guess`, the
+    /// critical pair (the complex pair with largest real part), its eigenvector, and the
+    /// crossing direction from the real part at p +- 1e-6 max(|p|, 1).
+    pub fn at<F: VectorField>(
+        field: &F,
+        x_guess: &[f64],
+        p: f64,
+        opts: &HopfOptions,
+    ) -> Result<HopfPoint> {
+        let eq = solve_equilibrium(field, x_guess, p, &opts.newton)?;
+        let jac = field.jacobian_mat(&eq.x, p);
+        let critical = eigenpairs(&jac)?
+            .into_iter()
+            .filter(|e| e.value.im > opts.imag_tol * (1.0 + e.value.norm()))
+            .max_by(|a, b| a.value.re.total_cmp(&b.value.re))
+            .ok_or(Error::EigenFailed { n: field.dim() })?;
+        let h = 1e-6 * p.abs().max(1.0);
+        let re = |q: f64| -> Result<f64> {
+            let e = solve_equilibrium(field, &eq.x, q, &opts.newton)?;
+            Ok(leading_complex_real_part(&e, opts.imag_tol))
+        };
+        let destabilizing = re(p + h)? > re(p - h)?;
+        let omega = critical.value.im;
+        Ok(HopfPoint {
+            p,
+            x: eq.x,
+            omega,
+            period: 2.0 * std::f64::consts::PI / omega,
+            real_part: critical.value.re,
+            eigenvector: normalize_phase(critical.vector),
+            destabilizing_with_increasing_p: destabilizing,
+        })
+    }
+
+    /// The Hopf point of a special point of kind `Hopf` found by continuing an
+    /// equilibrium ([`crate::EquilibriumProblem`]): the same type, whichever locator found it.
+    pub fn from_special_point<F: VectorField>(
+        field: &F,
+        sp: &crate::branch::SpecialPoint,
+        opts: &HopfOptions,
+    ) -> Result<HopfPoint> {
+        if sp.kind != crate::branch::SpecialKind::Hopf {
+            return Err(Error::InvalidArgument(format!(
+                "a {:?} point is not a Hopf point",
+                sp.kind
+            )));
+        }
+        HopfPoint::at(field, &sp.u, sp.p, opts)
+    }
 }
 
 /// Rotates a complex vector so that its largest component is real and positive.

@@ -42,7 +42,11 @@ struct Outcome {
 fn run(segments: usize, symmetric: bool) -> Outcome {
     let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
     let mut prob = problem(segments, symmetric);
-    let start = orbit_near_hopf(&mut prob, &hopf, 1e-3, &NewtonOptions::default()).unwrap();
+    // rho = 1e-3 in eigenvector units: amplitude 2 rho |q_0| = sqrt(2) 1e-3 in x_0.
+    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
+    let start = orbit_near_hopf(&mut prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    assert!((start.amplitude - 1e-3).abs() < 1e-15);
+    assert_eq!(start.phase_reference.len(), 2);
     assert_eq!(start.kind, HopfKind::Subcritical);
     assert!(
         (start.amplitude_order - 3.0).abs() < 1e-3,
@@ -262,9 +266,8 @@ fn adaptive_start_refuses_orbits_far_from_the_hopf_point() {
     use continuation::periodic::{HopfStartOptions, start_at_hopf};
     let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
     let mut prob = problem(1, true);
-    // rho = amplitude / (2 |q_0|) with |q_0| = 1/sqrt 2: the orbit's radius is sqrt(2) rho.
-    let rho = 1.2 / std::f64::consts::SQRT_2;
-    let naive = orbit_near_hopf(&mut prob, &hopf, rho, &NewtonOptions::default()).unwrap();
+    // The circle of radius 1.2 has amplitude 1.2 in x_0.
+    let naive = orbit_near_hopf(&mut prob, &hopf, 0, 1.2, &NewtonOptions::default()).unwrap();
     assert_eq!(
         naive.kind,
         HopfKind::Supercritical,

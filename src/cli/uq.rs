@@ -6,9 +6,7 @@ use super::input::{InputError, check_output_path};
 use crate::output::write_atomic;
 use crate::studies::inputs::{Preset, RandomInputs};
 use crate::studies::shard::{ShardPart, eval_shard, merge, parse_shard};
-use crate::studies::study::{
-    Method, Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_plan,
-};
+use crate::studies::study::{Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_plan};
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -87,11 +85,11 @@ pub struct StudyArgs {
     /// The method.
     #[arg(long, value_enum, default_value = "scm")]
     method: MethodArg,
-    /// Order (scm) or level (sparse).
-    #[arg(long, default_value_t = 4)]
+    /// Order (scm) or level (sparse), 1-12; scm at most 20,000 tensor nodes.
+    #[arg(long, default_value_t = StudyOptions::default().order)]
     order: usize,
-    /// Number of samples (mc, qmc).
-    #[arg(long, default_value_t = 500)]
+    /// Number of samples (mc, qmc), 2 to 1e7.
+    #[arg(long, default_value_t = StudyOptions::default().samples)]
     samples: usize,
     /// Uncertain parameters, comma-separated, from k6, k4, D2.
     #[arg(
@@ -108,10 +106,10 @@ pub struct StudyArgs {
     #[arg(long, value_name = "FILE.toml")]
     inputs: Option<PathBuf>,
     /// Seed of Monte Carlo and of the QMC shifts.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = StudyOptions::default().seed)]
     seed: u64,
-    /// Randomized QMC replicates.
-    #[arg(long, default_value_t = 0)]
+    /// Randomized QMC replicates (each of --samples points: the evaluations multiply).
+    #[arg(long, default_value_t = StudyOptions::default().scrambles)]
     scrambles: usize,
     /// Exclude points whose analysis fails (reported in the output) instead of stopping.
     #[arg(long = "allow-failures")]
@@ -140,38 +138,6 @@ pub fn resolve_inputs(
         .collect();
     RandomInputs::preset(&names, preset)
         .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}")))
-}
-
-/// Checks the method's size arguments.
-pub fn check_size(
-    method: Method,
-    order: usize,
-    samples: usize,
-    d: usize,
-) -> Result<(), InputError> {
-    match method {
-        Method::Scm | Method::Sparse => {
-            if order == 0 || order > 12 {
-                return Err(InputError(format!(
-                    "--order {order} is invalid: it must be between 1 and 12"
-                )));
-            }
-            let nodes = (order + 1).pow(d as u32);
-            if method == Method::Scm && nodes > 20_000 {
-                return Err(InputError(format!(
-                    "--order {order} in {d} dimensions means {nodes} nodes; use --method sparse"
-                )));
-            }
-        }
-        Method::Mc | Method::Qmc => {
-            if !(2..=10_000_000).contains(&samples) {
-                return Err(InputError(format!(
-                    "--samples {samples} is invalid: it must be between 2 and 1e7"
-                )));
-            }
-        }
-    }
-    Ok(())
 }
 
 fn moments_rows(out: &mut String, name: &str, m: &Moments) {
@@ -228,7 +194,6 @@ impl StudyArgs {
     fn plan(&self) -> Result<StudyPlan> {
         let base = self.params.resolve()?;
         let inputs = resolve_inputs(&self.uncertain, self.preset.into(), self.inputs.as_ref())?;
-        check_size(self.method.into(), self.order, self.samples, inputs.dim())?;
         let opts = StudyOptions {
             method: self.method.into(),
             order: self.order,
@@ -238,6 +203,10 @@ impl StudyArgs {
             allow_failures: self.allow_failures,
             ..StudyOptions::default()
         };
+        // The domain checks the sizes; its message names the flag here.
+        opts.validate(inputs.dim()).map_err(|e| {
+            InputError(format!("--{e}").replace("the sparse method", "--method sparse"))
+        })?;
         plan_study(&inputs, &base, &opts)
     }
 }

@@ -42,10 +42,51 @@ pub struct Contact {
     pub flange_rear: (f64, f64),
 }
 
+/// The parts of f that are affine in the state and in the suspension parameters:
+///
+/// ```text
+/// f(x; k4, D2, k6) = K x + k4 A_k4 x + D2 A_D2 x + k6 A_k6 x + n(x)
+/// ```
+///
+/// with K the kinematics (q1' and q2' as the first two rows) and n(x) the creep and
+/// flange forces, which appear in `nonlinear_rows` only. Intrusive (Galerkin) chaos is
+/// built from this, so that it cannot drift from the equations above.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AffineParts {
+    /// K.
+    pub kinematics: DMatrix<f64>,
+    /// (parameter name, A_q) for the suspension parameters k4, D2, k6.
+    pub suspension: Vec<(&'static str, DMatrix<f64>)>,
+    /// The rows of f where n(x) is not zero.
+    pub nonlinear_rows: Vec<usize>,
+}
+
 impl Bogie {
     /// The model with the given parameters.
     pub fn new(params: BogieParams) -> Self {
         Self { params }
+    }
+
+    /// The affine parts of f at these parameters (m and I enter A_q as 1/m, 1/I).
+    pub fn affine_parts(&self) -> AffineParts {
+        let p = &self.params;
+        let mut kinematics = DMatrix::zeros(4, 4);
+        kinematics[(0, 2)] = 1.0;
+        kinematics[(1, 3)] = 1.0;
+        let entry = |r: usize, c: usize, a: f64| {
+            let mut m = DMatrix::zeros(4, 4);
+            m[(r, c)] = a;
+            m
+        };
+        AffineParts {
+            kinematics,
+            suspension: vec![
+                ("k4", entry(2, 0, -2.0 / p.m)),
+                ("D2", entry(2, 2, -2.0 / p.m)),
+                ("k6", entry(3, 1, -1.0 / p.inertia)),
+            ],
+            nonlinear_rows: vec![2, 3],
+        }
     }
 
     /// Creepages with their gradients.

@@ -5,7 +5,7 @@ mod creep;
 mod flange;
 mod params;
 
-pub use bogie::{Bogie, Contact};
+pub use bogie::{AffineParts, Bogie, Contact};
 pub use creep::{CreepForce, creep_force};
 pub use flange::flange_force;
 pub use params::{BogieParams, ParamError};

@@ -1,29 +1,15 @@
-//! The critical-speed quantity of the studies: v_L and v_NL at one input point with its
-//! retry policy, and its evaluation at many points through the `uq` engine, with a
-//! progress bar and failures recorded with their kind.
+//! The evaluation of a plan's points through the `uq` engine, with a progress bar and
+//! failures recorded with their kind.
 
-use super::shard::plan_digest;
-use super::study::StudyPlan;
-use crate::critical::{
-    BranchOptions, CriticalError, CriticalOptions, CriticalResult,
-    critical_speeds as analyze_speeds,
-};
-use crate::model::BogieParams;
+use super::plan::{StudyPlan, plan_digest};
+use super::quantity::{CriticalSpeeds, critical_speeds};
+use crate::critical::CriticalError;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 use uq::engine::{Checkpoint, Failure, evaluate};
-
-/// The critical speeds at one input point.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CriticalSpeeds {
-    /// Linear critical speed [m/s].
-    pub v_linear: f64,
-    /// Nonlinear critical speed [m/s].
-    pub v_nonlinear: f64,
-}
 
 /// A point's index with its critical speeds (None where the analysis failed).
 pub type IndexedValue = (usize, Option<CriticalSpeeds>);
@@ -42,72 +28,6 @@ pub struct NodeFailure {
     pub kind: String,
     /// Why it failed.
     pub reason: String,
-}
-
-/// The largest |mu_trivial - 1| accepted from the Hopf point to the orbit that defines
-/// v_NL before a point counts as inaccurate.
-pub const TRIVIAL_MULTIPLIER_TOL: f64 = 1e-6;
-
-/// The largest |mu_trivial - 1| accepted on the rest of the branch (up to 1.5 v_L), where
-/// the number does not come from and only stability verdicts matter: a verdict could
-/// only flip for a multiplier within this distance of the unit circle, where the branch
-/// is at a bifurcation anyway. Measured: up to 3e-6 in hard flange contact at 4 sigma.
-pub const BRANCH_TRIVIAL_MULTIPLIER_TOL: f64 = 1e-4;
-
-/// v_L and v_NL for one parameter set, by the one definition of `crate::critical`
-/// (the whole branch, the lowest stable orbit). A failure that finer steps can cure
-/// ([`CriticalError::retryable`]: a failed, inaccurate or over-budget branch, an
-/// uncertified stability change) is retried once with steps four times smaller, a four
-/// times larger budget and full error control; a missing Hopf point or a failed start is
-/// reported at once.
-pub fn critical_speeds(
-    params: &BogieParams,
-    opts: &BranchOptions,
-) -> CriticalResult<CriticalSpeeds> {
-    let copts = CriticalOptions::default();
-    let checked = |o: &BranchOptions| {
-        let (lin, nl) = analyze_speeds(params, &copts, o)?;
-        if nl.trivial_multiplier_distance_to_v_nl > TRIVIAL_MULTIPLIER_TOL {
-            return Err(CriticalError::Inaccurate {
-                where_: "between the Hopf point and v_NL",
-                distance: nl.trivial_multiplier_distance_to_v_nl,
-                tolerance: TRIVIAL_MULTIPLIER_TOL,
-            });
-        }
-        if nl.max_trivial_multiplier_distance > BRANCH_TRIVIAL_MULTIPLIER_TOL {
-            return Err(CriticalError::Inaccurate {
-                where_: "on the branch",
-                distance: nl.max_trivial_multiplier_distance,
-                tolerance: BRANCH_TRIVIAL_MULTIPLIER_TOL,
-            });
-        }
-        Ok((lin, nl))
-    };
-    let (lin, nl) = match checked(opts) {
-        Ok(r) => r,
-        Err(first) if first.retryable() => {
-            let mut fine = opts.clone();
-            fine.continuation.ds /= 4.0;
-            fine.continuation.ds_max /= 4.0;
-            fine.continuation.ds_min /= 100.0;
-            fine.continuation.max_steps *= 4;
-            fine.shooting.integrator.error_components = 0;
-            checked(&fine).map_err(|e| {
-                CriticalError::Uncertified(format!("{first}; and again with steps / 4: {e}"))
-            })?
-        }
-        Err(first) => return Err(first),
-    };
-    Ok(CriticalSpeeds {
-        v_linear: lin.v_linear,
-        v_nonlinear: nl.v_nonlinear,
-    })
-}
-
-impl uq::engine::NodeError for CriticalError {
-    fn kind(&self) -> String {
-        CriticalError::kind(self).into()
-    }
 }
 
 /// A bad input point (a parameter outside its domain at these coordinates).
@@ -192,7 +112,8 @@ pub fn evaluate_subset(
         let p = inputs
             .params_at(&plan.base, z)
             .map_err(|e| NodeErr::Input(InputPoint(e)))?;
-        let v = critical_speeds(&p, &plan.options.branch).map_err(NodeErr::Critical)?;
+        let o = &plan.options;
+        let v = critical_speeds(&p, &o.critical, &o.branch, &o.retry).map_err(NodeErr::Critical)?;
         Ok(vec![v.v_linear, v.v_nonlinear])
     };
     let results = evaluate(&plan.points, indices, 2, f, store.as_ref(), &Bar(bar))?;

@@ -15,7 +15,7 @@
 //! doubling the points changes the moments by far less than the Galerkin truncation.
 
 use super::inputs::RandomInputs;
-use crate::model::{Bogie, BogieParams};
+use crate::model::{AffineParts, Bogie, BogieParams};
 use continuation::VectorField;
 use nalgebra::{DMatrix, DVector};
 use uq::chaos::{basis_norm, basis_values};
@@ -23,36 +23,20 @@ use uq::cubature::{Cubature, tensor_rule};
 use uq::multi_index::total_degree;
 use uq::product::multiplication_matrix;
 
-/// Which state equation a linearly entering parameter acts in, and on which state.
-#[derive(Debug, Clone, Copy)]
-struct LinearTerm {
-    /// Row of f (2 for the lateral equation, 3 for yaw).
-    equation: usize,
-    /// The state component multiplied.
-    state: usize,
-    /// f_equation gets -factor * parameter * x_state.
-    factor: f64,
-}
+/// The nonzero entries (row, state, value) of a matrix.
+type Entries = Vec<(usize, usize, f64)>;
 
-fn linear_term(name: &str, p: &BogieParams) -> Option<LinearTerm> {
-    match name {
-        "k4" => Some(LinearTerm {
-            equation: 2,
-            state: 0,
-            factor: 2.0 / p.m,
-        }),
-        "D2" => Some(LinearTerm {
-            equation: 2,
-            state: 2,
-            factor: 2.0 / p.m,
-        }),
-        "k6" => Some(LinearTerm {
-            equation: 3,
-            state: 1,
-            factor: 1.0 / p.inertia,
-        }),
-        _ => None,
-    }
+/// One suspension term q A_q x: A_q's entries, the mean and standard deviation of q, and
+/// the multiplication matrix of its Z when q is uncertain.
+type SuspensionTerm = (Entries, f64, f64, Option<DMatrix<f64>>);
+
+/// The nonzero entries of `a`.
+fn entries(a: &DMatrix<f64>) -> Entries {
+    (0..a.nrows())
+        .flat_map(|r| (0..a.ncols()).map(move |c| (r, c)))
+        .filter(|&(r, c)| a[(r, c)] != 0.0)
+        .map(|(r, c)| (r, c, a[(r, c)]))
+        .collect()
 }
 
 /// The Galerkin system of the bogie: 4 K equations for the chaos coefficients, stored
@@ -61,10 +45,13 @@ fn linear_term(name: &str, p: &BogieParams) -> Option<LinearTerm> {
 pub struct GalerkinBogie {
     /// The chaos basis (total degree <= N).
     pub indices: Vec<Vec<usize>>,
-    /// The bogie without the linear suspension terms of the suspension springs and damper.
+    /// The bogie without its suspension terms (k4 = D2 = k6 = 0): K x + n(x).
     nonlinear: Bogie,
-    /// The suspension terms: (term, mean, std, multiplication matrix of its Z).
-    linear: Vec<(LinearTerm, f64, f64, Option<DMatrix<f64>>)>,
+    /// The model's affine parts (`Bogie::affine_parts`).
+    parts: AffineParts,
+    /// The suspension terms: (A_q entries (row, state, a), mean, std, multiplication
+    /// matrix of its Z when q is uncertain).
+    linear: Vec<SuspensionTerm>,
     /// Quadrature for the non-polynomial forces, with Psi_k at its nodes.
     rule: Cubature,
     psi: Vec<Vec<f64>>,
@@ -83,11 +70,12 @@ impl GalerkinBogie {
     ) -> Result<Self, String> {
         let d = inputs.dim();
         let indices = total_degree(d, order);
+        let parts = Bogie::new(base.clone()).affine_parts();
         let mut nonlinear = base.clone();
         let mut linear = Vec::new();
-        for name in ["k4", "D2", "k6"] {
-            let term = linear_term(name, base).ok_or("internal: unknown linear term")?;
-            let (mean, std, matrix) = match inputs.inputs.iter().position(|g| g.name == name) {
+        for (name, a) in &parts.suspension {
+            let terms = entries(a);
+            let (mean, std, matrix) = match inputs.inputs.iter().position(|g| g.name == *name) {
                 Some(i) => {
                     let g = &inputs.inputs[i];
                     (g.mean, g.std(), Some(multiplication_matrix(&indices, i)))
@@ -95,12 +83,12 @@ impl GalerkinBogie {
                 None => (base.get(name).ok_or("internal: parameter")?, 0.0, None),
             };
             nonlinear.set(name, 0.0).map_err(|e| e.to_string())?;
-            linear.push((term, mean, std, matrix));
+            linear.push((terms, mean, std, matrix));
         }
         if let Some(g) = inputs
             .inputs
             .iter()
-            .find(|g| linear_term(&g.name, base).is_none())
+            .find(|g| !parts.suspension.iter().any(|(n, _)| *n == g.name))
         {
             return Err(format!(
                 "the Galerkin system supports uncertain k6, k4, D2, not '{}'",
@@ -117,6 +105,7 @@ impl GalerkinBogie {
         Ok(Self {
             indices,
             nonlinear: Bogie::new(nonlinear),
+            parts,
             linear,
             rule,
             psi,
@@ -176,8 +165,8 @@ impl GalerkinBogie {
             } else {
                 self.nonlinear.eval(&q, v, &mut fq);
             }
-            // rows 0 and 1 (q1' and q2') are linear and exact; project rows 2 and 3 here
-            for j in 2..4 {
+            // the kinematic rows are exact in `linear_part`; project the others here
+            for &j in &self.parts.nonlinear_rows {
                 for (kk, pk) in psi.iter().enumerate() {
                     let c = w * pk / self.gammas[kk];
                     f[j * k + kk] += c * fq[j];
@@ -202,32 +191,38 @@ impl GalerkinBogie {
     /// The exact part: kinematics and the suspension terms.
     fn linear_part(&self, x: &[f64], f: &mut [f64], jac: Option<&mut DMatrix<f64>>) {
         let k = self.basis_size();
-        for l in 0..k {
-            f[l] = x[2 * k + l];
-            f[k + l] = x[3 * k + l];
-        }
-        for (term, mean, std, m) in &self.linear {
-            let xs = DVector::from_column_slice(&x[term.state * k..(term.state + 1) * k]);
-            let mut prod = xs.clone() * *mean;
-            if let Some(m) = m {
-                prod += m * &xs * *std;
-            }
+        let kin_entries = entries(&self.parts.kinematics);
+        for &(r, c, a) in &kin_entries {
             for l in 0..k {
-                f[term.equation * k + l] -= term.factor * prod[l];
+                f[r * k + l] += a * x[c * k + l];
+            }
+        }
+        for (entries, mean, std, m) in &self.linear {
+            for &(row, state, a) in entries {
+                let xs = DVector::from_column_slice(&x[state * k..(state + 1) * k]);
+                let mut prod = xs.clone() * *mean;
+                if let Some(m) = m {
+                    prod += m * &xs * *std;
+                }
+                for l in 0..k {
+                    f[row * k + l] += a * prod[l];
+                }
             }
         }
         if let Some(jac) = jac {
-            for l in 0..k {
-                jac[(l, 2 * k + l)] += 1.0;
-                jac[(k + l, 3 * k + l)] += 1.0;
+            for &(r, c, a) in &kin_entries {
+                for l in 0..k {
+                    jac[(r * k + l, c * k + l)] += a;
+                }
             }
-            for (term, mean, std, m) in &self.linear {
-                for r in 0..k {
-                    jac[(term.equation * k + r, term.state * k + r)] -= term.factor * mean;
-                    if let Some(m) = m {
-                        for c in 0..k {
-                            jac[(term.equation * k + r, term.state * k + c)] -=
-                                term.factor * std * m[(r, c)];
+            for (entries, mean, std, m) in &self.linear {
+                for &(row, state, a) in entries {
+                    for r in 0..k {
+                        jac[(row * k + r, state * k + r)] += a * mean;
+                        if let Some(m) = m {
+                            for c in 0..k {
+                                jac[(row * k + r, state * k + c)] += a * std * m[(r, c)];
+                            }
                         }
                     }
                 }

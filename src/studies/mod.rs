@@ -7,7 +7,13 @@ pub mod evaluate;
 pub mod figures;
 pub mod galerkin;
 pub mod inputs;
+pub mod plan;
+pub mod quantity;
 pub mod shard;
 pub mod study;
 pub mod table1;
 pub mod transient;
+
+// The modules form a one-way stack, bottom up: inputs; quantity (one point's critical
+// speeds); plan (settings and points); evaluate (many points through the uq engine);
+// study (assembling moments and chaos); shard; table1, figures; galerkin, transient.

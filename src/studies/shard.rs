@@ -4,7 +4,9 @@
 //! the parts').
 
 use super::evaluate::{IndexedValue, NodeFailure, evaluate_subset};
-use super::study::{StudyPlan, StudyResult, assemble};
+use super::plan::StudyPlan;
+pub use super::plan::plan_digest;
+use super::study::{StudyResult, assemble};
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -28,12 +30,6 @@ pub struct ShardPart {
     pub failures: Vec<NodeFailure>,
     /// Wall time of this shard [s].
     pub wall_time_s: f64,
-}
-
-/// The plan's identity (the `uq` engine's digest of its JSON), shared by checkpoints and
-/// shard parts.
-pub fn plan_digest(plan: &StudyPlan) -> Result<String> {
-    Ok(uq::engine::digest(plan)?)
 }
 
 /// Evaluates one shard of a plan.

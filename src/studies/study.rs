@@ -1,11 +1,10 @@
-//! A UQ study of the critical speeds: choose the points (tensor collocation, sparse grid,
-//! Monte Carlo, quasi-Monte Carlo), evaluate v_L and v_NL there, and estimate their
-//! moments (and, for the spectral methods, Sobol indices and a surrogate).
+//! A UQ study of the critical speeds: evaluate v_L and v_NL at a plan's points and
+//! estimate their moments (and, for the spectral methods, Sobol indices and a surrogate).
 
-use super::evaluate::{CriticalSpeeds, NodeFailure, evaluate_subset};
+use super::evaluate::{NodeFailure, evaluate_subset};
 use super::inputs::RandomInputs;
-
-use crate::critical::BranchOptions;
+pub use super::plan::{Method, StudyError, StudyOptions, StudyPlan, plan_study};
+use super::quantity::CriticalSpeeds;
 use crate::model::BogieParams;
 use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
@@ -13,43 +12,8 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 use uq::chaos::Chaos;
 use uq::cubature::Cubature;
-pub use uq::engine::Method;
-use uq::engine::{Design, nodes};
 use uq::estimators::sample_stats;
 use uq::multi_index::{tensor, total_degree};
-
-/// Settings of a study.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StudyOptions {
-    /// The method.
-    pub method: Method,
-    /// Order (SCM) or level (sparse).
-    pub order: usize,
-    /// Number of samples (MC, QMC; per replicate for scrambled QMC).
-    pub samples: usize,
-    /// Seed of MC and of the QMC shifts.
-    pub seed: u64,
-    /// Randomized QMC replicates (0: the plain Sobol sequence).
-    pub scrambles: usize,
-    /// Exclude failed points instead of stopping.
-    pub allow_failures: bool,
-    /// How each critical speed is computed.
-    pub branch: BranchOptions,
-}
-
-impl Default for StudyOptions {
-    fn default() -> Self {
-        Self {
-            method: Method::Scm,
-            order: 4,
-            samples: 500,
-            seed: 1,
-            scrambles: 0,
-            allow_failures: false,
-            branch: BranchOptions::fold_search(),
-        }
-    }
-}
 
 /// Estimated moments of one output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -213,52 +177,6 @@ fn surviving(rule: &Cubature, v: &[Option<CriticalSpeeds>]) -> (Cubature, Vec<Cr
     let total: f64 = c.weights.iter().sum();
     c.weights.iter_mut().for_each(|w| *w /= total);
     (c, vals)
-}
-
-/// The points of a study and everything needed to combine their values: the unit of
-/// work that checkpointing, sharding and merging pass around.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StudyPlan {
-    /// The settings.
-    pub options: StudyOptions,
-    /// The uncertain inputs.
-    pub inputs: RandomInputs,
-    /// The parameters around which they vary.
-    pub base: BogieParams,
-    /// The points (standard normal coordinates), in evaluation order.
-    pub points: Vec<Vec<f64>>,
-    /// Their weights (cubature weights, or 1/M).
-    pub weights: Vec<f64>,
-    /// Index ranges [start, end) of the randomized-QMC replicates (one range otherwise).
-    pub groups: Vec<(usize, usize)>,
-}
-
-/// The points of a study.
-pub fn plan_study(
-    inputs: &RandomInputs,
-    base: &BogieParams,
-    opts: &StudyOptions,
-) -> Result<StudyPlan> {
-    let design = Design {
-        method: opts.method,
-        order: opts.order,
-        samples: opts.samples,
-        seed: opts.seed,
-        scrambles: opts.scrambles,
-    };
-    let uq::engine::Nodes {
-        points,
-        weights,
-        groups,
-    } = nodes(inputs.dim(), &design)?;
-    Ok(StudyPlan {
-        options: opts.clone(),
-        inputs: inputs.clone(),
-        base: base.clone(),
-        points,
-        weights,
-        groups,
-    })
 }
 
 /// Combines the values at the plan's points (None where a point failed) into the result.

@@ -4,6 +4,7 @@
 
 use super::data::SpecialKind;
 use super::problem::{Spectrum, SpectrumKind};
+use crate::eigen::is_real;
 
 /// A spectral test function.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,13 +23,6 @@ pub fn spectral_tests(kind: SpectrumKind) -> &'static [SpectralTest] {
         SpectrumKind::Eigenvalues => &[SpectralTest::Hopf],
         SpectrumKind::Multipliers => &[SpectralTest::PeriodDoubling, SpectralTest::NeimarkSacker],
     }
-}
-
-/// |Im| below this (relative to the modulus) counts as real.
-const REAL_TOL: f64 = 1e-8;
-
-fn is_real(z: &nalgebra::Complex<f64>) -> bool {
-    z.im.abs() <= REAL_TOL * (1.0 + z.norm())
 }
 
 impl SpectralTest {

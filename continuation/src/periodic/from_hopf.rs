@@ -66,6 +66,10 @@ pub struct HopfBranchStart {
     /// Amplitudes tried before this one was accepted, this one included (1 for
     /// [`orbit_near_hopf`]).
     pub attempts: usize,
+    /// What the start changed in the problem: its phase reference now sits at this
+    /// point of the first orbit (with the field there as velocity and the first orbit's
+    /// period), where a continuation starts.
+    pub phase_reference: Vec<f64>,
 }
 
 /// How [`start_at_hopf`] sizes the first orbits of a Hopf branch and checks that they
@@ -123,20 +127,7 @@ pub fn start_at_hopf<F: VectorField>(
     hopf: &HopfPoint,
     opts: &HopfStartOptions,
 ) -> Result<HopfBranchStart> {
-    let n = problem.field().dim();
-    if opts.component >= n {
-        return Err(Error::InvalidArgument(format!(
-            "start component {} of a {n}-dimensional field",
-            opts.component
-        )));
-    }
-    let qc = hopf.eigenvector[opts.component].norm();
-    if qc.is_nan() || qc <= 1e-12 {
-        return Err(Error::InvalidArgument(format!(
-            "component {} does not take part in the Hopf mode (|q_c| = {qc:e})",
-            opts.component
-        )));
-    }
+    let qc = eigenvector_component(problem, hopf, opts.component)?;
     if !(opts.shrink > 0.0 && opts.shrink < 1.0 && opts.max_attempts > 0) {
         return Err(Error::InvalidArgument(format!(
             "start shrink factor {} must lie in (0, 1) with at least one attempt",
@@ -148,7 +139,7 @@ pub fn start_at_hopf<F: VectorField>(
     let mut last = String::new();
     for attempt in 1..=opts.max_attempts {
         let rho = amplitude / (2.0 * qc);
-        match orbit_near_hopf(problem, hopf, rho, &opts.newton) {
+        match orbit_at_rho(problem, hopf, rho, &opts.newton) {
             Ok(mut start) => {
                 let offset = (start.p - hopf.p).abs() / scale;
                 let order = start.amplitude_order;
@@ -259,10 +250,48 @@ fn solve_at_amplitude<F: VectorField>(
     Ok((y.rows(0, nu).into_owned(), y[nu]))
 }
 
-/// Starts the periodic branch at `hopf` with an orbit of amplitude `rho` (in units of
-/// the unit-norm critical eigenvector: the orbit is about x_H + 2 rho Re(q e^{i omega t})),
-/// and classifies the Hopf point from the orbits of amplitude rho and 2 rho.
+/// The magnitude |q_c| of component `component` of the Hopf point's critical eigenvector
+/// (the first orbit's component c has amplitude 2 rho |q_c|).
+fn eigenvector_component<F: VectorField>(
+    problem: &PeriodicOrbitProblem<F>,
+    hopf: &HopfPoint,
+    component: usize,
+) -> Result<f64> {
+    let n = problem.field().dim();
+    if component >= n {
+        return Err(Error::InvalidArgument(format!(
+            "start component {component} of a {n}-dimensional field"
+        )));
+    }
+    let qc = hopf.eigenvector[component].norm();
+    if qc.is_nan() || qc <= 1e-12 {
+        return Err(Error::InvalidArgument(format!(
+            "component {component} does not take part in the Hopf mode (|q_c| = {qc:e})"
+        )));
+    }
+    Ok(qc)
+}
+
+/// Starts the periodic branch at `hopf` with a first orbit whose component `component`
+/// has amplitude `amplitude` (max_t |x_c(t) - x_H,c|, in that component's units), and
+/// classifies the Hopf point from the orbits of that amplitude and twice it. It changes
+/// `problem` in one way, which the result reports: the phase reference is moved to the
+/// first orbit ([`HopfBranchStart::phase_reference`]), where a continuation starts.
+/// [`start_at_hopf`] also checks that the orbits belong to the Hopf point.
 pub fn orbit_near_hopf<F: VectorField>(
+    problem: &mut PeriodicOrbitProblem<F>,
+    hopf: &HopfPoint,
+    component: usize,
+    amplitude: f64,
+    opts: &NewtonOptions,
+) -> Result<HopfBranchStart> {
+    let qc = eigenvector_component(problem, hopf, component)?;
+    orbit_at_rho(problem, hopf, amplitude / (2.0 * qc), opts)
+}
+
+/// [`orbit_near_hopf`] with the amplitude rho in units of the unit-norm critical
+/// eigenvector: the orbit is about x_H + 2 rho Re(q e^{i omega t}).
+fn orbit_at_rho<F: VectorField>(
     problem: &mut PeriodicOrbitProblem<F>,
     hopf: &HopfPoint,
     rho: f64,
@@ -332,6 +361,7 @@ pub fn orbit_near_hopf<F: VectorField>(
     let mut direction = DVector::zeros(u1.len() + 1);
     direction.rows_mut(0, u1.len()).copy_from(&(&u2 - &u1));
     direction[u1.len()] = p2 - p1;
+    let phase_reference = u1.rows(0, n).iter().copied().collect();
     Ok(HopfBranchStart {
         u: u1,
         p: p1,
@@ -343,5 +373,6 @@ pub fn orbit_near_hopf<F: VectorField>(
         lyapunov_coefficient: coefficient / hopf.omega,
         relative_offset: (p1 - hopf.p) / hopf.p.abs().max(1.0),
         attempts: 1,
+        phase_reference,
     })
 }

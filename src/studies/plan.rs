@@ -1,0 +1,153 @@
+//! The plan of a study: its settings (everything that changes a number: method, sizes,
+//! seed, the branch and window options of each critical speed, the retry policy),
+//! validated here, and the points with their weights. One digest identifies it.
+
+use super::inputs::RandomInputs;
+use super::quantity::RetryPolicy;
+use crate::critical::{BranchOptions, CriticalOptions};
+use crate::model::BogieParams;
+use anyhow::Result;
+use serde::{Deserialize, Serialize};
+pub use uq::engine::Method;
+use uq::engine::{Design, nodes};
+
+/// Settings of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyOptions {
+    /// The method.
+    pub method: Method,
+    /// Order (SCM) or level (sparse).
+    pub order: usize,
+    /// Number of samples (MC, QMC; per replicate for scrambled QMC).
+    pub samples: usize,
+    /// Seed of MC and of the QMC shifts.
+    pub seed: u64,
+    /// Randomized QMC replicates (0: the plain Sobol sequence).
+    pub scrambles: usize,
+    /// Exclude failed points instead of stopping.
+    pub allow_failures: bool,
+    /// How each critical speed is computed.
+    pub branch: BranchOptions,
+    /// Where the critical speeds are looked for (the speed window).
+    #[serde(default)]
+    pub critical: CriticalOptions,
+    /// How a failed point is retried.
+    #[serde(default)]
+    pub retry: RetryPolicy,
+}
+
+impl Default for StudyOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Scm,
+            order: 4,
+            samples: 500,
+            seed: 1,
+            scrambles: 0,
+            allow_failures: false,
+            branch: BranchOptions::fold_search(),
+            critical: CriticalOptions::default(),
+            retry: RetryPolicy::default(),
+        }
+    }
+}
+
+/// Settings a study cannot run with.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StudyError {
+    /// Order (SCM) or level (sparse) out of 1..=12.
+    #[error("order {0} is invalid: it must be between 1 and 12")]
+    Order(usize),
+    /// A tensor rule too large to evaluate.
+    #[error("order {order} in {dim} dimensions means {nodes} nodes; use the sparse method")]
+    TooManyNodes {
+        /// The order.
+        order: usize,
+        /// The number of uncertain inputs.
+        dim: usize,
+        /// (order + 1)^dim.
+        nodes: usize,
+    },
+    /// Samples out of 2..=1e7.
+    #[error("samples {0} is invalid: it must be between 2 and 1e7")]
+    Samples(usize),
+}
+
+impl StudyOptions {
+    /// The largest tensor rule a study evaluates.
+    pub const MAX_TENSOR_NODES: usize = 20_000;
+
+    /// Checks the sizes for `dim` uncertain inputs: order (level) 1-12, at most
+    /// [`StudyOptions::MAX_TENSOR_NODES`] tensor nodes, 2 to 1e7 samples.
+    pub fn validate(&self, dim: usize) -> std::result::Result<(), StudyError> {
+        if self.method.is_spectral() {
+            if self.order == 0 || self.order > 12 {
+                return Err(StudyError::Order(self.order));
+            }
+            let nodes = (self.order + 1).saturating_pow(dim as u32);
+            if self.method == Method::Scm && nodes > Self::MAX_TENSOR_NODES {
+                return Err(StudyError::TooManyNodes {
+                    order: self.order,
+                    dim,
+                    nodes,
+                });
+            }
+        } else if !(2..=10_000_000).contains(&self.samples) {
+            return Err(StudyError::Samples(self.samples));
+        }
+        Ok(())
+    }
+}
+
+/// The points of a study and everything needed to combine their values: the unit of
+/// work that checkpointing, sharding and merging pass around.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyPlan {
+    /// The settings.
+    pub options: StudyOptions,
+    /// The uncertain inputs.
+    pub inputs: RandomInputs,
+    /// The parameters around which they vary.
+    pub base: BogieParams,
+    /// The points (standard normal coordinates), in evaluation order.
+    pub points: Vec<Vec<f64>>,
+    /// Their weights (cubature weights, or 1/M).
+    pub weights: Vec<f64>,
+    /// Index ranges [start, end) of the randomized-QMC replicates (one range otherwise).
+    pub groups: Vec<(usize, usize)>,
+}
+
+/// The points of a study.
+pub fn plan_study(
+    inputs: &RandomInputs,
+    base: &BogieParams,
+    opts: &StudyOptions,
+) -> Result<StudyPlan> {
+    opts.validate(inputs.dim())?;
+    let design = Design {
+        method: opts.method,
+        order: opts.order,
+        samples: opts.samples,
+        seed: opts.seed,
+        scrambles: opts.scrambles,
+    };
+    let uq::engine::Nodes {
+        points,
+        weights,
+        groups,
+    } = nodes(inputs.dim(), &design)?;
+    Ok(StudyPlan {
+        options: opts.clone(),
+        inputs: inputs.clone(),
+        base: base.clone(),
+        points,
+        weights,
+        groups,
+    })
+}
+
+/// The plan's identity (the `uq` engine's digest of its JSON), shared by checkpoints and
+/// shard parts.
+pub fn plan_digest(plan: &StudyPlan) -> Result<String> {
+    Ok(uq::engine::digest(plan)?)
+}
