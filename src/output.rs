@@ -10,3 +10,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     uq::engine::checkpoint::write_atomic(path, bytes)
         .with_context(|| format!("cannot write '{}'", path.display()))
 }
+
+/// Writes a result file atomically and says so on stderr ("wrote PATH"), as every
+/// command does for each file it writes.
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic(path, bytes)?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}

@@ -24,6 +24,7 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
     let neg_var = write("neg_var.toml", "[k4]\nmean = 1.8e5\nvariance = -5\n");
     let out = tmp("out.svg").to_string_lossy().into_owned();
     let json = tmp("out.json").to_string_lossy().into_owned();
+    let png = tmp("fig2.png").to_string_lossy().into_owned();
     let bad_dir = "/nonexistent-dir/x.svg";
     let table: Vec<(Vec<&str>, &str)> = vec![
         (vec!["critical", "--set", "k7=1"], "k7"),
@@ -51,6 +52,14 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         (vec!["critical", "--set", "beta=1.1"], "exp(alpha/x_f)"),
         (vec!["critical", "--set", "x_f=1e-9"], "overflow"),
         (vec!["diagram", "--v-range", "0,10"], "--v-range 0,10"),
+        (vec!["diagram", "--out", &png], "give it a .svg name"),
+        (vec!["simulate", "--v", "-5", "--t-end", "1"], "--v -5"),
+        (vec!["simulate"], "--v <V> --t-end <T_END>"),
+        (
+            vec!["uq", "--method", "foo"],
+            "[possible values: scm, sparse, mc, qmc]",
+        ),
+        (vec!["uq", "--json", &png], "give it a .json name"),
         (vec!["critical", "--segments", "65"], "--segments 65"),
         (
             vec!["simulate", "--v", "0", "--t-end", "1", "--out", &out],

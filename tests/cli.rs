@@ -36,7 +36,7 @@ fn critical_json_has_the_documented_keys() {
     assert!(vnl > 60.0 && vnl < vl, "{vnl}");
     assert!(v["fold_period"].as_f64().unwrap() > 0.4);
     assert!(v["fold_amplitude_q1"].as_f64().unwrap() > 0.008);
-    assert_eq!(v["hopf_kind"].as_str(), Some("Subcritical"));
+    assert_eq!(v["hopf_kind"].as_str(), Some("subcritical"));
     assert!(v["lyapunov_coefficient"].as_f64().unwrap() > 0.0);
     assert_eq!(v["params"]["I"].as_f64(), Some(8135.0));
     assert_eq!(v["case"].as_str(), Some("fold"));
@@ -368,4 +368,38 @@ fn uq_json_has_the_documented_keys() {
         stdout.contains("v_NL") && stdout.contains("Sobol"),
         "{stdout}"
     );
+}
+
+/// A state far outside the model's range of validity warns; every written file is named
+/// on stderr.
+#[test]
+fn far_states_warn_and_written_files_are_named() {
+    let csv = tmp("far.csv");
+    let out = bifur(&[
+        "simulate",
+        "--v",
+        "50",
+        "--t-end",
+        "0.01",
+        "--x0",
+        "1000,0,0,0",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning") && err.contains("flange clearances"),
+        "{err}"
+    );
+    assert!(err.contains(&format!("wrote {}", csv.display())), "{err}");
+    let near = bifur(&[
+        "simulate",
+        "--v",
+        "50",
+        "--t-end",
+        "0.01",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(!String::from_utf8_lossy(&near.stderr).contains("warning"));
 }

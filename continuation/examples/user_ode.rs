@@ -17,7 +17,7 @@ fn main() -> Result<(), Error> {
     };
     let start = start_at_hopf(&mut orbits, &hopf, &start_opts)?;
     let (mu, w, kind) = (hopf.p, hopf.omega, start.kind);
-    println!("Hopf point: mu = {mu:+.10}, omega = {w:.10}, {kind:?}");
+    println!("Hopf point: mu = {mu:+.10}, omega = {w:.10}, {kind}");
     let (p_min, p_max, ds_max) = (-0.7, 0.5, 0.2);
     let params = ContinuationParams {
         p_min,

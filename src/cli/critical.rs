@@ -148,7 +148,7 @@ pub fn run(args: Args) -> Result<()> {
             lin.hopf_period
         );
         println!(
-            "  Hopf kind                   = {:?} (amplitude-equation coefficient {:.6e}, order {:.3})",
+            "  Hopf kind                   = {} (amplitude-equation coefficient {:.6e}, order {:.3})",
             nl.hopf_kind, nl.lyapunov_coefficient, nl.amplitude_order
         );
         println!("nonlinear critical speed v_NL = {:.10} m/s", nl.v_nonlinear);

@@ -4,7 +4,7 @@ use super::ParamArgs;
 use super::input::{InputError, WindowArgs, check_output_path, orbit_progress, positive};
 use crate::critical::BranchOptions;
 use crate::diagram::diagram;
-use crate::output::write_atomic;
+use crate::output::write_output;
 use crate::plot::diagram::diagram_svg;
 use crate::ramp::RampOptions;
 use anyhow::Result;
@@ -12,6 +12,7 @@ use std::path::PathBuf;
 
 /// Arguments of `bifur diagram`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(
     long_about = "The bifurcation diagram of the Cooperrider bogie (the paper's Fig. 2): the \
     amplitude max |q1| [mm] of the trivial solution and of the periodic hunting orbits against the \
@@ -55,9 +56,9 @@ pub fn run(args: Args) -> Result<()> {
     if v_min >= v_max {
         return Err(InputError(format!("--v-min {v_min} must be below --v-max {v_max}")).into());
     }
-    check_output_path("--out", &args.out)?;
+    check_output_path("--out", &args.out, "svg")?;
     if let Some(j) = &args.json {
-        check_output_path("--json", j)?;
+        check_output_path("--json", j, "json")?;
     }
     let mut opts = BranchOptions::default();
     opts.shooting.segments = super::input::segments(args.segments)?;
@@ -81,18 +82,17 @@ pub fn run(args: Args) -> Result<()> {
         &mut orbit_progress("periodic branch"),
     )?;
     let svg = diagram_svg(&d)?;
-    write_atomic(&args.out, svg.as_bytes())?;
+    write_output(&args.out, svg.as_bytes())?;
     if let Some(path) = &args.json {
-        write_atomic(path, serde_json::to_string(&d)?.as_bytes())?;
+        write_output(path, serde_json::to_string(&d)?.as_bytes())?;
     }
     eprintln!(
-        "{} orbits in {:.2} s; v_L = {:.6} m/s, v_NL = {} ; wrote {}",
+        "{} orbits in {:.2} s; v_L = {:.6} m/s, v_NL = {}",
         d.branch.orbits.len(),
         start.elapsed().as_secs_f64(),
         d.v_linear,
         d.v_nonlinear
             .map_or("none in range".to_string(), |v| format!("{v:.6} m/s")),
-        args.out.display()
     );
     Ok(())
 }

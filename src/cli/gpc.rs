@@ -3,7 +3,7 @@
 use super::ParamArgs;
 use super::choices::PresetArg;
 use super::input::{InputError, check_output_path, parse_vector, positive};
-use crate::output::write_atomic;
+use crate::output::write_output;
 use crate::plot::fig3::fig3_svg;
 use crate::studies::transient::{TransientOptions, transient};
 use anyhow::Result;
@@ -12,6 +12,7 @@ use std::path::PathBuf;
 
 /// Arguments of `bifur gpc`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(
     long_about = "The stochastic solution q(t, Z) of the bogie at constant speed with Gaussian k6, \
     k4, D2 (MODEL.md), as in the paper's Fig. 3: Galerkin generalized polynomial chaos of total \
@@ -98,9 +99,9 @@ pub fn run(args: Args) -> Result<()> {
         ))
         .into());
     }
-    for (flag, path) in [("--out", &args.out), ("--json", &args.json)] {
+    for (flag, path, ext) in [("--out", &args.out, "svg"), ("--json", &args.json, "json")] {
         if let Some(p) = path {
-            check_output_path(flag, p)?;
+            check_output_path(flag, p, ext)?;
         }
     }
     let r = transient(&inputs, &base, &opts)?;
@@ -149,10 +150,10 @@ pub fn run(args: Args) -> Result<()> {
             "uncertain": r.params,
             "params": base,
         });
-        write_atomic(path, serde_json::to_string(&out)?.as_bytes())?;
+        write_output(path, serde_json::to_string(&out)?.as_bytes())?;
     }
     if let Some(path) = &args.out {
-        write_atomic(path, fig3_svg(&r)?.as_bytes())?;
+        write_output(path, fig3_svg(&r)?.as_bytes())?;
     }
     Ok(())
 }

@@ -132,9 +132,21 @@ pub fn parse_vector<const N: usize>(flag: &str, s: &str) -> Result<[f64; N], Inp
     Ok(out)
 }
 
-/// Checks before any work that an output file can be written: its directory exists and
-/// accepts a new file (probed with a temporary file that is removed again).
-pub fn check_output_path(flag: &str, path: &std::path::Path) -> Result<(), InputError> {
+/// Checks before any work that an output file can be written: its name ends in `.ext`
+/// (the format the command writes: a .png name for an SVG is refused), its directory
+/// exists and accepts a new file (probed with a temporary file that is removed again).
+pub fn check_output_path(flag: &str, path: &std::path::Path, ext: &str) -> Result<(), InputError> {
+    let given = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    if given != ext {
+        return Err(InputError(format!(
+            "{flag} '{}': this file is written as {}; give it a .{ext} name",
+            path.display(),
+            ext.to_uppercase()
+        )));
+    }
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())

@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::{InputError, check_output_path, positive};
-use crate::output::write_atomic;
+use crate::output::write_output;
 use crate::ramp::{RampOptions, ramp};
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 /// Arguments of `bifur ramp`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(
     long_about = "The paper's ramping method: settle on the stable hunting orbit at --v-start, then \
     decrease the speed at --rate m/s^2 and report the speed at which the amplitude of q1 (its \
@@ -54,7 +55,7 @@ pub fn run(args: Args) -> Result<()> {
         .into());
     }
     if let Some(c) = &args.csv {
-        check_output_path("--csv", c)?;
+        check_output_path("--csv", c, "csv")?;
     }
     let r = ramp(&params, &opts)?;
     if let Some(path) = &args.csv {
@@ -62,7 +63,7 @@ pub fn run(args: Args) -> Result<()> {
         for p in &r.peaks {
             let _ = writeln!(s, "{},{},{}", p.t, p.v, p.amplitude);
         }
-        write_atomic(path, s.as_bytes())?;
+        write_output(path, s.as_bytes())?;
     }
     if args.json {
         let out = serde_json::json!({

@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::{InputError, check_output_path, parse_vector, positive};
-use crate::output::write_atomic;
+use crate::output::write_output;
 use crate::plot::timeseries::timeseries_svg;
 use crate::simulate::simulate;
 use anyhow::Result;
@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 /// Arguments of `bifur simulate`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(
     long_about = "Integrates the bogie at constant speed v from an initial state and writes q1 \
     and q2 against time as an SVG plot (--out) and/or the full state as CSV (--csv; columns \
@@ -60,17 +61,26 @@ pub fn run(args: Args) -> Result<()> {
         .into());
     }
     let x0 = parse_vector::<4>("--x0", &args.x0)?;
-    for (flag, path) in [("--csv", &args.csv), ("--out", &args.out)] {
+    let reach = x0[0].abs() + params.h * params.a * x0[1].abs();
+    if reach > 3.0 * params.delta {
+        eprintln!(
+            "warning: --x0 puts a wheelset {:.1} mm off centre, {:.0} flange clearances (delta = {} mm): far outside the model's range of validity (a stiff flange spring, no derailment), the result is not physical",
+            reach * 1e3,
+            reach / params.delta,
+            params.delta * 1e3
+        );
+    }
+    for (flag, path, ext) in [("--csv", &args.csv, "csv"), ("--out", &args.out, "svg")] {
         if let Some(p) = path {
-            check_output_path(flag, p)?;
+            check_output_path(flag, p, ext)?;
         }
     }
     let ts = simulate(&params, v, x0, t_end, dt)?;
     if let Some(path) = &args.csv {
-        write_atomic(path, ts.to_csv().as_bytes())?;
+        write_output(path, ts.to_csv().as_bytes())?;
     }
     if let Some(path) = &args.out {
-        write_atomic(path, timeseries_svg(&ts)?.as_bytes())?;
+        write_output(path, timeseries_svg(&ts)?.as_bytes())?;
     }
     if args.csv.is_none() && args.out.is_none() {
         print!("{}", ts.to_csv());

@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::InputError;
-use crate::output::write_atomic;
+use crate::output::write_output;
 use crate::studies::table1::{Table1Options, markdown, table1};
 use anyhow::Result;
 use std::path::PathBuf;
@@ -77,8 +77,8 @@ pub fn run(args: Args) -> Result<()> {
         start.elapsed().as_secs_f64()
     );
     print!("{md}");
-    write_atomic(&args.out_dir.join("table1.md"), md.as_bytes())?;
-    write_atomic(
+    write_output(&args.out_dir.join("table1.md"), md.as_bytes())?;
+    write_output(
         &args.out_dir.join("table1.json"),
         serde_json::to_string(&rows)?.as_bytes(),
     )?;

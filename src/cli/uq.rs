@@ -3,7 +3,7 @@
 use super::ParamArgs;
 use super::choices::{MethodArg, PresetArg};
 use super::input::{InputError, check_output_path};
-use crate::output::write_atomic;
+use crate::output::write_output;
 use crate::studies::inputs::{Preset, RandomInputs};
 use crate::studies::shard::{ShardPart, eval_shard, merge, parse_shard};
 use crate::studies::study::{Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_plan};
@@ -140,11 +140,22 @@ pub fn resolve_inputs(
         .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}")))
 }
 
+/// A number for people: fixed point from 1e-3 to 1e6, scientific notation outside.
+fn number(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.7}")
+    } else {
+        format!("{x:.6e}")
+    }
+}
+
 fn moments_rows(out: &mut String, name: &str, m: &Moments) {
     let _ = write!(
         out,
-        "{name:<6} mean {:>12.6} m/s   variance {:>12.6e} (m/s)^2   std {:>10.6} m/s",
-        m.mean, m.variance, m.std
+        "{name:<6} mean {:>12.6} m/s   variance {:>12} (m/s)^2   std {:>10.6} m/s",
+        m.mean,
+        number(m.variance),
+        m.std
     );
     if let (Some(se), Some(sv)) = (m.std_error_mean, m.std_error_variance) {
         let _ = write!(out, "   s.e.(mean) {se:.2e}   s.e.(var) {sv:.2e}");
@@ -165,14 +176,15 @@ fn moments_rows(out: &mut String, name: &str, m: &Moments) {
 pub fn summary(r: &StudyResult) -> String {
     let mut s = String::new();
     let size = match (r.order, r.samples) {
+        (Some(o), _) if r.method == uq::engine::Method::Sparse => format!("level {o}"),
         (Some(o), _) => format!("order {o}"),
         (_, Some(m)) => format!("{m} samples"),
         _ => String::new(),
     };
     let _ = writeln!(
         s,
-        "{:?} ({size}) over {}: {} evaluations in {:.2} s",
-        r.method,
+        "{} ({size}) over {}: {} evaluations in {:.2} s",
+        r.method.title(),
         r.params.join(", "),
         r.evaluations,
         r.wall_time_s
@@ -222,10 +234,10 @@ fn read_json<T: serde::de::DeserializeOwned>(what: &str, path: &PathBuf) -> Resu
 pub fn run(args: Args) -> Result<()> {
     match args.action {
         Some(Action::Plan { study, out }) => {
-            check_output_path("--out", &out)?;
+            check_output_path("--out", &out, "json")?;
             let plan = study.plan()?;
-            write_atomic(&out, serde_json::to_string(&plan)?.as_bytes())?;
-            eprintln!("wrote {} points to {}", plan.points.len(), out.display());
+            write_output(&out, serde_json::to_string(&plan)?.as_bytes())?;
+            eprintln!("the plan has {} points", plan.points.len());
             Ok(())
         }
         Some(Action::Eval {
@@ -235,10 +247,10 @@ pub fn run(args: Args) -> Result<()> {
             checkpoint,
         }) => {
             let (i, n) = parse_shard(&shard).map_err(InputError)?;
-            check_output_path("--out", &out)?;
+            check_output_path("--out", &out, "json")?;
             let plan: StudyPlan = read_json("plan file", &plan)?;
             let part = eval_shard(&plan, i, n, checkpoint.as_deref())?;
-            write_atomic(&out, serde_json::to_string(&part)?.as_bytes())?;
+            write_output(&out, serde_json::to_string(&part)?.as_bytes())?;
             eprintln!(
                 "shard {i}/{n}: {} points in {:.2} s",
                 part.values.len(),
@@ -248,7 +260,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         Some(Action::Merge { parts, json }) => {
             if let Some(j) = &json {
-                check_output_path("--json", j)?;
+                check_output_path("--json", j, "json")?;
             }
             let parts: Vec<ShardPart> = parts
                 .iter()
@@ -257,7 +269,7 @@ pub fn run(args: Args) -> Result<()> {
             let result = merge(&parts)?;
             print!("{}", summary(&result));
             if let Some(path) = json {
-                write_atomic(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
+                write_output(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
             }
             Ok(())
         }
@@ -274,13 +286,13 @@ pub fn run(args: Args) -> Result<()> {
                 super::input::create_out_dir("--out-dir", dir)?;
             }
             if let Some(j) = &json_path {
-                check_output_path("--json", j)?;
+                check_output_path("--json", j, "json")?;
             }
             let plan = args.study.plan()?;
             let result = run_plan(&plan, args.checkpoint.as_deref())?;
             print!("{}", summary(&result));
             if let Some(path) = json_path {
-                write_atomic(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
+                write_output(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
             }
             Ok(())
         }

@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::InputError;
-use crate::output::write_atomic;
+use crate::output::write_output;
 use crate::plot::uq::uq_figure_svg;
 use crate::studies::figures::uq_figure;
 use anyhow::Result;
@@ -60,11 +60,11 @@ pub fn run(args: Args) -> Result<()> {
         eprintln!("figure for {} ...", names.join(", "));
         let f = uq_figure(&base, names, args.max_order, mc, 100_000, args.seed)?;
         let stem = format!("uq_{}", names.join("_"));
-        write_atomic(
+        write_output(
             &args.out_dir.join(format!("{stem}.svg")),
             uq_figure_svg(&f)?.as_bytes(),
         )?;
-        write_atomic(
+        write_output(
             &args.out_dir.join(format!("{stem}.json")),
             serde_json::to_string_pretty(&f)?.as_bytes(),
         )?;

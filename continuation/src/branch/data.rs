@@ -24,6 +24,7 @@ pub struct BranchPoint {
 
 /// The kind of a special point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum SpecialKind {
     /// Limit point: the branch turns back in the parameter.
     Fold,
@@ -58,6 +59,7 @@ pub struct SpecialPoint {
 
 /// Why a continuation ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// The parameter left [p_min, p_max].
     ParameterBound,

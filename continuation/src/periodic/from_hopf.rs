@@ -34,11 +34,21 @@ use serde::{Deserialize, Serialize};
 /// Whether the periodic orbits born at a Hopf point are unstable and coexist with the
 /// stable equilibrium (subcritical), or stable and surround the unstable one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum HopfKind {
     /// Orbits on the side where the equilibrium is stable; they are unstable.
     Subcritical,
     /// Orbits on the side where the equilibrium is unstable; they are stable.
     Supercritical,
+}
+
+impl std::fmt::Display for HopfKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            HopfKind::Subcritical => "subcritical",
+            HopfKind::Supercritical => "supercritical",
+        })
+    }
 }
 
 /// The start of a periodic branch at a Hopf point.

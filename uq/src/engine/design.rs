@@ -34,6 +34,16 @@ impl Method {
         }
     }
 
+    /// The method as people write it: "SCM", "sparse grid", "MC", "QMC".
+    pub fn title(self) -> &'static str {
+        match self {
+            Method::Scm => "SCM",
+            Method::Sparse => "sparse grid",
+            Method::Mc => "MC",
+            Method::Qmc => "QMC",
+        }
+    }
+
     /// Whether the method projects onto a chaos (collocation, sparse grid) rather than
     /// sampling.
     pub fn is_spectral(self) -> bool {
