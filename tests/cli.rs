@@ -403,3 +403,38 @@ fn far_states_warn_and_written_files_are_named() {
     ]);
     assert!(!String::from_utf8_lossy(&near.stderr).contains("warning"));
 }
+
+/// `bifur params` lists every parameter with unit, default and meaning, marks the derived
+/// ones, and `--stochastic` the distributions the UQ commands use.
+#[test]
+fn params_lists_every_parameter_and_the_distributions() {
+    let out = bifur(&["params", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let list = v["parameters"].as_array().unwrap();
+    let defaults = bifur::model::BogieParams::default();
+    assert_eq!(list.len(), bifur::model::BogieParams::names().len());
+    for p in list {
+        let name = p["name"].as_str().unwrap();
+        assert_eq!(p["default"].as_f64(), defaults.get(name), "{name}");
+        assert!(
+            !p["unit"].as_str().unwrap().is_empty() && !p["meaning"].as_str().unwrap().is_empty()
+        );
+        assert_eq!(
+            p["derived"].as_bool(),
+            Some(name == "beta" || name == "kappa"),
+            "{name}"
+        );
+    }
+    let s = bifur(&["params", "--stochastic", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&s.stdout).unwrap();
+    let k4 = v["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["name"] == "k4")
+        .unwrap()
+        .clone();
+    assert_eq!(k4["mean"].as_f64(), Some(1.824e5));
+    assert_eq!(k4["variance"].as_f64(), Some(8.30e7));
+}

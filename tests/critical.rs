@@ -45,7 +45,7 @@ fn hurwitz_critical_speed(p: &BogieParams, mut lo: f64, mut hi: f64) -> f64 {
 
 /// v_L by eigenvalues + Brent agrees with v_L by Hurwitz + bisection to 1e-8 m/s (the
 /// issue asks for 1e-6; both methods resolve v to about 1e-11 m/s). The printed model
-/// gives 66.746 m/s, 0.2 % above the paper's 66.6107 m/s (MODEL.md, typo 4).
+/// gives 66.746 m/s, 0.2 % above the paper's 66.6107 m/s (docs/model.md, correction 4).
 #[test]
 fn linear_critical_speed_matches_hurwitz() {
     let p = BogieParams::default();

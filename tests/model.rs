@@ -23,7 +23,7 @@ fn floats(v: &Value) -> Vec<f64> {
         .collect()
 }
 
-/// |a - b| <= 1e-9 max(|b|, floor): MODEL.md expects agreement to 1e-9 relative; the
+/// |a - b| <= 1e-9 max(|b|, floor): docs/model.md expects agreement to 1e-9 relative; the
 /// floor keeps exact zeros of the reference from demanding zero error.
 fn close(a: f64, b: f64, floor: f64, what: &str) {
     assert!(

@@ -55,7 +55,7 @@ fn scm_agrees_with_monte_carlo_within_its_standard_error() {
 
 /// k6 dominates, then k4, then D2; the 3-D variance is the sum of the 1-D ones within
 /// 5 % (interactions are weak), and the Sobol indices say the same. The 1-D variances
-/// agree with MODEL.md's independent computation (k4: 0.140, D2: 0.028) to 2 %.
+/// agree with docs/model.md's independent computation (k4: 0.140, D2: 0.028) to 2 %.
 #[test]
 fn ranking_and_near_additivity_of_the_variances() {
     let one: Vec<f64> = ["k6", "k4", "D2"]

@@ -1,5 +1,5 @@
-! The Cooperrider bogie of MODEL.md for AUTO-07p: an independent implementation of the
-! printed model (written from MODEL.md, not from bifur's Rust code), for a side-by-side
+! The Cooperrider bogie of docs/model.md for AUTO-07p: an independent implementation of the
+! printed model (written from docs/model.md, not from bifur's Rust code), for a side-by-side
 ! check of the Hopf point and the fold of the periodic branch. PAR(1) = v [m/s].
 ! AUTO differentiates it by finite differences (JAC = 0).
 

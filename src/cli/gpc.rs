@@ -15,7 +15,7 @@ use std::path::PathBuf;
 #[command(allow_negative_numbers = true)]
 #[command(
     long_about = "The stochastic solution q(t, Z) of the bogie at constant speed with Gaussian k6, \
-    k4, D2 (MODEL.md), as in the paper's Fig. 3: Galerkin generalized polynomial chaos of total \
+    k4, D2 (docs/model.md), as in the paper's Fig. 3: Galerkin generalized polynomial chaos of total \
     degree --order (4 x C(order + d, d) coupled equations: 140 for order 4 in 3-D), collocation on \
     --scm-points^d tensor Gauss-Hermite nodes, and Monte Carlo with 100, 500 and 1000 \
     realizations. Results on the grid 0, dt, 2 dt, ... The defaults (v = 50 m/s, q1(0) = 1 mm) \
@@ -42,7 +42,7 @@ pub struct Args {
     /// Uncertain parameters (from k6, k4, D2).
     #[arg(long, default_value = "k6,k4,D2")]
     uncertain: String,
-    /// How the per-side k4 and D2 enter (MODEL.md, typo 3).
+    /// How the per-side k4 and D2 enter (docs/model.md, correction 3).
     #[arg(long, value_enum, default_value = "independent-sides")]
     preset: PresetArg,
     /// Collocation nodes per dimension.

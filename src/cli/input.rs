@@ -22,7 +22,7 @@ impl std::error::Error for InputError {}
 /// Parameter overrides: a TOML file first, then each `--set` in order.
 #[derive(Debug, Clone, Default, Args)]
 pub struct ParamArgs {
-    /// Override a model parameter by its MODEL.md name, e.g. --set k4=2e5 (repeatable).
+    /// Override a model parameter by its docs/model.md name, e.g. --set k4=2e5 (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
     /// TOML file of parameter overrides, one `name = value` per line, e.g. `k6 = 2.6e6`.

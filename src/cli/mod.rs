@@ -6,6 +6,7 @@ mod critical;
 mod diagram;
 mod gpc;
 mod input;
+mod params;
 mod ramp;
 mod simulate;
 mod table1;
@@ -42,6 +43,9 @@ enum Command {
     UqFigures(uq_figures::Args),
     /// The paper's Fig. 3: q1(t, Z) by Galerkin gPC, collocation and Monte Carlo.
     Gpc(gpc::Args),
+    /// The model's parameters (unit, default, meaning, coupling) or, with --stochastic,
+    /// the distributions of the uncertain ones.
+    Params(params::Args),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -55,5 +59,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Table1(args) => table1::run(args),
         Command::UqFigures(args) => uq_figures::run(args),
         Command::Gpc(args) => gpc::run(args),
+        Command::Params(args) => params::run(args),
     }
 }

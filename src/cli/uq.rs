@@ -16,7 +16,7 @@ use std::path::PathBuf;
 #[command(
     args_conflicts_with_subcommands = true,
     long_about = "Uncertainty quantification of the critical speeds v_L and v_NL under Gaussian \
-    suspension parameters (MODEL.md: k6, k4, D2 with 5 % standard deviation as they enter the \
+    suspension parameters (docs/model.md: k6, k4, D2 with 5 % standard deviation as they enter the \
     equations). Each point runs the full deterministic analysis (Hopf point, then continuation \
     of the periodic branch to its fold).\n\n\
     --method scm: stochastic collocation; order N means N+1 Gauss-Hermite nodes per dimension \
@@ -99,7 +99,7 @@ pub struct StudyArgs {
         value_name = "k6,k4,D2"
     )]
     uncertain: String,
-    /// How the per-side k4 and D2 enter the equations (MODEL.md, typo 3).
+    /// How the per-side k4 and D2 enter the equations (docs/model.md, correction 3).
     #[arg(long, value_enum, default_value = "independent-sides")]
     preset: PresetArg,
     /// TOML file of distributions instead of the presets: `[k6]` with `mean` and `variance`.

@@ -1,5 +1,5 @@
 //! The Cooperrider bogie as a vector field x' = f(x, v) with the running speed v [m/s]
-//! as parameter (MODEL.md, "State and equations"; the paper's eq. 1):
+//! as parameter (docs/model.md, "Equations"; the paper's eq. 1):
 //!
 //! ```text
 //! m q1'' = -2 D2 q1' - 2 k4 q1 - 2 [Fx(w1) + Fx(w2)] - FT(q1 + h a q2) - FT(q1 - h a q2)

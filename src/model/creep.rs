@@ -1,5 +1,5 @@
-//! Creep forces of one wheelset: the saturating Vermeulen-Johnson law (MODEL.md,
-//! "Creep forces", with typo 2 resolved: the left-hand side is F_R / (mu N)).
+//! Creep forces of one wheelset: the saturating Vermeulen-Johnson law (docs/model.md,
+//! "Creep forces", with correction 2 resolved: the left-hand side is F_R / (mu N)).
 //!
 //! ```text
 //! xi_R = sqrt((xi_x/phi)^2 + (xi_y/psi)^2),  u = (G pi a b / mu N) xi_R

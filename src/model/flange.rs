@@ -1,5 +1,5 @@
 //! The flange force F_T: a stiff spring with a dead band, odd in the lateral wheel
-//! displacement (MODEL.md, with typo 1 resolved):
+//! displacement (docs/model.md, with correction 1):
 //!
 //! ```text
 //! F_T(x) = exp(-alpha/(x - x_f)) - beta - kappa x   for 0 <= x < b
@@ -40,8 +40,8 @@ mod tests {
         assert!(df.abs() < 1e-8, "F_T'(0) = {df}");
     }
 
-    /// Continuity at b: value to 1e-6 relative (MODEL.md: 100.010 N on both sides), slope
-    /// to 0.02 % (MODEL.md: equal to k0 within 0.014 %).
+    /// Continuity at b: value to 1e-6 relative (docs/model.md: 100.010 N on both sides), slope
+    /// to 0.02 % (docs/model.md: equal to k0 within 0.014 %).
     #[test]
     fn continuous_at_clearance() {
         let p = BogieParams::default();

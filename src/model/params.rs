@@ -1,11 +1,11 @@
-//! The parameters of the Cooperrider bogie (MODEL.md, "Parameters"), with their names as
-//! MODEL.md spells them, units, validation and lookup by name for `--set` and TOML files.
+//! The parameters of the Cooperrider bogie (docs/model.md, "Parameters"), with their names as
+//! docs/model.md spells them, units, validation and lookup by name for `--set` and TOML files.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// All parameters of the bogie model, SI units. Defaults are the printed values of the
-/// paper (MODEL.md); field docs give the unit.
+/// paper (docs/model.md); field docs give the unit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BogieParams {
@@ -93,7 +93,7 @@ enum Domain {
     Finite,
 }
 
-/// Name, unit and domain of every parameter, in MODEL.md's order.
+/// Name, unit and domain of every parameter, in docs/model.md's order.
 const TABLE: [(&str, &str, Domain); 20] = [
     ("m", "kg", Domain::Positive),
     ("I", "kg m^2", Domain::Positive),
@@ -115,6 +115,66 @@ const TABLE: [(&str, &str, Domain); 20] = [
     ("beta", "N", Domain::Finite),
     ("kappa", "N/m", Domain::Finite),
     ("x_f", "m", Domain::Positive),
+];
+
+/// What each parameter is, and how it is tied to others, for `bifur params`.
+const MEANINGS: [(&str, &str); 20] = [
+    ("m", "bogie mass"),
+    ("I", "yaw moment of inertia of the bogie"),
+    (
+        "h",
+        "wheelbase factor: the wheelsets sit at +-h a from the centre (h a = 1.07445 m)",
+    ),
+    ("a", "half track gauge"),
+    (
+        "D2",
+        "lateral damper to the car body (enters the equations as 2 D2)",
+    ),
+    (
+        "k0",
+        "stiffness of the linear flange spring beyond the clearance b",
+    ),
+    (
+        "k4",
+        "lateral spring to the car body (enters the equations as 2 k4)",
+    ),
+    ("k6", "yaw (torsional) spring to the car body"),
+    ("lambda", "wheel conicity"),
+    ("r0", "wheel rolling radius"),
+    (
+        "b",
+        "flange clearance where the linear flange spring starts; must lie below x_f; not derived (F_T jumps at b unless the dead band meets k0 (b - delta))",
+    ),
+    ("delta", "offset of the linear flange spring k0 (x - delta)"),
+    (
+        "phi",
+        "Kalker coefficient scaling the longitudinal creepage",
+    ),
+    ("psi", "Kalker coefficient scaling the lateral creepage"),
+    (
+        "Gpiab",
+        "creep stiffness G pi a b (shear modulus times contact-ellipse area)",
+    ),
+    (
+        "muN",
+        "friction coefficient times normal load: the saturated creep force",
+    ),
+    (
+        "alpha",
+        "dead-band exponent of exp(-alpha/(x - x_f)); setting it re-derives beta and kappa",
+    ),
+    (
+        "beta",
+        "dead-band constant; derived: beta = exp(alpha/x_f) (F_T(0) = 0)",
+    ),
+    (
+        "kappa",
+        "dead-band slope; derived: kappa = beta alpha/x_f^2 (F_T'(0) = 0)",
+    ),
+    (
+        "x_f",
+        "dead-band pole; must exceed b; setting it re-derives beta and kappa",
+    ),
 ];
 
 /// How closely beta and kappa must satisfy their relations to alpha and x_f.
@@ -161,9 +221,19 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 impl BogieParams {
-    /// The parameter names as MODEL.md spells them.
+    /// The parameter names as docs/model.md spells them.
     pub fn names() -> Vec<&'static str> {
         TABLE.iter().map(|(n, _, _)| *n).collect()
+    }
+
+    /// What a parameter is (and what it is tied to), by name.
+    pub fn meaning(name: &str) -> Option<&'static str> {
+        MEANINGS.iter().find(|(n, _)| *n == name).map(|(_, m)| *m)
+    }
+
+    /// Whether a parameter is derived from others (beta, kappa).
+    pub fn is_derived(name: &str) -> bool {
+        matches!(name, "beta" | "kappa")
     }
 
     /// The unit of a parameter, by name.
@@ -372,7 +442,7 @@ mod tests {
         assert!(matches!(p.validate(), Err(ParamError::Inconsistent(_))));
     }
 
-    /// Serde names are MODEL.md's names, so JSON output and TOML input agree with `--set`.
+    /// Serde names are docs/model.md's names, so JSON output and TOML input agree with `--set`.
     #[test]
     fn serde_uses_model_names() {
         let json = serde_json::to_value(BogieParams::default()).unwrap();

@@ -1,5 +1,5 @@
 //! The random inputs: independent Gaussians for parameters of the model, as they enter
-//! the equations (MODEL.md, "Stochastic model", and typo 3 on k4 and D2).
+//! the equations (docs/model.md, "The stochastic model", and correction 3 on k4 and D2).
 
 use crate::model::BogieParams;
 use serde::{Deserialize, Serialize};
@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 /// One Gaussian input.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaussianInput {
-    /// Model parameter name (as in MODEL.md).
+    /// Model parameter name (as in docs/model.md).
     pub name: String,
     /// Mean, in the parameter's unit.
     pub mean: f64,
@@ -27,7 +27,7 @@ impl GaussianInput {
     }
 }
 
-/// How the paper's per-side k4 and D2 enter the equations (MODEL.md, typo 3).
+/// How the paper's per-side k4 and D2 enter the equations (docs/model.md, correction 3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Preset {
     /// The equation's k4 (D2) is the sum of two independent per-side springs (dampers),

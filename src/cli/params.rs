@@ -1,0 +1,85 @@
+//! `bifur params`: every model parameter with its unit, default, meaning and coupling;
+//! `--stochastic` the distributions of the uncertain ones.
+
+use super::choices::PresetArg;
+use crate::model::BogieParams;
+use crate::studies::inputs::{PRESET_NAMES, RandomInputs};
+use anyhow::Result;
+use serde_json::json;
+
+/// Arguments of `bifur params`.
+#[derive(Debug, clap::Args)]
+#[command(
+    long_about = "The parameters of the Cooperrider bogie model (docs/model.md): name as used by \
+    --set and parameter files, SI unit, default (the paper's printed value), meaning, and which \
+    are derived from others. --stochastic lists the Gaussian distributions of the uncertain \
+    parameters k6, k4, D2 as they enter the equations (docs/model.md, 'The stochastic model')."
+)]
+pub struct Args {
+    /// The distributions of the uncertain parameters instead.
+    #[arg(long)]
+    stochastic: bool,
+    /// How the per-side k4 and D2 enter the equations (with --stochastic).
+    #[arg(long, value_enum, default_value = "independent-sides")]
+    preset: PresetArg,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `bifur params`.
+pub fn run(args: Args) -> Result<()> {
+    let p = BogieParams::default();
+    if args.stochastic {
+        let inputs =
+            RandomInputs::preset(&PRESET_NAMES, args.preset.into()).map_err(anyhow::Error::msg)?;
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&inputs)?);
+        } else {
+            println!(
+                "{:<7} {:>14} {:>14} {:>12} {:>7}  unit",
+                "name", "mean", "variance", "std", "std %"
+            );
+            for g in &inputs.inputs {
+                println!(
+                    "{:<7} {:>14.6e} {:>14.6e} {:>12.4e} {:>6.2}%  {}",
+                    g.name,
+                    g.mean,
+                    g.variance,
+                    g.std(),
+                    100.0 * g.std() / g.mean,
+                    BogieParams::unit(&g.name).unwrap_or("")
+                );
+            }
+        }
+        return Ok(());
+    }
+    let rows: Vec<_> = BogieParams::names()
+        .into_iter()
+        .map(|n| {
+            (
+                n,
+                BogieParams::unit(n).unwrap_or(""),
+                p.get(n).unwrap_or(f64::NAN),
+                BogieParams::meaning(n).unwrap_or(""),
+                BogieParams::is_derived(n),
+            )
+        })
+        .collect();
+    if args.json {
+        let list: Vec<_> = rows
+            .iter()
+            .map(|(n, u, v, m, d)| json!({"name": n, "unit": u, "default": v, "meaning": m, "derived": d}))
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({ "parameters": list }))?
+        );
+    } else {
+        println!("{:<7} {:>16} {:<8} meaning", "name", "default", "unit");
+        for (n, u, v, m, _) in rows {
+            println!("{n:<7} {v:>16} {u:<8} {m}");
+        }
+    }
+    Ok(())
+}
