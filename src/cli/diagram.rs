@@ -43,7 +43,7 @@ pub struct Args {
     /// Deceleration of the overlaid ramp [m/s^2].
     #[arg(long = "ramp-rate", default_value_t = 0.01)]
     ramp_rate: f64,
-    /// Number of shooting segments per half period.
+    /// Number of shooting segments per half period (1-64).
     #[arg(long, default_value_t = 1)]
     segments: usize,
 }

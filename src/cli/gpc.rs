@@ -24,7 +24,7 @@ use std::path::PathBuf;
     their accuracy (README)."
 )]
 pub struct Args {
-    /// Total degree of the gPC basis.
+    /// Total degree of the gPC basis (1-8).
     #[arg(long, default_value_t = 4)]
     order: usize,
     /// Speed [m/s].
@@ -37,7 +37,7 @@ pub struct Args {
     #[arg(long, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
     x0: String,
     /// Output interval [s].
-    #[arg(long = "dt-out", default_value_t = 0.01)]
+    #[arg(long = "dt-out", visible_alias = "dt", default_value_t = 0.01)]
     dt_out: f64,
     /// Uncertain parameters (from k6, k4, D2).
     #[arg(long, default_value = "k6,k4,D2")]

@@ -33,7 +33,7 @@ pub struct Args {
     )]
     x0: String,
     /// Output sampling interval [s].
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, visible_alias = "dt-out", default_value_t = 0.01)]
     dt: f64,
     /// Write the plot to this SVG file.
     #[arg(long, value_name = "FILE.svg")]

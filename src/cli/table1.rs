@@ -20,13 +20,13 @@ pub struct Args {
     /// Directory for table1.md and table1.json.
     #[arg(long = "out-dir", default_value = ".", value_name = "DIR")]
     out_dir: PathBuf,
-    /// Monte Carlo samples (1-D and 2-D rows).
+    /// Monte Carlo samples (1-D and 2-D rows; 2 to 1e7).
     #[arg(long = "mc-samples", default_value_t = 500)]
     mc_samples: usize,
-    /// Monte Carlo samples (3-D row).
+    /// Monte Carlo samples (3-D row; 2 to 1e7).
     #[arg(long = "mc-samples-3d", default_value_t = 1000)]
     mc_samples_3d: usize,
-    /// QMC samples.
+    /// QMC samples (2 to 1e7).
     #[arg(long = "qmc-samples", default_value_t = 250)]
     qmc_samples: usize,
     /// Seed of the Monte Carlo samples.

@@ -18,12 +18,12 @@ use std::path::PathBuf;
 )]
 pub struct Args {
     /// Directory for the figures.
-    #[arg(long = "out-dir", default_value = "figures", value_name = "DIR")]
+    #[arg(long = "out-dir", default_value = ".", value_name = "DIR")]
     out_dir: PathBuf,
-    /// Highest SCM order.
+    /// Highest SCM order (1-8).
     #[arg(long = "max-order", default_value_t = 6)]
     max_order: usize,
-    /// Monte Carlo samples (1000 for the 3-D figure).
+    /// Monte Carlo samples (at least 2; 1000 for the 3-D figure).
     #[arg(long = "mc-samples", default_value_t = 500)]
     mc_samples: usize,
     /// Seed of the Monte Carlo samples.

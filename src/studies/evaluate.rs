@@ -8,7 +8,11 @@ use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::io::IsTerminal;
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
 use uq::engine::{Checkpoint, Failure, evaluate};
 
 /// A point's index with its critical speeds (None where the analysis failed).
@@ -62,21 +66,58 @@ impl uq::engine::NodeError for NodeErr {
     }
 }
 
-/// The progress bar of an evaluation (indicatif), as the engine's observer.
-struct Bar(ProgressBar);
-impl uq::engine::Observer for Bar {
-    fn started(&self, _total: usize, reused: usize) {
+/// The progress of an evaluation, as the engine's observer: a bar (indicatif) on a
+/// terminal; otherwise (a batch job, a log file) a line on stderr every 10 % or every
+/// 10 seconds, whichever comes first.
+struct Progress {
+    bar: ProgressBar,
+    terminal: bool,
+    label: String,
+    total: AtomicUsize,
+    done: AtomicUsize,
+    last: Mutex<(Instant, usize)>,
+}
+
+impl Progress {
+    fn say(&self, line: String) {
+        if self.terminal {
+            self.bar.println(line);
+        } else {
+            eprintln!("{line}");
+        }
+    }
+}
+
+impl uq::engine::Observer for Progress {
+    fn started(&self, total: usize, reused: usize) {
+        self.total.store(total, Ordering::SeqCst);
         if reused > 0 {
-            self.0.println(format!(
-                "resuming: {reused} points read from the checkpoint"
+            self.say(format!(
+                "{}: resuming, {reused} of {total} points read from the checkpoint",
+                self.label
             ));
         }
     }
     fn node_done(&self, _index: usize) {
-        self.0.inc(1);
+        self.bar.inc(1);
+        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        if self.terminal {
+            return;
+        }
+        let total = self.total.load(Ordering::SeqCst).max(1);
+        let mut last = self.last.lock().expect("progress lock");
+        let step = (total / 10).max(1);
+        if done == total || done >= last.1 + step || last.0.elapsed().as_secs() >= 10 {
+            eprintln!(
+                "{}: {done}/{total} points ({:.0} %)",
+                self.label,
+                100.0 * done as f64 / total as f64
+            );
+            *last = (Instant::now(), done);
+        }
     }
     fn finished(&self) {
-        self.0.finish_and_clear();
+        self.bar.finish_and_clear();
     }
 }
 
@@ -116,7 +157,15 @@ pub fn evaluate_subset(
         let v = critical_speeds(&p, &o.critical, &o.branch, &o.retry).map_err(NodeErr::Critical)?;
         Ok(vec![v.v_linear, v.v_nonlinear])
     };
-    let results = evaluate(&plan.points, indices, 2, f, store.as_ref(), &Bar(bar))?;
+    let progress = Progress {
+        terminal: std::io::stderr().is_terminal(),
+        bar,
+        label: label.to_string(),
+        total: AtomicUsize::new(0),
+        done: AtomicUsize::new(0),
+        last: Mutex::new((Instant::now(), 0)),
+    };
+    let results = evaluate(&plan.points, indices, 2, f, store.as_ref(), &progress)?;
     let mut values = Vec::with_capacity(indices.len());
     let mut failures = Vec::new();
     for (index, r) in results {

@@ -261,8 +261,8 @@ pub fn assemble(
 pub fn run_plan(plan: &StudyPlan, checkpoint: Option<&std::path::Path>) -> Result<StudyResult> {
     let start = Instant::now();
     let label = format!(
-        "{:?} {}",
-        plan.options.method,
+        "{} {}",
+        plan.options.method.title(),
         plan.inputs.names().join(",")
     );
     let all: Vec<usize> = (0..plan.points.len()).collect();
