@@ -46,9 +46,23 @@ pub fn simulate(
     t_end: f64,
     dt: f64,
 ) -> Result<TimeSeries> {
-    let n = (t_end / dt).round() as usize;
+    simulate_window(params, v, x0, 0.0, t_end, dt)
+}
+
+/// Integrates the bogie from x0 (at t = 0) at speed v to t_end, keeping only the samples
+/// t_from, t_from + dt, ..., t_end: a long run whose end alone matters stores no more
+/// than that end.
+pub fn simulate_window(
+    params: &BogieParams,
+    v: f64,
+    x0: [f64; 4],
+    t_from: f64,
+    t_end: f64,
+    dt: f64,
+) -> Result<TimeSeries> {
+    let n = ((t_end - t_from) / dt).round() as usize;
     let mut t: Vec<f64> = (0..=n)
-        .map(|i| i as f64 * dt)
+        .map(|i| t_from + i as f64 * dt)
         .filter(|&t| t < t_end)
         .collect();
     t.push(t_end);

@@ -123,9 +123,8 @@ pub fn locate_hopf<F: VectorField>(
         gb,
         xtol,
     )?;
-    let mut hopf = HopfPoint::at(field, &x_warm, p_star, opts)?;
-    hopf.destabilizing_with_increasing_p = (gb > ga) == (eq_b.p > eq_a.p);
-    Ok(hopf)
+    // The crossing direction comes from the bracket: no extra solves.
+    HopfPoint::with_direction(field, &x_warm, p_star, opts, (gb > ga) == (eq_b.p > eq_a.p))
 }
 
 impl HopfPoint {
@@ -140,18 +139,30 @@ impl HopfPoint {
         opts: &HopfOptions,
     ) -> Result<HopfPoint> {
         let eq = solve_equilibrium(field, x_guess, p, &opts.newton)?;
-        let jac = field.jacobian_mat(&eq.x, p);
-        let critical = eigenpairs(&jac)?
-            .into_iter()
-            .filter(|e| e.value.im > opts.imag_tol * (1.0 + e.value.norm()))
-            .max_by(|a, b| a.value.re.total_cmp(&b.value.re))
-            .ok_or(Error::EigenFailed { n: field.dim() })?;
         let h = 1e-6 * p.abs().max(1.0);
         let re = |q: f64| -> Result<f64> {
             let e = solve_equilibrium(field, &eq.x, q, &opts.newton)?;
             Ok(leading_complex_real_part(&e, opts.imag_tol))
         };
         let destabilizing = re(p + h)? > re(p - h)?;
+        Self::with_direction(field, &eq.x, p, opts, destabilizing)
+    }
+
+    /// The Hopf point at `p` with a known crossing direction.
+    fn with_direction<F: VectorField>(
+        field: &F,
+        x_guess: &[f64],
+        p: f64,
+        opts: &HopfOptions,
+        destabilizing: bool,
+    ) -> Result<HopfPoint> {
+        let eq = solve_equilibrium(field, x_guess, p, &opts.newton)?;
+        let jac = field.jacobian_mat(&eq.x, p);
+        let critical = eigenpairs(&jac)?
+            .into_iter()
+            .filter(|e| e.value.im > opts.imag_tol * (1.0 + e.value.norm()))
+            .max_by(|a, b| a.value.re.total_cmp(&b.value.re))
+            .ok_or(Error::EigenFailed { n: field.dim() })?;
         let omega = critical.value.im;
         Ok(HopfPoint {
             p,

@@ -135,9 +135,9 @@ impl<F: Fn(&[f64], f64, &mut [f64])> FiniteDifferences<F> {
     }
 }
 
-/// The central-difference step for a value of size `x`.
-fn fd_step(x: f64) -> f64 {
-    f64::EPSILON.cbrt() * x.abs().max(1.0)
+/// The relative central-difference step eps^(1/3) (see [`FiniteDifferences`]).
+fn fd_rel_step() -> f64 {
+    f64::EPSILON.cbrt()
 }
 
 impl<F: Fn(&[f64], f64, &mut [f64])> VectorField for FiniteDifferences<F> {
@@ -148,29 +148,10 @@ impl<F: Fn(&[f64], f64, &mut [f64])> VectorField for FiniteDifferences<F> {
         (self.f)(x, p, f)
     }
     fn jacobian(&self, x: &[f64], p: f64, jac: &mut DMatrix<f64>) {
-        let n = self.n;
-        let mut xp = x.to_vec();
-        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-        for c in 0..n {
-            let h = fd_step(x[c]);
-            xp[c] = x[c] + h;
-            (self.f)(&xp, p, &mut fp);
-            xp[c] = x[c] - h;
-            (self.f)(&xp, p, &mut fm);
-            xp[c] = x[c];
-            for r in 0..n {
-                jac[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
-            }
-        }
+        jac.copy_from(&jacobian_fd(self, x, p, fd_rel_step()));
     }
     fn dfdp(&self, x: &[f64], p: f64, out: &mut [f64]) {
-        let h = fd_step(p);
-        let (mut fp, mut fm) = (vec![0.0; self.n], vec![0.0; self.n]);
-        (self.f)(x, p + h, &mut fp);
-        (self.f)(x, p - h, &mut fm);
-        for ((o, a), b) in out.iter_mut().zip(&fp).zip(&fm) {
-            *o = (a - b) / (2.0 * h);
-        }
+        out.copy_from_slice(&dfdp_fd(self, x, p, fd_rel_step()));
     }
 }
 

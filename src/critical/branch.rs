@@ -9,7 +9,7 @@ use super::options::BranchOptions;
 use crate::model::{Bogie, BogieParams};
 use continuation::branch::{ContinuationParams, SpecialKind, Spectrum, StopReason, continuation};
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem, start_at_hopf};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 /// One periodic orbit of the hunting branch.
@@ -109,6 +109,26 @@ pub struct HuntingBranch {
 }
 
 impl HuntingBranch {
+    /// The maximal stretches of consecutive stable orbits, as index ranges into `orbits`.
+    pub fn stable_runs(&self) -> Vec<std::ops::Range<usize>> {
+        let mut runs = Vec::new();
+        let mut start = None;
+        for (i, o) in self.orbits.iter().enumerate() {
+            match (o.stable, start) {
+                (true, None) => start = Some(i),
+                (false, Some(s)) => {
+                    runs.push(s..i);
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            runs.push(s..self.orbits.len());
+        }
+        runs
+    }
+
     /// The largest |mu_trivial - 1| along the branch.
     pub fn max_trivial_multiplier_distance(&self) -> f64 {
         self.orbits
@@ -140,12 +160,9 @@ fn hunting_orbit(
     newton_iterations: usize,
     step_size: f64,
 ) -> CriticalResult<HuntingOrbit> {
-    let u = DVector::from_column_slice(u);
-    let orbit = match spectrum {
-        Some(s) => problem.orbit_with_multipliers(&u, v, s.values.clone()),
-        None => problem.orbit(&u, v),
-    }
-    .map_err(numerical(format!("the orbit at v = {v} m/s")))?;
+    let orbit = problem
+        .orbit_from(u, v, spectrum)
+        .map_err(numerical(format!("the orbit at v = {v} m/s")))?;
     Ok(HuntingOrbit {
         v,
         period: orbit.period,

@@ -64,6 +64,16 @@ pub enum CriticalError {
     /// not a verified fold, a contradicting Hopf verdict).
     #[error("{0}")]
     Uncertified(String),
+    /// A retryable failure that failed again with finer steps: both, typed.
+    #[error("{first}; and again with steps / {step_divisor}: {retry}")]
+    Retried {
+        /// The first failure.
+        first: Box<CriticalError>,
+        /// The failure of the retry.
+        retry: Box<CriticalError>,
+        /// How much smaller the retry's steps were.
+        step_divisor: f64,
+    },
     /// The branch is not accurate enough (the trivial multiplier drifted from 1).
     #[error(
         "the trivial Floquet multiplier drifted {distance:.1e} from 1 {where_} (tolerance {tolerance:e})"
@@ -80,7 +90,7 @@ pub enum CriticalError {
 
 impl CriticalError {
     /// A short name of the kind, for node records: "no_hopf", "numerical", "start",
-    /// "branch", "budget", "uncertified", "inaccurate".
+    /// "branch", "budget", "uncertified", "inaccurate" (for a failed retry, the retry's).
     pub fn kind(&self) -> &'static str {
         match self {
             CriticalError::NoHopf { .. } => "no_hopf",
@@ -90,6 +100,7 @@ impl CriticalError {
             CriticalError::Budget { .. } => "budget",
             CriticalError::Uncertified(_) => "uncertified",
             CriticalError::Inaccurate { .. } => "inaccurate",
+            CriticalError::Retried { retry, .. } => retry.kind(),
         }
     }
 
@@ -116,4 +127,42 @@ pub(crate) fn numerical(
 ) -> impl FnOnce(continuation::Error) -> CriticalError {
     let context = context.into();
     move |source| CriticalError::Numerical { context, source }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A failed retry keeps both failures typed, reports the retry's kind and is not
+    /// retried again; a missing Hopf point is never retried.
+    #[test]
+    fn retried_failures_keep_their_kinds() {
+        let budget = CriticalError::Budget {
+            max_orbits: 10,
+            last_v: 60.0,
+            v_lo: 5.0,
+            v_hi: 100.0,
+        };
+        let inaccurate = CriticalError::Inaccurate {
+            where_: "on the branch",
+            distance: 2e-4,
+            tolerance: 1e-4,
+        };
+        assert!(budget.retryable() && inaccurate.retryable());
+        let r = CriticalError::Retried {
+            first: Box::new(budget),
+            retry: Box::new(inaccurate),
+            step_divisor: 4.0,
+        };
+        assert_eq!(r.kind(), "inaccurate");
+        assert!(!r.retryable());
+        let msg = r.to_string();
+        assert!(
+            msg.contains("orbit budget of 10")
+                && msg.contains("steps / 4")
+                && msg.contains("2.0e-4"),
+            "{msg}"
+        );
+        assert!(!CriticalError::NoHopf { reason: "x".into() }.retryable());
+    }
 }

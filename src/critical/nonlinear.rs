@@ -162,26 +162,17 @@ pub fn lowest_stable_speed(
     };
     // Each maximal run of stable orbits [i, j] with the special points on or inside its
     // boundaries (a special point `after` k lies between orbits k and k + 1).
-    let mut i = 0;
-    while i < orbits.len() {
-        if !orbits[i].stable {
-            i += 1;
-            continue;
-        }
-        let mut j = i;
-        while j + 1 < orbits.len() && orbits[j + 1].stable {
-            j += 1;
-        }
+    for run in branch.stable_runs() {
+        let (i, j) = (run.start, run.end - 1);
         if i == 0 {
             consider(Candidate::Hopf);
         }
-        (i..=j).for_each(|k| consider(Candidate::Orbit(k)));
+        run.for_each(|k| consider(Candidate::Orbit(k)));
         for (k, sp) in branch.special_points.iter().enumerate() {
             if sp.after + 1 >= i && sp.after <= j {
                 consider(Candidate::Special(k));
             }
         }
-        i = j + 1;
     }
     let folds: Vec<FoldReport> = branch
         .special_points

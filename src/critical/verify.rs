@@ -24,7 +24,7 @@ use super::branch::HuntingBranch;
 use super::linear::LinearCritical;
 use super::nonlinear::{NonlinearCase, NonlinearCritical};
 use crate::model::BogieParams;
-use crate::simulate::simulate;
+use crate::simulate::simulate_window;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
@@ -60,37 +60,11 @@ pub struct Verification {
     pub wall_time_s: f64,
 }
 
-/// Largest |q1| over t >= t_from of a run.
+/// Largest |q1| over the last tenth of a run of `t_end` seconds (only that tenth is
+/// sampled).
 fn amplitude_after(params: &BogieParams, v: f64, x0: [f64; 4], t_end: f64) -> Result<f64> {
-    let ts = simulate(params, v, x0, t_end, 2e-3)?;
-    let t_from = 0.9 * t_end;
-    Ok(ts
-        .t
-        .iter()
-        .zip(&ts.x)
-        .filter(|(t, _)| **t >= t_from)
-        .map(|(_, x)| x[0].abs())
-        .fold(0.0, f64::max))
-}
-
-/// The maximal stretches of consecutive stable orbits along the branch, as index ranges.
-fn stable_runs(branch: &HuntingBranch) -> Vec<std::ops::Range<usize>> {
-    let mut runs = Vec::new();
-    let mut start = None;
-    for (i, o) in branch.orbits.iter().enumerate() {
-        match (o.stable, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                runs.push(s..i);
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        runs.push(s..branch.orbits.len());
-    }
-    runs
+    let ts = simulate_window(params, v, x0, 0.9 * t_end, t_end, 2e-3)?;
+    Ok(ts.x.iter().map(|x| x[0].abs()).fold(0.0, f64::max))
 }
 
 /// How long a run below v_NL lasts: `t_end`, or 3 / |Re lambda| of the trivial
@@ -181,7 +155,7 @@ pub fn verify(
                 .filter(|s| s.orbit.v == nl.v_nonlinear)
                 .flat_map(|s| [s.after, s.after + 1])
                 .collect();
-            for run in stable_runs(branch) {
+            for run in branch.stable_runs() {
                 if run.clone().any(|i| own.contains(&i)) {
                     continue;
                 }

@@ -15,7 +15,7 @@
 //! doubling the points changes the moments by far less than the Galerkin truncation.
 
 use super::inputs::RandomInputs;
-use crate::model::{AffineParts, Bogie, BogieParams};
+use crate::model::{Bogie, BogieParams};
 use continuation::VectorField;
 use nalgebra::{DMatrix, DVector};
 use uq::chaos::{basis_norm, basis_values};
@@ -47,8 +47,10 @@ pub struct GalerkinBogie {
     pub indices: Vec<Vec<usize>>,
     /// The bogie without its suspension terms (k4 = D2 = k6 = 0): K x + n(x).
     nonlinear: Bogie,
-    /// The model's affine parts (`Bogie::affine_parts`).
-    parts: AffineParts,
+    /// The entries of the kinematics K (`Bogie::affine_parts`).
+    kinematics: Entries,
+    /// The rows of f where the creep and flange forces act (projected by quadrature).
+    nonlinear_rows: Vec<usize>,
     /// The suspension terms: (A_q entries (row, state, a), mean, std, multiplication
     /// matrix of its Z when q is uncertain).
     linear: Vec<SuspensionTerm>,
@@ -105,7 +107,8 @@ impl GalerkinBogie {
         Ok(Self {
             indices,
             nonlinear: Bogie::new(nonlinear),
-            parts,
+            kinematics: entries(&parts.kinematics),
+            nonlinear_rows: parts.nonlinear_rows,
             linear,
             rule,
             psi,
@@ -166,7 +169,7 @@ impl GalerkinBogie {
                 self.nonlinear.eval(&q, v, &mut fq);
             }
             // the kinematic rows are exact in `linear_part`; project the others here
-            for &j in &self.parts.nonlinear_rows {
+            for &j in &self.nonlinear_rows {
                 for (kk, pk) in psi.iter().enumerate() {
                     let c = w * pk / self.gammas[kk];
                     f[j * k + kk] += c * fq[j];
@@ -191,8 +194,7 @@ impl GalerkinBogie {
     /// The exact part: kinematics and the suspension terms.
     fn linear_part(&self, x: &[f64], f: &mut [f64], jac: Option<&mut DMatrix<f64>>) {
         let k = self.basis_size();
-        let kin_entries = entries(&self.parts.kinematics);
-        for &(r, c, a) in &kin_entries {
+        for &(r, c, a) in &self.kinematics {
             for l in 0..k {
                 f[r * k + l] += a * x[c * k + l];
             }
@@ -210,7 +212,7 @@ impl GalerkinBogie {
             }
         }
         if let Some(jac) = jac {
-            for &(r, c, a) in &kin_entries {
+            for &(r, c, a) in &self.kinematics {
                 for l in 0..k {
                     jac[(r * k + l, c * k + l)] += a;
                 }

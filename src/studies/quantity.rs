@@ -92,11 +92,10 @@ pub fn critical_speeds(
             fine.continuation.ds_min /= retry.ds_min_divisor;
             fine.continuation.max_steps *= retry.budget_factor;
             fine.shooting.integrator.error_components = 0;
-            checked(&fine).map_err(|e| {
-                CriticalError::Uncertified(format!(
-                    "{first}; and again with steps / {}: {e}",
-                    retry.step_divisor
-                ))
+            checked(&fine).map_err(|e| CriticalError::Retried {
+                first: Box::new(first),
+                retry: Box::new(e),
+                step_divisor: retry.step_divisor,
             })?
         }
         Err(first) => return Err(first),

@@ -321,10 +321,21 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     /// The orbit of a branch point as plain data (period, segment starts, multipliers,
     /// stability, extent), reusing the multipliers the continuation computed there.
     pub fn orbit_at(&mut self, point: &crate::branch::BranchPoint) -> Result<PeriodicOrbit> {
-        let u = DVector::from_column_slice(&point.u);
-        match &point.spectrum {
-            Some(s) => self.orbit_with_multipliers(&u, point.p, s.values.clone()),
-            None => self.orbit(&u, point.p),
+        self.orbit_from(&point.u, point.p, point.spectrum.as_ref())
+    }
+
+    /// The orbit of unknowns `u` at `p` as plain data, reusing `spectrum` (the
+    /// multipliers of a branch point or special point) when there is one.
+    pub fn orbit_from(
+        &mut self,
+        u: &[f64],
+        p: f64,
+        spectrum: Option<&Spectrum>,
+    ) -> Result<PeriodicOrbit> {
+        let u = DVector::from_column_slice(u);
+        match spectrum {
+            Some(s) => self.orbit_with_multipliers(&u, p, s.values.clone()),
+            None => self.orbit(&u, p),
         }
     }
 

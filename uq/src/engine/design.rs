@@ -24,16 +24,6 @@ pub enum Method {
 }
 
 impl Method {
-    /// The lower-case name ("scm", "sparse", "mc", "qmc").
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Scm => "scm",
-            Method::Sparse => "sparse",
-            Method::Mc => "mc",
-            Method::Qmc => "qmc",
-        }
-    }
-
     /// The method as people write it: "SCM", "sparse grid", "MC", "QMC".
     pub fn title(self) -> &'static str {
         match self {
