@@ -134,6 +134,35 @@ pub enum ContinuationError {
     },
 }
 
+/// Failures of the fold solver ([`crate::branch::solve_fold`]).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum FoldError {
+    /// Newton on the minimally augmented system did not converge.
+    #[error(
+        "the fold solver did not converge in {iterations} iterations (p = {p}, max |R| = {residual:.2e}, fold function {fold_function:.2e})"
+    )]
+    Diverged {
+        iterations: usize,
+        p: f64,
+        residual: f64,
+        fold_function: f64,
+    },
+    /// A matrix of the solver is singular.
+    #[error("the fold solver's {what} is singular at iteration {iteration} (p = {p})")]
+    Singular {
+        iteration: usize,
+        p: f64,
+        what: &'static str,
+    },
+    /// An iterate was rejected by the problem's guard.
+    #[error("the fold solver's iterate {iteration} was rejected at p = {p}: {rejection}")]
+    IterateRejected {
+        iteration: usize,
+        p: f64,
+        rejection: IterateRejection,
+    },
+}
+
 /// Every error of this crate.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum Error {
@@ -159,6 +188,9 @@ pub enum Error {
     /// A continuation failed.
     #[error(transparent)]
     Continuation(#[from] ContinuationError),
+    /// The fold solver failed.
+    #[error(transparent)]
+    Fold(#[from] FoldError),
     /// An argument a caller passed is out of its domain.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),

@@ -333,3 +333,55 @@ fn adaptive_start_gives_up_with_the_numbers() {
     );
     assert!(msg.contains("relative offset"), "{msg}");
 }
+
+/// The fold of cycles solved for directly (minimally augmented system): from the circle
+/// r = 0.6 at its own p (the fold is at r^2 = 1/2), Newton lands on
+/// p0 + c3^2 / (4 c5) to 1e-10 with quadratic convergence: each update (the largest of
+/// |dp| and the scaled |du|) is at most 20 times the square of the previous one (measured
+/// 1.7 to 6.6 for single, double and symmetric shooting) until rounding is reached. The
+/// curvature p'' of the branch at the fold is the closed form's and two multipliers sit
+/// at +1.
+#[test]
+fn fold_solver_converges_quadratically_on_the_normal_form() {
+    use continuation::branch::{FoldOptions, initial_borders, solve_fold};
+    let exact = SYS.p0 + SYS.c3 * SYS.c3 / (4.0 * SYS.c5);
+    for (segments, symmetric) in [(1, false), (2, false), (1, true)] {
+        let mut prob = problem(segments, symmetric);
+        let r0: f64 = 0.6;
+        let p_start = SYS.p0 - (SYS.c3 * r0 * r0 + SYS.c5 * r0.powi(4));
+        let u = prob
+            .initial_unknowns(&[r0, 0.0], std::f64::consts::PI, p_start)
+            .unwrap();
+        let mut c = vec![0.0; u.len()];
+        c[0] = 1.0;
+        let borders = initial_borders(&mut prob, &u, p_start, &c).unwrap();
+        let s = solve_fold(&mut prob, &u, p_start, &borders, &FoldOptions::default()).unwrap();
+        let steps: Vec<f64> = s.history.iter().map(|h| h.dp.max(h.du)).collect();
+        eprintln!(
+            "M = {segments}, symmetric {symmetric}: p = {:.15}, max(|dp|, |du|/scale) per iteration {steps:?}",
+            s.p
+        );
+        assert!((s.p - exact).abs() < 1e-10, "fold at {} vs {exact}", s.p);
+        for k in 1..steps.len() {
+            if steps[k - 1] > 1e-7 {
+                assert!(
+                    steps[k] <= 20.0 * steps[k - 1] * steps[k - 1],
+                    "not quadratic: {steps:?}"
+                );
+            }
+        }
+        assert!(s.iterations() <= 6, "{steps:?}");
+        let r = (s.u[0].powi(2) + s.u[1].powi(2)).sqrt();
+        assert!((r * r - 0.5).abs() < 1e-8, "r^2 {}", r * r);
+        // p = p0 - c3 r^2 - c5 r^4 along the branch, the null vector is a unit radial
+        // change, so p'' = d^2p/dr^2 = -2 c3 - 12 c5 r^2 = 4 at r^2 = 1/2 (a minimum).
+        assert!((s.curvature - 4.0).abs() < 1e-5, "p'' {}", s.curvature);
+        let multipliers = prob
+            .multipliers(&nalgebra::DVector::from_vec(s.u.clone()), s.p)
+            .unwrap();
+        assert!(
+            multipliers.iter().all(|m| (m - 1.0).norm() < 1e-6),
+            "{multipliers:?}"
+        );
+    }
+}

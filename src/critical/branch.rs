@@ -7,7 +7,9 @@ use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
 use super::options::BranchOptions;
 use crate::model::{Bogie, BogieParams};
-use continuation::branch::{ContinuationParams, SpecialKind, Spectrum, StopReason, continuation};
+use continuation::branch::{
+    ContinuationParams, LocateMethod, SpecialKind, Spectrum, StopReason, continuation,
+};
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem, start_at_hopf};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -65,6 +67,10 @@ pub struct BranchSpecialPoint {
     /// Whether the orbits on either side along the branch are stable: (orbits[after],
     /// orbits[after + 1]).
     pub stable_sides: (bool, bool),
+    /// How it was located (a fold by the fold solver, with Brent's method on the
+    /// tangent as the fallback).
+    #[serde(default)]
+    pub located_by: LocateMethod,
 }
 
 /// How the branch was started at the Hopf point.
@@ -260,6 +266,7 @@ pub fn hunting_branch(
             orbit,
             after: sp.after,
             stable_sides: (side(sp.after), side(sp.after + 1)),
+            located_by: sp.located_by,
         });
     }
     let folds = special_points

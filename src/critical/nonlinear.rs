@@ -20,7 +20,7 @@
 use super::branch::{HuntingBranch, HuntingOrbit};
 use super::error::{CriticalError, CriticalResult};
 use super::linear::LinearCritical;
-use continuation::branch::SpecialKind;
+use continuation::branch::{LocateMethod, SpecialKind};
 use continuation::periodic::HopfKind;
 use serde::{Deserialize, Serialize};
 
@@ -267,7 +267,14 @@ pub fn lowest_stable_speed(
                 sp.orbit.v,
                 case,
                 Some(&sp.orbit),
-                format!("{window}; located by Brent's method on the branch"),
+                format!(
+                    "{window}; {}",
+                    match sp.located_by {
+                        LocateMethod::FoldSolver =>
+                            "solved for by Newton on the minimally augmented fold system",
+                        LocateMethod::Brent => "located by Brent's method on the branch",
+                    }
+                ),
             ))
         }
         Candidate::Orbit(i) => {

@@ -55,6 +55,20 @@ pub struct SpecialPoint {
     pub test_value: f64,
     /// Parameter change in the last refinement step (an error estimate of p).
     pub p_uncertainty: f64,
+    /// How it was located.
+    #[serde(default)]
+    pub located_by: LocateMethod,
+}
+
+/// How a special point was located.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LocateMethod {
+    /// Newton on the minimally augmented fold system (`solve_fold`).
+    FoldSolver,
+    /// Brent's method in the arclength on the test function.
+    #[default]
+    Brent,
 }
 
 /// Why a continuation ended.

@@ -4,12 +4,16 @@
 
 mod data;
 mod detect;
+mod fold;
 mod params;
 mod problem;
 mod solver;
 
-pub use data::{Branch, BranchPoint, SpecialKind, SpecialPoint, StopReason};
+pub use data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
 pub use detect::SpectralTest;
+pub use fold::{
+    FoldBorders, FoldIteration, FoldOptions, FoldSolution, initial_borders, solve_fold,
+};
 pub use params::ContinuationParams;
 pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};
 pub use solver::{Continuation, Event, TestFunction, continuation};

@@ -18,8 +18,9 @@
 //! the solution of [J ; (W t_old)^T] t = [0 ; 1], normalized in the W-norm, so its
 //! orientation follows the old one through folds.
 
-use super::data::{Branch, BranchPoint, SpecialKind, SpecialPoint, StopReason};
+use super::data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
 use super::detect::spectral_tests;
+use super::fold::{FoldOptions, initial_borders, solve_fold};
 use super::params::ContinuationParams;
 use super::problem::{ContinuationProblem, Spectrum};
 use crate::error::{ContinuationError, Error, NewtonError, Result};
@@ -544,15 +545,18 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let n = self.n;
         let mut found = Vec::new();
         if a.t[n].signum() != b.t[n].signum() && a.t[n] != 0.0 {
-            let sp = self.locate(
-                a,
-                ds,
-                a.t[n],
-                b.t[n],
-                SpecialKind::Fold,
-                &|_, t, _| t[t.len() - 1],
-                after,
-            )?;
+            let sp = match self.solve_fold_between(a, b, after) {
+                Some(sp) => sp,
+                None => self.locate(
+                    a,
+                    ds,
+                    a.t[n],
+                    b.t[n],
+                    SpecialKind::Fold,
+                    &|_, t, _| t[t.len() - 1],
+                    after,
+                )?,
+            };
             found.push(sp);
         }
         if let (Some(sa), Some(sb)) = (&pa.spectrum, &pb.spectrum) {
@@ -570,6 +574,48 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             }
         }
         Ok(found)
+    }
+
+    /// A fold between the accepted points `a` and `b` (whose tangents' p components have
+    /// opposite signs), solved for directly ([`solve_fold`]) from the point where the
+    /// interpolated p component vanishes, with the borders dR/dp and the tangent there.
+    /// None when the solver fails or lands outside the stretch between `a` and `b`
+    /// (then the caller falls back to Brent's method on the tangent).
+    fn solve_fold_between(&mut self, a: &State, b: &State, after: usize) -> Option<SpecialPoint> {
+        let n = self.n;
+        let theta = a.t[n] / (a.t[n] - b.t[n]);
+        let y0 = &a.y * (1.0 - theta) + &b.y * theta;
+        let t0 = &a.t * (1.0 - theta) + &b.t * theta;
+        let (u0, p0) = self.split(&y0);
+        let borders = initial_borders(self.problem, &u0, p0, t0.as_slice()).ok()?;
+        let opts = FoldOptions {
+            residual_tol: self.params.newton_tol,
+            param_scale: self.params.param_scale,
+            ..FoldOptions::default()
+        };
+        let fold = solve_fold(self.problem, &u0, p0, &borders, &opts).ok()?;
+        // The fold must lie on the stretch between a and b: within the chord's length of
+        // its midpoint in the scaled norm.
+        let mut y = DVector::zeros(n + 1);
+        y.rows_mut(0, n).copy_from_slice(&fold.u);
+        y[n] = fold.p;
+        let mid = (&a.y + &b.y) * 0.5;
+        let chord = &b.y - &a.y;
+        if self.dot(&(&y - &mid), &(&y - &mid)).sqrt() > self.dot(&chord, &chord).sqrt() {
+            return None;
+        }
+        let u = DVector::from_column_slice(&fold.u);
+        let spectrum = self.problem.spectrum(&u, fold.p).ok()?;
+        Some(SpecialPoint {
+            kind: SpecialKind::Fold,
+            p: fold.p,
+            u: fold.u.clone(),
+            spectrum,
+            after,
+            test_value: fold.fold_function,
+            p_uncertainty: fold.history.last().map_or(f64::NAN, |h| h.dp),
+            located_by: LocateMethod::FoldSolver,
+        })
     }
 
     /// Brent's method in the arclength from `a` for a zero of the test function `g`.
@@ -633,6 +679,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             after,
             test_value: value,
             p_uncertainty,
+            located_by: LocateMethod::Brent,
         })
     }
 }

@@ -1,0 +1,382 @@
+//! Folds (limit points) solved for directly: Newton on the minimally augmented system of
+//! any [`ContinuationProblem`] R(u, p) = 0, the formulation of MatCont's LP and LPC curves
+//! and BifurcationKit's `FoldProblemMinimallyAugmented`.
+//!
+//! With A = dR/du (N x N) and borders b, c, the bordered system
+//!
+//! ```text
+//! [ A    b ] [ w ]   [ 0 ]          [ A^T  c ] [ w* ]   [ 0 ]
+//! [ c^T  0 ] [ g ] = [ 1 ]          [ b^T  0 ] [ g  ] = [ 1 ]
+//! ```
+//!
+//! defines the scalar g(u, p), which vanishes exactly where A is singular; w and w* are
+//! then its right and left null vectors. The fold is the solution of the N + 1 equations
+//! R(u, p) = 0, g(u, p) = 0 in the N + 1 unknowns (u, p). The bordered matrix stays
+//! regular at the fold as long as b has a component along w* and c along w; the borders
+//! start as b = dR/dp (which the fold's transversality condition keeps out of the range
+//! of A) and c = the branch tangent, and are replaced by the computed null vectors after
+//! each solve, so a warm start of a nearby fold inherits good ones.
+//!
+//! The Newton matrix needs the gradient of g, g_z = -w*^T (dA/dz) w for z in (u, p). By
+//! the symmetry of second derivatives, the row vector w*^T (dA/dz) w over all z is the
+//! derivative of w*^T [dR/du | dR/dp] in the direction (w, 0), which this module takes by
+//! a central difference of the problem's own Jacobian: two more Jacobian evaluations per
+//! iteration. For shooting that is two more integrations of the variational equations,
+//! which is what "differencing the variational flow" costs; analytic second-order
+//! variational equations would add N^2 (N + 1) components to every integration for the
+//! same row vector. The difference step is `fd_step` in the scaled norm of the problem's
+//! unknowns: the truncation error is O(fd_step^2) and the rounding error O(tol /
+//! fd_step) for an integrator of tolerance tol, so 1e-4 puts both near 1e-7 relative.
+//! An error in the gradient only slows Newton down (to linear convergence with that
+//! rate); it does not move the solution, which R = 0 and g = 0 alone define.
+//!
+//! The same directional derivative gives the curvature of the branch at the fold,
+//! p'' = -w*^T R_uu[w, w] / (w*^T R_p) for the unit null vector w: a fold with p'' > 0 is
+//! a local minimum of p along the branch, one with p'' < 0 a local maximum, and a
+//! nonzero p'' is what makes it a fold (the branch turns there) rather than an inflection.
+
+use super::problem::ContinuationProblem;
+use crate::error::{Error, FoldError, Result};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// Tolerances and limits of the fold solver.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FoldOptions {
+    /// Converged when max |R| is at most this ...
+    pub residual_tol: f64,
+    /// ... and the last Newton update moved p by at most this (absolute) ...
+    pub p_tol: f64,
+    /// ... and every unknown by at most this times its scale.
+    pub u_tol: f64,
+    /// Largest number of Newton iterations.
+    pub max_iter: usize,
+    /// Step of the central difference for the gradient of g, in the scaled norm.
+    pub fd_step: f64,
+    /// An update larger than this in the scaled max-norm of (u, p) (p scaled by
+    /// `param_scale`) is cut to this length: a guard against a wild first step from a
+    /// poor guess.
+    pub max_step: f64,
+    /// The parameter's scale in that norm.
+    pub param_scale: f64,
+}
+
+impl Default for FoldOptions {
+    fn default() -> Self {
+        Self {
+            residual_tol: 1e-10,
+            p_tol: 1e-10,
+            u_tol: 1e-8,
+            max_iter: 12,
+            fd_step: 1e-4,
+            max_step: f64::MAX,
+            param_scale: 1.0,
+        }
+    }
+}
+
+/// The borders of the bordered system (see the module documentation).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FoldBorders {
+    /// The column border b (length N), close to the left null vector.
+    pub b: Vec<f64>,
+    /// The row border c (length N), close to the right null vector.
+    pub c: Vec<f64>,
+}
+
+/// One Newton iteration of the fold solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FoldIteration {
+    /// max |R| at the iterate.
+    pub residual: f64,
+    /// The fold function g at the iterate.
+    pub fold_function: f64,
+    /// |dp| of the update that followed.
+    pub dp: f64,
+    /// Scaled max-norm of the update of u that followed.
+    pub du: f64,
+}
+
+/// A solved fold as plain data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FoldSolution {
+    /// The unknowns at the fold.
+    pub u: Vec<f64>,
+    /// The parameter at the fold.
+    pub p: f64,
+    /// max |R| there.
+    pub residual: f64,
+    /// The fold function g there (zero up to the solver's accuracy).
+    pub fold_function: f64,
+    /// The right null vector of dR/du, of unit scaled norm: the branch tangent there.
+    pub null_vector: Vec<f64>,
+    /// The left null vector, with w*^T dR/dp = 1.
+    pub left_null_vector: Vec<f64>,
+    /// p'' along the branch in the scaled arclength (see the module documentation):
+    /// positive at a local minimum of p, negative at a local maximum. Measured at the
+    /// last iterate before the solution.
+    pub curvature: f64,
+    /// Borders for the next solve of a nearby fold (the null vectors found here).
+    pub borders: FoldBorders,
+    /// Every iteration, for the convergence history.
+    pub history: Vec<FoldIteration>,
+}
+
+impl FoldSolution {
+    /// Newton iterations taken.
+    pub fn iterations(&self) -> usize {
+        self.history.len()
+    }
+}
+
+/// Borders for a first solve: b = dR/dp and c = `tangent` (the u part of the branch
+/// tangent, or any vector close to the null vector), both normalized.
+pub fn initial_borders<P: ContinuationProblem>(
+    problem: &mut P,
+    u: &DVector<f64>,
+    p: f64,
+    tangent: &[f64],
+) -> Result<FoldBorders> {
+    let n = problem.dim();
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, n + 1);
+    problem.residual_jacobian(u, p, &mut r, &mut jac)?;
+    let unit = |v: Vec<f64>| {
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.into_iter().map(|x| x / norm).collect::<Vec<f64>>()
+    };
+    Ok(FoldBorders {
+        b: unit(jac.column(n).iter().copied().collect()),
+        c: unit(tangent[..n].to_vec()),
+    })
+}
+
+/// The bordered solves at one point: (w, w*, g), w with c^T w = 1 and w* with b^T w* = 1.
+fn null_vectors(
+    a: &DMatrix<f64>,
+    borders: &FoldBorders,
+) -> Option<(DVector<f64>, DVector<f64>, f64)> {
+    let n = a.nrows();
+    let mut m = DMatrix::zeros(n + 1, n + 1);
+    m.view_mut((0, 0), (n, n)).copy_from(a);
+    for i in 0..n {
+        m[(i, n)] = borders.b[i];
+        m[(n, i)] = borders.c[i];
+    }
+    let mut e = DVector::zeros(n + 1);
+    e[n] = 1.0;
+    let lu = m.clone().lu();
+    let right = lu.solve(&e)?;
+    let left = m.transpose().lu().solve(&e)?;
+    if !(right.iter().all(|x| x.is_finite()) && left.iter().all(|x| x.is_finite())) {
+        return None;
+    }
+    Some((
+        right.rows(0, n).into_owned(),
+        left.rows(0, n).into_owned(),
+        right[n],
+    ))
+}
+
+/// Solves for the fold of `problem` from the guess (u, p), with `borders` (from
+/// [`initial_borders`] or a previous [`FoldSolution`]). Each iteration costs three
+/// evaluations of the problem's Jacobian (see the module documentation). The problem's
+/// `check_iterate` guards every iterate.
+pub fn solve_fold<P: ContinuationProblem>(
+    problem: &mut P,
+    u: &DVector<f64>,
+    p: f64,
+    borders: &FoldBorders,
+    opts: &FoldOptions,
+) -> Result<FoldSolution> {
+    let n = problem.dim();
+    if u.len() != n || borders.b.len() != n || borders.c.len() != n {
+        return Err(Error::InvalidArgument(format!(
+            "fold solver: {} unknowns and borders of {} and {} for a problem of {n}",
+            u.len(),
+            borders.b.len(),
+            borders.c.len()
+        )));
+    }
+    let scales = problem.scales();
+    let scaled_norm = |v: &DVector<f64>| {
+        v.iter()
+            .zip(scales.iter())
+            .map(|(x, s)| (x / s).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut borders = borders.clone();
+    let (mut u, mut p) = (u.clone(), p);
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, n + 1);
+    let (mut jp, mut jm) = (jac.clone(), jac.clone());
+    let mut rp = r.clone();
+    let mut history: Vec<FoldIteration> = Vec::new();
+    let mut curvature = f64::NAN;
+    let singular = |iteration: usize, p: f64, what: &'static str| {
+        Error::Fold(FoldError::Singular { iteration, p, what })
+    };
+    for iteration in 0..=opts.max_iter {
+        problem
+            .check_iterate(&u, p)
+            .map_err(|rejection| FoldError::IterateRejected {
+                iteration,
+                p,
+                rejection,
+            })?;
+        problem.residual_jacobian(&u, p, &mut r, &mut jac)?;
+        let residual = r.amax();
+        let a = jac.columns(0, n).into_owned();
+        let (w, w_left, g) =
+            null_vectors(&a, &borders).ok_or_else(|| singular(iteration, p, "bordered matrix"))?;
+        if !(residual.is_finite() && g.is_finite()) {
+            return Err(Error::Fold(FoldError::Diverged {
+                iterations: iteration,
+                p,
+                residual,
+                fold_function: g,
+            }));
+        }
+        let converged = history
+            .last()
+            .is_some_and(|h| h.dp <= opts.p_tol && h.du <= opts.u_tol)
+            && residual <= opts.residual_tol;
+        if converged {
+            let w_norm = scaled_norm(&w);
+            let null_vector = &w / w_norm;
+            let rp_dot = w_left.dot(&jac.column(n));
+            let left_null_vector = &w_left / rp_dot;
+            let unit = |v: &DVector<f64>| {
+                let s = v.norm();
+                v.iter().map(|x| x / s).collect::<Vec<f64>>()
+            };
+            return Ok(FoldSolution {
+                u: u.as_slice().to_vec(),
+                p,
+                residual,
+                fold_function: g,
+                borders: FoldBorders {
+                    b: unit(&w_left),
+                    c: unit(&w),
+                },
+                null_vector: null_vector.as_slice().to_vec(),
+                left_null_vector: left_null_vector.as_slice().to_vec(),
+                curvature,
+                history,
+            });
+        }
+        if iteration == opts.max_iter {
+            return Err(Error::Fold(FoldError::Diverged {
+                iterations: iteration,
+                p,
+                residual,
+                fold_function: g,
+            }));
+        }
+        // The gradient of g: -w*^T d/de [dR/du | dR/dp](u + e w, p) by central differences.
+        let w_norm = scaled_norm(&w);
+        let eps = opts.fd_step / w_norm;
+        problem.residual_jacobian(&(&u + &w * eps), p, &mut rp, &mut jp)?;
+        problem.residual_jacobian(&(&u - &w * eps), p, &mut rp, &mut jm)?;
+        let dj = (&jp - &jm) / (2.0 * eps);
+        let grad = -(dj.transpose() * &w_left);
+        // p'' = -w*^T R_uu[w, w] / (w*^T R_p) = (grad_u . w) / (w*^T R_p) for unit w.
+        let rp_dot = w_left.dot(&jac.column(n));
+        curvature = grad.rows(0, n).dot(&w) / (w_norm * w_norm * rp_dot);
+        let mut ext = DMatrix::zeros(n + 1, n + 1);
+        ext.view_mut((0, 0), (n, n + 1)).copy_from(&jac);
+        ext.row_mut(n).copy_from(&grad.transpose());
+        let mut rhs = DVector::zeros(n + 1);
+        rhs.rows_mut(0, n).copy_from(&r);
+        rhs[n] = g;
+        let mut dy = ext
+            .lu()
+            .solve(&rhs)
+            .ok_or_else(|| singular(iteration, p, "extended Newton matrix"))?;
+        let size = dy
+            .iter()
+            .take(n)
+            .zip(scales.iter())
+            .map(|(d, s)| (d / s).abs())
+            .fold((dy[n] / opts.param_scale).abs(), f64::max);
+        if !size.is_finite() {
+            return Err(singular(iteration, p, "extended Newton matrix"));
+        }
+        if size > opts.max_step {
+            dy *= opts.max_step / size;
+        }
+        let du = dy
+            .iter()
+            .take(n)
+            .zip(scales.iter())
+            .map(|(d, s)| (d / s).abs())
+            .fold(0.0, f64::max);
+        history.push(FoldIteration {
+            residual,
+            fold_function: g,
+            dp: dy[n].abs(),
+            du,
+        });
+        u -= dy.rows(0, n);
+        p -= dy[n];
+        // The borders follow the null vectors, so that the bordered matrix stays well
+        // conditioned however far the guess was.
+        let unit = |v: &DVector<f64>| {
+            let s = v.norm();
+            v.iter().map(|x| x / s).collect::<Vec<f64>>()
+        };
+        borders = FoldBorders {
+            b: unit(&w_left),
+            c: unit(&w),
+        };
+    }
+    unreachable!("the loop returns at its last iteration")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::equilibrium::EquilibriumProblem;
+    use crate::system::VectorField;
+
+    /// x' = p + x^2 - x^3 / 3 ... a cubic with two folds of equilibria, at x = 0 (p = 0)
+    /// and x = 2 (p = -4/3): f_x = 2x - x^2 = 0.
+    struct Cubic;
+    impl VectorField for Cubic {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn eval(&self, x: &[f64], p: f64, f: &mut [f64]) {
+            f[0] = p + x[0] * x[0] - x[0].powi(3) / 3.0;
+        }
+        fn jacobian(&self, x: &[f64], _p: f64, j: &mut DMatrix<f64>) {
+            j[(0, 0)] = 2.0 * x[0] - x[0] * x[0];
+        }
+        fn dfdp(&self, _x: &[f64], _p: f64, fp: &mut [f64]) {
+            fp[0] = 1.0;
+        }
+    }
+
+    /// Both folds of equilibria of the cubic from rough guesses, with the curvature's
+    /// sign: p = x^3/3 - x^2 has a local maximum at x = 0 and a minimum at x = 2.
+    #[test]
+    fn folds_of_equilibria_in_closed_form() {
+        let mut prob = EquilibriumProblem { field: Cubic };
+        for (x0, p0, x_fold, p_fold, sign) in [
+            (0.3, 0.1, 0.0, 0.0, -1.0),
+            (1.7, -1.0, 2.0, -4.0 / 3.0, 1.0),
+        ] {
+            let u = DVector::from_vec(vec![x0]);
+            let borders = initial_borders(&mut prob, &u, p0, &[1.0]).unwrap();
+            let s = solve_fold(&mut prob, &u, p0, &borders, &FoldOptions::default()).unwrap();
+            assert!((s.u[0] - x_fold).abs() < 1e-9, "x {}", s.u[0]);
+            assert!((s.p - p_fold).abs() < 1e-12, "p {}", s.p);
+            // p(x) = x^3/3 - x^2 on the branch, so p'' = 2x - 2 at the fold
+            let exact = 2.0 * x_fold - 2.0;
+            assert_eq!(s.curvature.signum(), sign);
+            assert!((s.curvature - exact).abs() < 1e-5, "p'' {}", s.curvature);
+        }
+    }
+}
