@@ -35,6 +35,10 @@ pub struct Args {
     /// Exclude failed points instead of stopping.
     #[arg(long = "allow-failures")]
     allow_failures: bool,
+    /// Trace every point's branch from its Hopf point instead of starting v_NL from the
+    /// neighbouring point's folds (minutes instead of seconds; the results agree to 1e-8 m/s).
+    #[arg(long)]
+    cold: bool,
     #[command(flatten)]
     params: ParamArgs,
 }
@@ -61,6 +65,7 @@ pub fn run(args: Args) -> Result<()> {
         qmc_samples: args.qmc_samples,
         seed: args.seed,
         allow_failures: args.allow_failures,
+        warm_start: !args.cold,
         ..Table1Options::default()
     };
     let start = std::time::Instant::now();

@@ -114,6 +114,10 @@ pub struct StudyArgs {
     /// Exclude points whose analysis fails (reported in the output) instead of stopping.
     #[arg(long = "allow-failures")]
     allow_failures: bool,
+    /// Trace every point's branch from its Hopf point instead of starting v_NL from the
+    /// neighbouring point's folds (slower; the results agree to 1e-8 m/s).
+    #[arg(long)]
+    cold: bool,
     #[command(flatten)]
     params: ParamArgs,
 }
@@ -213,6 +217,7 @@ impl StudyArgs {
             seed: self.seed,
             scrambles: self.scrambles,
             allow_failures: self.allow_failures,
+            warm_start: !self.cold,
             ..StudyOptions::default()
         };
         // The domain checks the sizes; its message names the flag here.

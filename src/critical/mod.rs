@@ -11,6 +11,7 @@ pub mod linear;
 pub mod nonlinear;
 pub mod options;
 pub mod verify;
+pub mod warm;
 
 pub use branch::{
     BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem,

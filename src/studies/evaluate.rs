@@ -2,8 +2,7 @@
 //! failures recorded with their kind.
 
 use super::plan::{StudyPlan, plan_digest};
-use super::quantity::{CriticalSpeeds, critical_speeds};
-use crate::critical::CriticalError;
+use super::quantity::{CriticalSpeeds, NodeState, SpeedPath, chained_speeds};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -13,7 +12,7 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-use uq::engine::{Checkpoint, Failure, evaluate};
+use uq::engine::{Checkpoint, Failure, default_chains, evaluate_chained};
 
 /// A point's index with its critical speeds (None where the analysis failed).
 pub type IndexedValue = (usize, Option<CriticalSpeeds>);
@@ -32,38 +31,6 @@ pub struct NodeFailure {
     pub kind: String,
     /// Why it failed.
     pub reason: String,
-}
-
-/// A bad input point (a parameter outside its domain at these coordinates).
-#[derive(Debug)]
-struct InputPoint(String);
-impl std::fmt::Display for InputPoint {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-/// The error of one node: a bad input point or a critical-speed failure.
-#[derive(Debug)]
-enum NodeErr {
-    Input(InputPoint),
-    Critical(CriticalError),
-}
-impl std::fmt::Display for NodeErr {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            NodeErr::Input(e) => e.fmt(f),
-            NodeErr::Critical(e) => e.fmt(f),
-        }
-    }
-}
-impl uq::engine::NodeError for NodeErr {
-    fn kind(&self) -> String {
-        match self {
-            NodeErr::Input(_) => "input".into(),
-            NodeErr::Critical(e) => e.kind().into(),
-        }
-    }
 }
 
 /// The progress of an evaluation, as the engine's observer: a bar (indicatif) on a
@@ -149,13 +116,16 @@ pub fn evaluate_subset(
         .progress_chars("=> "),
     );
     bar.set_message(label.to_string());
-    let f = |z: &[f64]| -> std::result::Result<Vec<f64>, NodeErr> {
-        let p = inputs
-            .params_at(&plan.base, z)
-            .map_err(|e| NodeErr::Input(InputPoint(e)))?;
-        let o = &plan.options;
-        let v = critical_speeds(&p, &o.critical, &o.branch, &o.retry).map_err(NodeErr::Critical)?;
-        Ok(vec![v.v_linear, v.v_nonlinear])
+    let o = &plan.options;
+    let params_at = |z: &[f64]| inputs.params_at(&plan.base, z);
+    // The engine carries (v_L, v_NL, path code) per point.
+    let f = |z: &[f64], prev: Option<&NodeState>| {
+        let prev = prev.filter(|_| o.warm_start);
+        let (r, state) = chained_speeds(z, prev, &params_at, &o.critical, &o.branch, &o.retry);
+        (
+            r.map(|v| vec![v.v_linear, v.v_nonlinear, v.path.code()]),
+            state,
+        )
     };
     let progress = Progress {
         terminal: std::io::stderr().is_terminal(),
@@ -165,7 +135,37 @@ pub fn evaluate_subset(
         done: AtomicUsize::new(0),
         last: Mutex::new((Instant::now(), 0)),
     };
-    let results = evaluate(&plan.points, indices, 2, f, store.as_ref(), &progress)?;
+    // The plan's chains (they depend on the points alone), restricted to `indices`.
+    let wanted: std::collections::HashSet<usize> = indices.iter().copied().collect();
+    let chains: Vec<Vec<usize>> = default_chains(&plan.points)
+        .into_iter()
+        .map(|c| {
+            c.into_iter()
+                .filter(|i| wanted.contains(i))
+                .collect::<Vec<_>>()
+        })
+        .filter(|c| !c.is_empty())
+        .collect();
+    // Every chain starts from the folds at the centre of the inputs (z = 0), computed
+    // once, cold; without them (a failure there) the chains start cold.
+    let centre = vec![0.0; inputs.dim()];
+    let root = if o.warm_start {
+        chained_speeds(&centre, None, &params_at, &o.critical, &o.branch, &o.retry).1
+    } else {
+        None
+    };
+    let mut results = evaluate_chained(
+        &plan.points,
+        &chains,
+        3,
+        f,
+        root.as_ref(),
+        store.as_ref(),
+        &progress,
+    )?;
+    let position: BTreeMap<usize, usize> =
+        indices.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+    results.sort_by_key(|(i, _)| position[i]);
     let mut values = Vec::with_capacity(indices.len());
     let mut failures = Vec::new();
     for (index, r) in results {
@@ -175,6 +175,7 @@ pub fn evaluate_subset(
                 Some(CriticalSpeeds {
                     v_linear: v[0],
                     v_nonlinear: v[1],
+                    path: SpeedPath::from_code(v.get(2).copied().unwrap_or(0.0)),
                 }),
             )),
             Err(Failure { kind, reason }) => {

@@ -34,6 +34,14 @@ pub struct StudyOptions {
     /// How a failed point is retried.
     #[serde(default)]
     pub retry: RetryPolicy,
+    /// Start each point's v_NL from its neighbour's folds (see
+    /// `crate::critical::warm`); false traces every branch from its Hopf point.
+    #[serde(default = "yes")]
+    pub warm_start: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for StudyOptions {
@@ -48,6 +56,7 @@ impl Default for StudyOptions {
             branch: BranchOptions::fold_search(),
             critical: CriticalOptions::default(),
             retry: RetryPolicy::default(),
+            warm_start: true,
         }
     }
 }

@@ -1,12 +1,49 @@
 //! The critical-speed quantity of the studies: v_L and v_NL at one input point, with the
-//! accuracy checks and the retry policy, as the `uq` engine evaluates it.
+//! accuracy checks and the retry policy, as the `uq` engine evaluates it: cold (the whole
+//! branch traced from the Hopf point) or warm (the neighbour's folds solved for at the new
+//! point, see `crate::critical::warm`), falling back to cold when a warm result cannot be
+//! certified.
 
+use crate::critical::warm::{FoldSeed, WarmOptions, seed_from_branch, warm_nonlinear};
 use crate::critical::{
-    BranchOptions, CriticalError, CriticalOptions, CriticalResult,
-    critical_speeds as analyze_speeds,
+    BranchOptions, CriticalAnalysis, CriticalError, CriticalOptions, CriticalResult, LinearOutcome,
+    analyze, linear_outcome,
 };
 use crate::model::BogieParams;
 use serde::{Deserialize, Serialize};
+
+/// How a point's v_NL was computed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedPath {
+    /// The branch traced from the Hopf point (a chain's first point, or no usable seed).
+    #[default]
+    Cold,
+    /// The neighbour's folds solved for here, and certified.
+    Warm,
+    /// A warm start was refused (its reason is in the checkpoint's node state) and the
+    /// branch was traced.
+    Fallback,
+}
+
+impl SpeedPath {
+    /// The code the engine carries as the third output.
+    pub fn code(self) -> f64 {
+        match self {
+            SpeedPath::Cold => 0.0,
+            SpeedPath::Warm => 1.0,
+            SpeedPath::Fallback => 2.0,
+        }
+    }
+    /// The path of a code (anything unknown reads as cold).
+    pub fn from_code(c: f64) -> Self {
+        match c as i64 {
+            1 => SpeedPath::Warm,
+            2 => SpeedPath::Fallback,
+            _ => SpeedPath::Cold,
+        }
+    }
+}
 
 /// The critical speeds at one input point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -15,6 +52,23 @@ pub struct CriticalSpeeds {
     pub v_linear: f64,
     /// Nonlinear critical speed [m/s].
     pub v_nonlinear: f64,
+    /// How v_NL was computed.
+    #[serde(default)]
+    pub path: SpeedPath,
+}
+
+/// What one point of a chain hands to the next: its coordinates and its folds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeState {
+    /// The point's standard normal coordinates.
+    pub z: Vec<f64>,
+    /// How it was computed.
+    pub path: SpeedPath,
+    /// Why a warm start was refused there (with [`SpeedPath::Fallback`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refusal: Option<String>,
+    /// Its folds (None when v_NL is not a fold a warm start can follow).
+    pub seed: Option<FoldSeed>,
 }
 
 /// The largest |mu_trivial - 1| accepted from the Hopf point to the orbit that defines
@@ -65,8 +119,25 @@ pub fn critical_speeds(
     opts: &BranchOptions,
     retry: &RetryPolicy,
 ) -> CriticalResult<CriticalSpeeds> {
+    cold_speeds(params, copts, opts, retry).map(|(v, _)| v)
+}
+
+/// [`critical_speeds`] with the seed of the folds for a warm start of a neighbour.
+pub fn cold_speeds(
+    params: &BogieParams,
+    copts: &CriticalOptions,
+    opts: &BranchOptions,
+    retry: &RetryPolicy,
+) -> CriticalResult<(CriticalSpeeds, Option<FoldSeed>)> {
     let checked = |o: &BranchOptions| {
-        let (lin, nl) = analyze_speeds(params, copts, o)?;
+        let (lin, nl, branch) = match analyze(params, copts, o, None, &mut |_, _| {})? {
+            CriticalAnalysis::NoHopf(n) => return Err(CriticalError::NoHopf { reason: n.reason }),
+            CriticalAnalysis::Found {
+                linear,
+                nonlinear,
+                branch,
+            } => (linear, nonlinear, branch),
+        };
         if nl.trivial_multiplier_distance_to_v_nl > TRIVIAL_MULTIPLIER_TOL {
             return Err(CriticalError::Inaccurate {
                 where_: "between the Hopf point and v_NL",
@@ -81,9 +152,10 @@ pub fn critical_speeds(
                 tolerance: BRANCH_TRIVIAL_MULTIPLIER_TOL,
             });
         }
-        Ok((lin, nl))
+        let seed = seed_from_branch(params, o, &branch, &nl);
+        Ok((lin, nl, seed))
     };
-    let (lin, nl) = match checked(opts) {
+    let (lin, nl, seed) = match checked(opts) {
         Ok(r) => r,
         Err(first) if first.retryable() && retry.enabled => {
             let mut fine = opts.clone();
@@ -100,10 +172,127 @@ pub fn critical_speeds(
         }
         Err(first) => return Err(first),
     };
-    Ok(CriticalSpeeds {
-        v_linear: lin.v_linear,
-        v_nonlinear: nl.v_nonlinear,
-    })
+    Ok((
+        CriticalSpeeds {
+            v_linear: lin.v_linear,
+            v_nonlinear: nl.v_nonlinear,
+            path: SpeedPath::Cold,
+        },
+        seed,
+    ))
+}
+
+/// The critical speeds at the point `z` of a chain whose previous point left `prev`:
+/// warm from its folds when it has them, cold otherwise or when the warm result is
+/// refused. `params_at` maps coordinates to parameters (the straight line between two
+/// points in z is the line between their parameters for the affine inputs of the
+/// studies). Returns the speeds and the state for the next point.
+pub fn chained_speeds(
+    z: &[f64],
+    prev: Option<&NodeState>,
+    params_at: &dyn Fn(&[f64]) -> Result<BogieParams, String>,
+    copts: &CriticalOptions,
+    opts: &BranchOptions,
+    retry: &RetryPolicy,
+) -> (Result<CriticalSpeeds, ChainError>, Option<NodeState>) {
+    let params = match params_at(z) {
+        Ok(p) => p,
+        Err(e) => return (Err(ChainError::Input(e)), None),
+    };
+    let mut refusal = None;
+    if let Some((seed, z0)) = prev.and_then(|s| s.seed.as_ref().map(|seed| (seed, &s.z))) {
+        match warm(&params, z, z0, seed, params_at, copts, opts) {
+            Ok((speeds, next)) => {
+                let state = NodeState {
+                    z: z.to_vec(),
+                    path: SpeedPath::Warm,
+                    refusal: None,
+                    seed: Some(next),
+                };
+                return (Ok(speeds), Some(state));
+            }
+            Err(e) => refusal = Some(e.to_string()),
+        }
+    }
+    let path = if refusal.is_some() {
+        SpeedPath::Fallback
+    } else {
+        SpeedPath::Cold
+    };
+    match cold_speeds(&params, copts, opts, retry) {
+        Ok((speeds, seed)) => (
+            Ok(CriticalSpeeds { path, ..speeds }),
+            Some(NodeState {
+                z: z.to_vec(),
+                path,
+                refusal,
+                seed,
+            }),
+        ),
+        Err(e) => (Err(ChainError::Critical(e)), None),
+    }
+}
+
+/// The warm path of [`chained_speeds`].
+fn warm(
+    params: &BogieParams,
+    z: &[f64],
+    z0: &[f64],
+    seed: &FoldSeed,
+    params_at: &dyn Fn(&[f64]) -> Result<BogieParams, String>,
+    copts: &CriticalOptions,
+    opts: &BranchOptions,
+) -> CriticalResult<(CriticalSpeeds, FoldSeed)> {
+    let lin = match linear_outcome(params, copts)? {
+        LinearOutcome::Hopf(l) => l,
+        LinearOutcome::None(n) => return Err(CriticalError::NoHopf { reason: n.reason }),
+    };
+    let path = |s: f64| {
+        let zs: Vec<f64> = z0.iter().zip(z).map(|(a, b)| a + s * (b - a)).collect();
+        params_at(&zs)
+    };
+    let (v_nl, next, _) = warm_nonlinear(seed, &path, &lin, opts, &WarmOptions::default())?;
+    if v_nl < copts.v_min {
+        return Err(CriticalError::Uncertified(format!(
+            "warm start refused: the fold at {v_nl} m/s lies below the window's {} m/s",
+            copts.v_min
+        )));
+    }
+    Ok((
+        CriticalSpeeds {
+            v_linear: lin.v_linear,
+            v_nonlinear: v_nl,
+            path: SpeedPath::Warm,
+        },
+        next,
+    ))
+}
+
+/// Why a point of a chain has no critical speeds.
+#[derive(Debug)]
+pub enum ChainError {
+    /// The coordinates give no valid parameter set.
+    Input(String),
+    /// The (cold) analysis failed.
+    Critical(CriticalError),
+}
+
+impl std::fmt::Display for ChainError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ChainError::Input(e) => f.write_str(e),
+            ChainError::Critical(e) => e.fmt(f),
+        }
+    }
+}
+
+impl uq::engine::NodeError for ChainError {
+    fn kind(&self) -> String {
+        match self {
+            ChainError::Input(_) => "input".into(),
+            ChainError::Critical(e) => e.kind().into(),
+        }
+    }
 }
 
 impl uq::engine::NodeError for CriticalError {

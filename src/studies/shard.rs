@@ -1,4 +1,5 @@
-//! Sharded evaluation of a study for clusters: a plan is split round-robin into N shards,
+//! Sharded evaluation of a study for clusters: a plan's chains of neighbouring points
+//! (`uq::engine::chains`) are split round-robin into N shards,
 //! each evaluated by an independent process into a part file; merging the parts gives the
 //! same result as one run (every value and key, except the wall time, which is the sum of
 //! the parts').
@@ -11,7 +12,7 @@ use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
-pub use uq::engine::{parse_shard, shard_indices};
+pub use uq::engine::{default_chains, parse_shard, shard_chains};
 
 /// The values of one shard, with the plan they belong to.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -40,7 +41,7 @@ pub fn eval_shard(
     checkpoint: Option<&Path>,
 ) -> Result<ShardPart> {
     let start = Instant::now();
-    let indices = shard_indices(plan.points.len(), shard, shards);
+    let indices = shard_chains(&default_chains(&plan.points), shard, shards).concat();
     let label = format!("shard {shard}/{shards}");
     let (values, failures) = evaluate_subset(plan, &indices, &label, checkpoint)?;
     Ok(ShardPart {

@@ -4,7 +4,7 @@
 use super::evaluate::{NodeFailure, evaluate_subset};
 use super::inputs::RandomInputs;
 pub use super::plan::{Method, StudyError, StudyOptions, StudyPlan, plan_study};
-use super::quantity::CriticalSpeeds;
+use super::quantity::{CriticalSpeeds, SpeedPath};
 use crate::model::BogieParams;
 use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
@@ -51,6 +51,11 @@ pub struct NodeRecord {
     pub v_linear: Option<f64>,
     /// v_NL [m/s] (None if the point failed).
     pub v_nonlinear: Option<f64>,
+    /// How v_NL was computed: "cold" (the branch traced from the Hopf point), "warm"
+    /// (the neighbour's folds solved for here) or "fallback" (a warm start refused,
+    /// then traced). None if the point failed.
+    #[serde(default)]
+    pub path: Option<SpeedPath>,
 }
 
 /// The outcome of a study.
@@ -155,6 +160,7 @@ fn records(
             weight,
             v_linear: v.map(|v| v.v_linear),
             v_nonlinear: v.map(|v| v.v_nonlinear),
+            path: v.map(|v| v.path),
         })
         .collect()
 }

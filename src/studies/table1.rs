@@ -58,6 +58,8 @@ pub struct Table1Options {
     pub mc_samples_3d: usize,
     /// QMC samples (the paper: 250).
     pub qmc_samples: usize,
+    /// Start each point's v_NL from its neighbour's folds (`StudyOptions::warm_start`).
+    pub warm_start: bool,
     /// Target relative change of the variance of v_NL between SCM orders.
     pub scm_tolerance: f64,
     /// Largest SCM order per dimension count (index d - 1).
@@ -78,6 +80,7 @@ impl Default for Table1Options {
             scm_max_order: [6, 5, 4],
             seed: 1,
             allow_failures: false,
+            warm_start: true,
         }
     }
 }
@@ -90,6 +93,7 @@ pub fn converged_scm(
     tol: f64,
     max_order: usize,
     allow_failures: bool,
+    warm_start: bool,
 ) -> Result<(StudyResult, ScmConvergence)> {
     let run = |order| {
         run_study(
@@ -99,6 +103,7 @@ pub fn converged_scm(
                 method: Method::Scm,
                 order,
                 allow_failures,
+                warm_start,
                 ..StudyOptions::default()
             },
         )
@@ -146,6 +151,7 @@ pub fn table1(
         let common = StudyOptions {
             allow_failures: opts.allow_failures,
             seed: opts.seed,
+            warm_start: opts.warm_start,
             ..StudyOptions::default()
         };
         let mc = run_study(
@@ -173,6 +179,7 @@ pub fn table1(
             opts.scm_tolerance,
             max_order,
             opts.allow_failures,
+            opts.warm_start,
         )?;
         rows.push(Table1Row {
             params: names.iter().map(|s| s.to_string()).collect(),

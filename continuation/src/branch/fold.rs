@@ -46,9 +46,11 @@ use serde::{Deserialize, Serialize};
 pub struct FoldOptions {
     /// Converged when max |R| is at most this ...
     pub residual_tol: f64,
-    /// ... and the last Newton update moved p by at most this (absolute) ...
+    /// ... and the error of p left after the last Newton update is at most this
+    /// (absolute; estimated as the update times the contraction rate of the last two
+    /// updates, at most 1) ...
     pub p_tol: f64,
-    /// ... and every unknown by at most this times its scale.
+    /// ... and likewise for every unknown, relative to its scale.
     pub u_tol: f64,
     /// Largest number of Newton iterations.
     pub max_iter: usize,
@@ -239,10 +241,22 @@ pub fn solve_fold<P: ContinuationProblem>(
                 fold_function: g,
             }));
         }
-        let converged = history
-            .last()
-            .is_some_and(|h| h.dp <= opts.p_tol && h.du <= opts.u_tol)
-            && residual <= opts.residual_tol;
+        // The error left after the last update: the update itself, times the
+        // contraction the last two updates showed (Newton's error estimate; at most 1).
+        let remaining = |k: usize| {
+            let h = &history[k];
+            let rate = if k > 0 {
+                let g = &history[k - 1];
+                (h.dp.max(h.du) / g.dp.max(g.du)).min(1.0)
+            } else {
+                1.0
+            };
+            (h.dp * rate, h.du * rate)
+        };
+        let converged = !history.is_empty() && {
+            let (dp, du) = remaining(history.len() - 1);
+            dp <= opts.p_tol && du <= opts.u_tol && residual <= opts.residual_tol
+        };
         if converged {
             let w_norm = scaled_norm(&w);
             let null_vector = &w / w_norm;

@@ -74,6 +74,9 @@ struct NodeFile {
     index: usize,
     z: Vec<f64>,
     values: Vec<f64>,
+    /// What a chained evaluation hands to the next node (see `evaluate_chained`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    state: Option<serde_json::Value>,
 }
 
 impl Checkpoint {
@@ -113,17 +116,38 @@ impl Checkpoint {
     /// The recorded values of node `index`, if there are some for exactly these
     /// coordinates.
     pub fn load(&self, index: usize, z: &[f64]) -> Option<Vec<f64>> {
+        self.load_with_state(index, z).map(|(v, _)| v)
+    }
+
+    /// The values and the state stored for node `index` at coordinates `z`.
+    pub fn load_with_state(
+        &self,
+        index: usize,
+        z: &[f64],
+    ) -> Option<(Vec<f64>, Option<serde_json::Value>)> {
         let text = fs::read_to_string(self.path(index)).ok()?;
         let node: NodeFile = serde_json::from_str(&text).ok()?;
-        (node.index == index && node.z == z).then_some(node.values)
+        (node.index == index && node.z == z).then_some((node.values, node.state))
     }
 
     /// Records the values of node `index`.
     pub fn store(&self, index: usize, z: &[f64], values: &[f64]) -> Result<(), CheckpointError> {
+        self.store_with_state(index, z, values, None)
+    }
+
+    /// Records node `index` with the state a chained evaluation passes on.
+    pub fn store_with_state(
+        &self,
+        index: usize,
+        z: &[f64],
+        values: &[f64],
+        state: Option<serde_json::Value>,
+    ) -> Result<(), CheckpointError> {
         let node = NodeFile {
             index,
             z: z.to_vec(),
             values: values.to_vec(),
+            state,
         };
         let path = self.path(index);
         let text = serde_json::to_string(&node).expect("node files serialize");

@@ -94,6 +94,86 @@ where
     results.into_iter().collect()
 }
 
+/// A node read from a checkpoint: its values and the state stored with it.
+type Stored = (Vec<f64>, Option<serde_json::Value>);
+
+/// Evaluates `f` along `chains` (lists of indices into `points`, e.g. from
+/// [`super::chains::default_chains`]): the chains in parallel, each in order, where `f`
+/// gets a node's coordinates and the state its predecessor in the chain left (None at a
+/// chain's first node, or `initial` when given: e.g. the state at the centre of the
+/// nodes, computed once) and returns the outputs and the state for the next node. A node
+/// read from the checkpoint hands on the state stored with it, so a resumed run computes
+/// every node from the same predecessor state as a run in one go. Results come back in
+/// the order of the chains' concatenation.
+pub fn evaluate_chained<F, E, S>(
+    points: &[Vec<f64>],
+    chains: &[Vec<usize>],
+    outputs: usize,
+    f: F,
+    initial: Option<&S>,
+    checkpoint: Option<&Checkpoint>,
+    observer: &dyn Observer,
+) -> Result<Vec<NodeResult>, CheckpointError>
+where
+    F: Fn(&[f64], Option<&S>) -> (Result<Vec<f64>, E>, Option<S>) + Sync,
+    E: NodeError,
+    S: Serialize + serde::de::DeserializeOwned + Send + Sync + Clone,
+{
+    let total = chains.iter().map(Vec::len).sum();
+    let reused: Vec<Vec<Option<Stored>>> = chains
+        .iter()
+        .map(|c| {
+            c.iter()
+                .map(|&i| checkpoint.and_then(|ck| ck.load_with_state(i, &points[i])))
+                .collect()
+        })
+        .collect();
+    observer.started(total, reused.iter().flatten().flatten().count());
+    let per_chain: Vec<Result<Vec<NodeResult>, CheckpointError>> = chains
+        .par_iter()
+        .zip(reused)
+        .map(|(chain, old)| {
+            let mut state: Option<S> = initial.cloned();
+            let mut out = Vec::with_capacity(chain.len());
+            for (&i, old) in chain.iter().zip(old) {
+                if let Some((v, s)) = old {
+                    state = s.and_then(|s| serde_json::from_value(s).ok());
+                    observer.node_done(i);
+                    out.push((i, Ok(v)));
+                    continue;
+                }
+                let z = &points[i];
+                let (r, next) = f(z, state.as_ref());
+                let r = match r {
+                    Ok(v) if v.len() == outputs => Ok(v),
+                    Ok(v) => Err(Failure {
+                        kind: "outputs".into(),
+                        reason: format!("{} outputs, expected {outputs}", v.len()),
+                    }),
+                    Err(e) => Err(Failure {
+                        kind: e.kind(),
+                        reason: e.to_string(),
+                    }),
+                };
+                if let (Ok(v), Some(c)) = (&r, checkpoint) {
+                    let stored = next.as_ref().and_then(|s| serde_json::to_value(s).ok());
+                    c.store_with_state(i, z, v, stored)?;
+                }
+                state = next;
+                observer.node_done(i);
+                out.push((i, r));
+            }
+            Ok(out)
+        })
+        .collect();
+    observer.finished();
+    let mut all = Vec::with_capacity(total);
+    for c in per_chain {
+        all.extend(c?);
+    }
+    Ok(all)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,6 +231,38 @@ mod tests {
         assert_eq!(again[3], (4, Ok(vec![16.0, -4.0])));
         assert_eq!(obs.1.load(Ordering::SeqCst), 2, "nodes 0 and 4 reused");
         assert_eq!(computed.load(Ordering::SeqCst), 2, "nodes 1 and 2 computed");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A chained evaluation hands each node its predecessor's state; a run resumed from
+    /// a checkpoint of some of the nodes gives exactly the values of a run in one go.
+    #[test]
+    fn chained_state_survives_a_resume() {
+        let points: Vec<Vec<f64>> = (0..7).map(|i| vec![i as f64]).collect();
+        let chains = vec![vec![0, 1, 2, 3], vec![6, 5, 4]];
+        // value: z + the number of predecessors seen along the chain
+        let f = |z: &[f64], prev: Option<&usize>| -> (Result<Vec<f64>, Odd>, Option<usize>) {
+            let k = prev.map_or(0, |k| k + 1);
+            (Ok(vec![z[0] + 10.0 * k as f64]), Some(k))
+        };
+        let once = evaluate_chained(&points, &chains, 1, f, None, None, &Silent).unwrap();
+        let by_index = |r: &[NodeResult]| {
+            let mut v: Vec<(usize, f64)> = r
+                .iter()
+                .map(|(i, x)| (*i, x.as_ref().unwrap()[0]))
+                .collect();
+            v.sort_by_key(|x| x.0);
+            v
+        };
+        assert_eq!(by_index(&once)[3], (3, 33.0));
+        assert_eq!(by_index(&once)[4], (4, 24.0));
+        let dir = std::env::temp_dir().join(format!("uq-chain-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let ck = Checkpoint::open(&dir, "d", "{}").unwrap();
+        let part = vec![vec![0, 1], vec![6]];
+        evaluate_chained(&points, &part, 1, f, None, Some(&ck), &Silent).unwrap();
+        let resumed = evaluate_chained(&points, &chains, 1, f, None, Some(&ck), &Silent).unwrap();
+        assert_eq!(by_index(&resumed), by_index(&once));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

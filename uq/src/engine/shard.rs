@@ -1,12 +1,19 @@
-//! Sharded evaluation for clusters: a plan's nodes split round-robin into N shards, each
+//! Sharded evaluation for clusters: a plan's chains of nodes split round-robin into N shards, each
 //! evaluated by an independent process; merging checks that every part belongs to the
 //! same plan (digest), every shard is there exactly once and every node is covered once.
 
 use thiserror::Error;
 
-/// The node indices of shard `shard` (from 1) of `shards`: every shards-th node.
-pub fn shard_indices(points: usize, shard: usize, shards: usize) -> Vec<usize> {
-    (shard - 1..points).step_by(shards).collect()
+/// The chains of shard `shard` (from 1) of `shards`: every shards-th chain of `chains`
+/// (see [`super::chains`]), so that a node sees the same predecessor in a shard as in a
+/// run of the whole plan.
+pub fn shard_chains(chains: &[Vec<usize>], shard: usize, shards: usize) -> Vec<Vec<usize>> {
+    chains
+        .iter()
+        .skip(shard - 1)
+        .step_by(shards)
+        .cloned()
+        .collect()
 }
 
 /// Parses `I/N` with 1 <= I <= N.
@@ -126,6 +133,11 @@ mod tests {
 
     #[test]
     fn shards_cover_every_point_once_and_merge_back() {
+        // the chains of `count` scattered points on a line
+        let shard_indices = |count: usize, i: usize, n: usize| {
+            let points: Vec<Vec<f64>> = (0..count).map(|k| vec![(k as f64 * 0.7).sin()]).collect();
+            shard_chains(&super::super::chains::chains(&points, 4, 10.0), i, n).concat()
+        };
         for n in 1..=5 {
             let mut all: Vec<usize> = (1..=n).flat_map(|i| shard_indices(23, i, n)).collect();
             all.sort();

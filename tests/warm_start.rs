@@ -1,0 +1,151 @@
+//! Warm-started v_NL: the folds of a neighbour's branch solved for directly at new
+//! parameters agree with the cold trace from the Hopf point to 1e-8 m/s, and a warm start
+//! is refused (so the caller traces the branch) where it cannot be certified.
+
+use bifur::critical::warm::{WarmOptions, seed_from_branch, warm_nonlinear};
+use bifur::critical::{
+    BranchOptions, CriticalAnalysis, CriticalOptions, HuntingBranch, LinearCritical,
+    NonlinearCritical, analyze,
+};
+use bifur::model::BogieParams;
+use bifur::studies::inputs::{Preset, RandomInputs};
+use bifur::studies::quantity::SpeedPath;
+use bifur::studies::study::{Method, StudyOptions, run_study};
+
+fn cold(p: &BogieParams) -> (LinearCritical, NonlinearCritical, HuntingBranch) {
+    let a = analyze(
+        p,
+        &CriticalOptions::default(),
+        &BranchOptions::fold_search(),
+        None,
+        &mut |_, _| {},
+    );
+    match a.unwrap() {
+        CriticalAnalysis::Found {
+            linear,
+            nonlinear,
+            branch,
+        } => (linear, nonlinear, *branch),
+        CriticalAnalysis::NoHopf(n) => panic!("no Hopf point: {}", n.reason),
+    }
+}
+
+fn scaled(base: &BogieParams, name: &str, factor: f64) -> BogieParams {
+    let mut p = base.clone();
+    p.set(name, base.get(name).unwrap() * factor).unwrap();
+    p
+}
+
+/// k6 5 % up (and 20 % down) from the printed bogie: warm equals cold to 1e-8 m/s, from
+/// a direct solve (one path step) 5 % away.
+#[test]
+fn warm_equals_cold_away_in_k6() {
+    let base = BogieParams::default();
+    let opts = BranchOptions::fold_search();
+    let (_, nl0, br0) = cold(&base);
+    let seed = seed_from_branch(&base, &opts, &br0, &nl0).expect("a fold seed");
+    assert_eq!(seed.folds.len(), 1);
+    assert!(
+        seed.folds[0].curvature > 0.0,
+        "a minimum of v on the branch"
+    );
+    for factor in [1.05, 0.8] {
+        let target = scaled(&base, "k6", factor);
+        let (lin1, nl1, _) = cold(&target);
+        let path = |s: f64| Ok(scaled(&base, "k6", 1.0 + (factor - 1.0) * s));
+        let (v, next, report) =
+            warm_nonlinear(&seed, &path, &lin1, &opts, &WarmOptions::default()).unwrap();
+        eprintln!(
+            "k6 x {factor}: cold {:.12}, warm {v:.12}, {report:?}",
+            nl1.v_nonlinear
+        );
+        assert!(
+            (v - nl1.v_nonlinear).abs() < 1e-8,
+            "warm {v} cold {}",
+            nl1.v_nonlinear
+        );
+        // the certified fold: two multipliers at +1, their mean at +1 to 1e-6
+        let [mean, second] = next.folds[0].unit_distances;
+        assert!(mean < 1e-6 && second < 1e-3, "{mean:e} {second:e}");
+        if factor == 1.05 {
+            assert_eq!(report.path_steps, 1);
+        }
+    }
+}
+
+/// Case 0 of the wide box (folds at 67.303, 78.637 and 61.188 m/s; v_NL the third): a
+/// seed that names the first fold as v_NL is refused, because the warm solve finds the
+/// third fold lower; the right seed is accepted with the cold v_NL. This is the check
+/// that catches a fold crossing below the neighbour's along the path.
+#[test]
+fn a_lower_fold_than_the_neighbours_is_caught() {
+    let mut p = BogieParams::default();
+    for (n, v) in [
+        ("m", 4490.73),
+        ("I", 6898.42),
+        ("k4", 471097.0),
+        ("k6", 2.85757e6),
+        ("D2", 43083.5),
+        ("muN", 9993.71),
+        ("Gpiab", 1.0297e7),
+        ("lambda", 0.0444212),
+        ("a", 0.387237),
+    ] {
+        p.set(n, v).unwrap();
+    }
+    let opts = BranchOptions::fold_search();
+    let (lin, nl, br) = cold(&p);
+    let seed = seed_from_branch(&p, &opts, &br, &nl).expect("a fold seed");
+    assert_eq!(seed.folds.len(), 3);
+    assert_eq!(seed.v_nl_fold, 2);
+    let near = scaled(&p, "k6", 1.01);
+    let (lin_near, nl_near, _) = cold(&near);
+    let path = |s: f64| Ok(scaled(&p, "k6", 1.0 + 0.01 * s));
+    let (v, _, _) =
+        warm_nonlinear(&seed, &path, &lin_near, &opts, &WarmOptions::default()).unwrap();
+    assert!(
+        (v - nl_near.v_nonlinear).abs() < 1e-8,
+        "{v} vs {}",
+        nl_near.v_nonlinear
+    );
+    let mut wrong = seed.clone();
+    wrong.v_nl_fold = 0;
+    let err = warm_nonlinear(&wrong, &path, &lin_near, &opts, &WarmOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("lowest stable fold"), "{err}");
+    let _ = lin;
+}
+
+/// Every node of an SCM order-4 study in k6, k4, D2 (125 nodes): warm and cold agree to
+/// 1e-8 m/s in v_NL and exactly in v_L, and most nodes took the warm path.
+#[test]
+fn scm_order_4_warm_and_cold_agree_at_every_node() {
+    let inputs = RandomInputs::preset(&["k6", "k4", "D2"], Preset::IndependentSides).unwrap();
+    let base = BogieParams::default();
+    let run = |warm_start| {
+        let opts = StudyOptions {
+            method: Method::Scm,
+            order: 4,
+            warm_start,
+            ..StudyOptions::default()
+        };
+        run_study(&inputs, &base, &opts).unwrap()
+    };
+    let (warm, cold) = (run(true), run(false));
+    let mut worst: f64 = 0.0;
+    for (w, c) in warm.nodes.iter().zip(&cold.nodes) {
+        assert_eq!(w.z, c.z);
+        assert_eq!(w.v_linear, c.v_linear);
+        worst = worst.max((w.v_nonlinear.unwrap() - c.v_nonlinear.unwrap()).abs());
+        assert_eq!(c.path, Some(SpeedPath::Cold));
+    }
+    let warm_nodes = warm
+        .nodes
+        .iter()
+        .filter(|n| n.path == Some(SpeedPath::Warm))
+        .count();
+    eprintln!("{warm_nodes} of 125 warm, largest |warm - cold| = {worst:e} m/s");
+    assert!(worst < 1e-8, "{worst:e}");
+    assert!(warm_nodes >= 100, "{warm_nodes}");
+}
