@@ -4,13 +4,16 @@
 //! numerical continuation, built on the railway-agnostic `continuation` crate.
 //!
 //! - [`model`]: the bogie (parameters, creep and flange laws, vector field);
-//! - [`critical`]: the linear critical speed v_L (Hopf point of the trivial solution);
+//! - [`critical`]: the critical speeds v_L (Hopf point of the trivial solution) and v_NL
+//!   (the lowest stable orbit of the hunting branch), cold or warm from a neighbour's folds;
+//! - [`curve`]: v_L and v_NL as curves in a second parameter;
 //! - [`simulate`]: time series at constant speed;
 //! - [`plot`]: SVG figures;
 //! - [`cli`]: the command-line interface (one file per subcommand).
 
 pub mod cli;
 pub mod critical;
+pub mod curve;
 pub mod diagram;
 pub mod model;
 pub mod output;

@@ -3,6 +3,7 @@
 
 mod choices;
 mod critical;
+mod curve;
 mod diagram;
 mod gpc;
 mod input;
@@ -29,6 +30,8 @@ pub struct Cli {
 enum Command {
     /// Critical speeds: v_L (Hopf point) and v_NL (fold of the periodic branch).
     Critical(critical::Args),
+    /// v_L and v_NL as curves in a second parameter, with the stability chart (SVG, JSON).
+    Curve(curve::Args),
     /// The bifurcation diagram (the paper's Fig. 2): max |q1| against v, as SVG and JSON.
     Diagram(diagram::Args),
     /// The paper's ramping method: decrease v on the hunting orbit until it dies out.
@@ -52,6 +55,7 @@ enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Critical(args) => critical::run(args),
+        Command::Curve(args) => curve::run(args),
         Command::Diagram(args) => diagram::run(args),
         Command::Ramp(args) => ramp::run(args),
         Command::Simulate(args) => simulate::run(args),

@@ -183,6 +183,23 @@ fn hunting_orbit(
     })
 }
 
+/// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
+/// orbits next to it, as the branch start measures it, without the branch.
+pub fn hopf_kind(
+    params: &BogieParams,
+    lin: &LinearCritical,
+    opts: &BranchOptions,
+) -> CriticalResult<HopfKind> {
+    let opts = opts.for_bogie(params);
+    let mut problem = bogie_orbit_problem(params, &opts)?;
+    start_at_hopf(&mut problem, &lin.hopf, &opts.hopf_start())
+        .map(|s| s.kind)
+        .map_err(|source| CriticalError::Start {
+            v_linear: lin.v_linear,
+            source,
+        })
+}
+
 /// Continues the periodic branch of the bogie from the Hopf point `lin` over
 /// [v_min, v_max], from a first orbit verified to sit next to the Hopf point (its
 /// amplitude shrinks until it does; see `BranchOptions::hopf_start`). Lengths in `opts`

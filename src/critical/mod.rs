@@ -14,7 +14,7 @@ pub mod verify;
 pub mod warm;
 
 pub use branch::{
-    BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem,
+    BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem, hopf_kind,
     hunting_branch,
 };
 pub use error::{CriticalError, CriticalResult};

@@ -1,6 +1,7 @@
 //! SVG figures drawn with plotters' SVG backend (real `<text>` elements, no font
 //! libraries needed). Every figure has a data sibling (CSV or JSON) written by its command.
 
+pub mod curve;
 pub mod diagram;
 pub mod fig3;
 pub mod timeseries;

@@ -1,0 +1,218 @@
+//! The stability chart of `bifur curve`: the parameter q on the x axis, speed on the y
+//! axis, the v_L and v_NL curves, the bistable band between them shaded, the nominal
+//! value marked, and the legend in the corner the data leaves free.
+
+use super::{Chart, LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend};
+use crate::curve::CriticalCurve;
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+
+const LINEAR: RGBColor = RGBColor(0, 0, 0);
+const NONLINEAR: RGBColor = RGBColor(200, 30, 30);
+const BAND: RGBColor = RGBColor(250, 200, 120);
+const NOMINAL: RGBColor = RGBColor(120, 120, 120);
+
+/// The power of 1000 that brings |x| into [1, 1000), and its factor.
+fn engineering(x: f64) -> (i32, f64) {
+    if x == 0.0 || !x.is_finite() {
+        return (0, 1.0);
+    }
+    let k = (x.abs().log10() / 3.0).floor() as i32;
+    (3 * k, 10f64.powi(3 * k))
+}
+
+/// "x10^6" with a real superscript.
+fn times_ten_to(e: i32) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let digits: String = e
+        .unsigned_abs()
+        .to_string()
+        .chars()
+        .map(|c| SUP[c.to_digit(10).unwrap_or(0) as usize])
+        .collect();
+    format!("×10{}{digits}", if e < 0 { "⁻" } else { "" })
+}
+
+/// The legend corner with the fewest data points in a box of 40 % x 30 % of the plot.
+fn free_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    let count = |left: bool, top: bool| {
+        points
+            .iter()
+            .filter(|(px, py)| {
+                let fx = (px - x.0) / (x.1 - x.0);
+                let fy = (py - y.0) / (y.1 - y.0);
+                (if left { fx < 0.4 } else { fx > 0.6 }) && (if top { fy > 0.7 } else { fy < 0.3 })
+            })
+            .count()
+    };
+    [
+        (SeriesLabelPosition::UpperLeft, count(true, true)),
+        (SeriesLabelPosition::UpperRight, count(false, true)),
+        (SeriesLabelPosition::LowerRight, count(false, false)),
+        (SeriesLabelPosition::LowerLeft, count(true, false)),
+    ]
+    .into_iter()
+    .min_by_key(|(_, c)| *c)
+    .map(|(p, _)| p)
+    .unwrap_or(SeriesLabelPosition::UpperLeft)
+}
+
+/// The chart as an SVG string.
+pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let (exp, factor) = engineering(c.nominal);
+    let q = |v: f64| v / factor;
+    let hopf: Vec<(f64, f64)> = c.hopf.iter().map(|h| (q(h.value), h.v_linear)).collect();
+    let fold: Vec<(f64, f64)> = c.fold.iter().map(|f| (q(f.value), f.v_nonlinear)).collect();
+    if hopf.is_empty() {
+        return Err(anyhow!(
+            "no Hopf point anywhere on the range: nothing to draw"
+        ));
+    }
+    let xs = hopf.iter().chain(&fold).map(|p| p.0);
+    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    let ys = hopf.iter().chain(&fold).map(|p| p.1);
+    let (y_lo, y_hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    let pad = 0.08 * (y_hi - y_lo).max(1.0);
+    let (y0, y1) = ((y_lo - pad).floor(), (y_hi + 2.0 * pad).ceil());
+    let dimensionless = c.unit.is_empty() || c.unit == "-" || c.unit == "1";
+    let unit = match (exp == 0, dimensionless) {
+        (true, true) => "-".to_string(),
+        (true, false) => c.unit.clone(),
+        (false, true) => times_ten_to(exp),
+        (false, false) => format!("{} {}", times_ten_to(exp), c.unit),
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (960, 620)).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        let mut chart: Chart<'_, '_> = ChartBuilder::on(&root)
+            .margin(18)
+            .caption(
+                format!("Cooperrider bogie: critical speeds against {}", c.param),
+                ("sans-serif", TITLE_FONT),
+            )
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc(format!("{} [{unit}]", c.param))
+            .y_desc("speed v [m/s]")
+            .label_style(("sans-serif", TICK_FONT))
+            .axis_desc_style(("sans-serif", LABEL_FONT))
+            .light_line_style(RGBColor(238, 238, 238))
+            .x_label_formatter(&|v| trim(*v))
+            .y_label_formatter(&|v| trim(*v))
+            .draw()
+            .map_err(e)?;
+        // The bistable band: v_NL <= v < v_L, where q has both.
+        let band_top: Vec<(f64, f64)> = fold
+            .iter()
+            .filter_map(|&(x, _)| hopf.iter().find(|h| h.0 == x).copied())
+            .collect();
+        if band_top.len() >= 2 {
+            let mut poly: Vec<(f64, f64)> = fold
+                .iter()
+                .filter(|f| band_top.iter().any(|h| h.0 == f.0))
+                .copied()
+                .collect();
+            poly.extend(band_top.iter().rev().copied());
+            chart
+                .draw_series(std::iter::once(Polygon::new(poly, BAND.mix(0.45).filled())))
+                .map_err(e)?
+                .label("bistable: stable running and stable hunting")
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], BAND.mix(0.45).filled())
+                });
+        }
+        chart
+            .draw_series(LineSeries::new(hopf.clone(), LINEAR.stroke_width(3)))
+            .map_err(e)?
+            .label("v_L, linear critical speed (Hopf point)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LINEAR.stroke_width(3)));
+        if !fold.is_empty() {
+            chart
+                .draw_series(LineSeries::new(fold.clone(), NONLINEAR.stroke_width(3)))
+                .map_err(e)?
+                .label("v_NL, nonlinear critical speed (fold of cycles)")
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], NONLINEAR.stroke_width(3))
+                });
+        }
+        let codim2: Vec<(f64, f64)> = c
+            .codim2
+            .iter()
+            .filter_map(|p| {
+                c.hopf
+                    .iter()
+                    .min_by(|a, b| {
+                        (a.value - p.value)
+                            .abs()
+                            .total_cmp(&(b.value - p.value).abs())
+                    })
+                    .map(|h| (q(p.value), h.v_linear))
+            })
+            .collect();
+        if !codim2.is_empty() {
+            chart
+                .draw_series(
+                    codim2
+                        .iter()
+                        .map(|&pt| Circle::new(pt, 7, NONLINEAR.filled())),
+                )
+                .map_err(e)?
+                .label("generalized Hopf point (sub- to supercritical)")
+                .legend(|(x, y)| Circle::new((x + 10, y), 6, NONLINEAR.filled()));
+        }
+        let xn = q(c.nominal);
+        if xn >= x0 && xn <= x1 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(xn, y0), (xn, y1)],
+                    6,
+                    5,
+                    NOMINAL.stroke_width(1),
+                ))
+                .map_err(e)?
+                .label(format!("nominal {} = {} {unit}", c.param, trim(xn)))
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], NOMINAL.stroke_width(1))
+                });
+        }
+        let all: Vec<(f64, f64)> = hopf.iter().chain(&fold).copied().collect();
+        draw_legend(&mut chart, free_corner(&all, (x0, x1), (y0, y1)))?;
+        root.present().map_err(e)?;
+    }
+    Ok(svg)
+}
+
+/// A tick label without needless digits: "2.5", "60", "-1.25", never "-0".
+fn trim(v: f64) -> String {
+    let r = (v * 1e6).round() / 1e6;
+    let r = if r == 0.0 { 0.0 } else { r };
+    let s = format!("{r:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_are_clean() {
+        assert_eq!(trim(2.5), "2.5");
+        assert_eq!(trim(60.0), "60");
+        assert_eq!(trim(-0.0000001), "0");
+        assert_eq!(times_ten_to(6), "×10⁶");
+        assert_eq!(times_ten_to(-3), "×10⁻³");
+        assert_eq!(engineering(2.47e6), (6, 1e6));
+        assert_eq!(engineering(1.824e5), (3, 1e3));
+    }
+}
