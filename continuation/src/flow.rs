@@ -32,6 +32,9 @@ impl<F: VectorField> Ode for FieldOde<F> {
     }
 }
 
+/// Systems up to this dimension get hand-written products in the variational equations.
+const SMALL: usize = 8;
+
 /// The state augmented by its variational matrix and parameter sensitivity:
 /// y = [x (n) | Phi column-major (n^2) | dx/dp (n)].
 #[derive(Debug, Clone)]
@@ -79,9 +82,34 @@ impl<F: VectorField> Ode for VariationalOde<F> {
         let (dphi, ds) = rest.split_at_mut(n2);
         self.field
             .eval_with_derivatives(x, self.p, dx, &mut self.jac, &mut self.fp);
-        let phi = DMatrixView::from_slice(&y[n..n + n2], n, n);
+        let (phi, s) = (&y[n..n + n2], &y[n + n2..]);
+        if n <= SMALL {
+            // Plain loops for small systems: nalgebra's general gemm costs more in its
+            // set-up than a 4 x 4 product does (perf: a sixth of `bifur critical`).
+            let jac = self.jac.as_slice();
+            for j in 0..n {
+                let col = &phi[j * n..(j + 1) * n];
+                let out = &mut dphi[j * n..(j + 1) * n];
+                out.fill(0.0);
+                for (k, &pk) in col.iter().enumerate() {
+                    let jk = &jac[k * n..(k + 1) * n];
+                    for (o, &a) in out.iter_mut().zip(jk) {
+                        *o += a * pk;
+                    }
+                }
+            }
+            ds.copy_from_slice(&self.fp);
+            for (k, &sk) in s.iter().enumerate() {
+                let jk = &jac[k * n..(k + 1) * n];
+                for (o, &a) in ds.iter_mut().zip(jk) {
+                    *o += a * sk;
+                }
+            }
+            return;
+        }
+        let phi = DMatrixView::from_slice(phi, n, n);
         DMatrixViewMut::from_slice(dphi, n, n).gemm(1.0, &self.jac, &phi, 0.0);
-        let s = DVectorView::from_slice(&y[n + n2..], n);
+        let s = DVectorView::from_slice(s, n);
         let mut ds = DVectorViewMut::from_slice(ds, n);
         ds.copy_from_slice(&self.fp);
         ds.gemv(1.0, &self.jac, &s, 1.0);

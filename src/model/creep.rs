@@ -29,7 +29,10 @@ pub struct CreepForce {
 /// The creep forces for creepages (xi_x, xi_y).
 pub fn creep_force(xi_x: f64, xi_y: f64, p: &BogieParams) -> CreepForce {
     let (sx, sy) = (xi_x / p.phi, xi_y / p.psi);
-    let s = sx.hypot(sy);
+    // sqrt of the sum of squares rather than hypot: the creepages are far from overflow
+    // and underflow (|s| < 1e150), and libm's hypot took a seventh of the time of a
+    // whole `bifur critical` (perf).
+    let s = (sx * sx + sy * sy).sqrt();
     let c = p.g_pi_ab / p.mu_n;
     let u = c * s;
     // g = F_R / xi_R and its derivative with respect to xi_R.

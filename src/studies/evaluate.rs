@@ -88,6 +88,45 @@ impl uq::engine::Observer for Progress {
     }
 }
 
+/// The folds at the centre of a plan's inputs, computed cold once per process for each
+/// (centre parameters, options): the studies of one table share them. The cold result
+/// is a deterministic function of that key, so the cache changes no number.
+fn centre_state(
+    plan: &StudyPlan,
+    centre: &[f64],
+    params_at: &dyn Fn(&[f64]) -> std::result::Result<crate::model::BogieParams, String>,
+) -> Option<NodeState> {
+    static CACHE: Mutex<Vec<(String, Option<crate::critical::warm::FoldSeed>)>> =
+        Mutex::new(Vec::new());
+    let o = &plan.options;
+    let params = params_at(centre).ok()?;
+    let key = serde_json::to_string(&(&params, &o.critical, &o.branch, &o.retry)).ok()?;
+    let seed = {
+        let cached = CACHE
+            .lock()
+            .ok()?
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, s)| s.clone());
+        match cached {
+            Some(s) => s,
+            None => {
+                let state =
+                    chained_speeds(centre, None, params_at, &o.critical, &o.branch, &o.retry).1;
+                let seed = state.and_then(|s| s.seed);
+                CACHE.lock().ok()?.push((key, seed.clone()));
+                seed
+            }
+        }
+    };
+    Some(NodeState {
+        z: centre.to_vec(),
+        path: SpeedPath::Cold,
+        refusal: None,
+        seed,
+    })
+}
+
 /// Evaluates the critical speeds at the points of `plan` listed in `indices`, in
 /// parallel, through the `uq` engine. Points already in the `checkpoint` directory (bound
 /// to the plan's digest) are read, not recomputed; each newly finished point is recorded
@@ -150,7 +189,7 @@ pub fn evaluate_subset(
     // once, cold; without them (a failure there) the chains start cold.
     let centre = vec![0.0; inputs.dim()];
     let root = if o.warm_start {
-        chained_speeds(&centre, None, &params_at, &o.critical, &o.branch, &o.retry).1
+        centre_state(plan, &centre, &params_at)
     } else {
         None
     };

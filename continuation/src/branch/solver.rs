@@ -165,6 +165,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let mut r = DVector::zeros(n);
         let mut jac = DMatrix::zeros(n, n + 1);
         let wt = t_base.component_mul(&self.w);
+        let mut last_res = f64::INFINITY;
         for it in 0..=self.params.newton_max_iter {
             let (u, p) = self.split(&y);
             self.problem
@@ -183,7 +184,12 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             if res <= self.params.newton_tol {
                 return Ok((y, jac, it));
             }
-            if it == self.params.newton_max_iter {
+            // A corrector whose residual grows, or shrinks by less than half from the
+            // second iteration on, is not converging at this step size: give up now and
+            // let the step be cut, instead of paying for the remaining iterations.
+            let stalled = it >= 1 && res > last_res || it >= 2 && res > 0.5 * last_res;
+            last_res = res;
+            if it == self.params.newton_max_iter || stalled {
                 return Err(Error::Newton(NewtonError::Diverged {
                     iterations: it,
                     residual: res,

@@ -104,6 +104,9 @@ pub struct Dop853 {
     k: Vec<Vec<f64>>,
     ytmp: Vec<f64>,
     dense: Vec<Vec<f64>>,
+    /// Scratch for the 5th- and 3rd-order error vectors.
+    e5: Vec<f64>,
+    e3: Vec<f64>,
     dense_ready: bool,
     steps_this_call: usize,
     stats: Stats,
@@ -127,6 +130,8 @@ impl Dop853 {
             k: Vec::new(),
             ytmp: Vec::new(),
             dense: Vec::new(),
+            e5: Vec::new(),
+            e3: Vec::new(),
             dense_ready: false,
             steps_this_call: 0,
             stats: Stats::default(),
@@ -198,6 +203,8 @@ impl Dop853 {
             self.ytmp = vec![0.0; n];
             self.k = vec![vec![0.0; n]; STAGES_DENSE];
             self.dense = vec![vec![0.0; n]; 8];
+            self.e5 = vec![0.0; n];
+            self.e3 = vec![0.0; n];
         }
         self.t = t0;
         self.y.copy_from_slice(y0);
@@ -271,19 +278,20 @@ impl Dop853 {
     }
 
     /// Computes stages 1..=11 and the 8th-order solution for step `h` into `self.ytmp`.
+    /// Each stage is a sum of axpy updates over whole stage vectors (the loop the
+    /// compiler vectorizes), skipping the tableau's zeros.
     fn try_step<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) {
-        let n = self.n;
         self.k[0].copy_from_slice(&self.f);
         for s in 1..=STAGES {
             // Stage s < 12 is a Runge-Kutta stage; s == 12 forms the new solution.
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, a) in A[s][..s].iter().enumerate() {
-                    if *a != 0.0 {
-                        acc += a * self.k[j][i];
+            self.ytmp.copy_from_slice(&self.y);
+            for (j, a) in A[s][..s].iter().enumerate() {
+                if *a != 0.0 {
+                    let c = h * a;
+                    for (y, k) in self.ytmp.iter_mut().zip(&self.k[j]) {
+                        *y += c * k;
                     }
                 }
-                self.ytmp[i] = self.y[i] + h * acc;
             }
             if s < STAGES {
                 let (_, rest) = self.k.split_at_mut(s);
@@ -294,18 +302,29 @@ impl Dop853 {
     }
 
     /// Hairer's combined 5th/3rd-order error estimate, scaled by the tolerances.
-    fn error_norm(&self, h: f64) -> f64 {
+    fn error_norm(&mut self, h: f64) -> f64 {
         let m = self.error_dim();
+        self.e5[..m].fill(0.0);
+        self.e3[..m].fill(0.0);
+        for j in 0..STAGES {
+            let (c5, c3) = (E5[j], E3[j]);
+            let k = &self.k[j][..m];
+            if c5 != 0.0 {
+                for (e, k) in self.e5[..m].iter_mut().zip(k) {
+                    *e += c5 * k;
+                }
+            }
+            if c3 != 0.0 {
+                for (e, k) in self.e3[..m].iter_mut().zip(k) {
+                    *e += c3 * k;
+                }
+            }
+        }
         let (mut err5, mut err3) = (0.0, 0.0);
         for i in 0..m {
             let sk = self.scale(self.y[i], self.ytmp[i]);
-            let (mut e5, mut e3) = (0.0, 0.0);
-            for j in 0..STAGES {
-                e5 += E5[j] * self.k[j][i];
-                e3 += E3[j] * self.k[j][i];
-            }
-            err5 += (e5 / sk).powi(2);
-            err3 += (e3 / sk).powi(2);
+            err5 += (self.e5[i] / sk).powi(2);
+            err3 += (self.e3[i] / sk).powi(2);
         }
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {

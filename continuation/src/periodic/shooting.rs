@@ -90,7 +90,9 @@ pub struct PeriodicOrbitProblem<F> {
     x_ref: Vec<f64>,
     f_ref: Vec<f64>,
     t_ref: f64,
-    cache: Option<(DVector<f64>, f64, Vec<DMatrix<f64>>)>,
+    /// The segment flows of the last (u, p) integrated: a second Jacobian or the
+    /// multipliers at the same point cost no integration.
+    cache: Option<(DVector<f64>, f64, Vec<FlowDerivatives>)>,
 }
 
 impl<F: VectorField> PeriodicOrbitProblem<F> {
@@ -233,9 +235,14 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         )
     }
 
-    /// Integrates every segment with its variational equations (and caches the
-    /// transition matrices for the multipliers of this (u, p)).
+    /// Integrates every segment with its variational equations, or returns the flows of
+    /// the last call when (u, p) is the same.
     fn segment_flows(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<FlowDerivatives>> {
+        if let Some((cu, cp, flows)) = &self.cache {
+            if cu == u && *cp == p {
+                return Ok(flows.clone());
+            }
+        }
         let m = self.segments();
         let tau = self.period(u) / (m as f64 * self.shots_per_period());
         if !(tau > 0.0 && tau.is_finite()) {
@@ -254,17 +261,11 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
                 &mut self.integrator,
             )?);
         }
-        let phis = flows.iter().map(|f| f.phi.clone()).collect();
-        self.cache = Some((u.clone(), p, phis));
+        self.cache = Some((u.clone(), p, flows.clone()));
         Ok(flows)
     }
 
     fn transition_matrices(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<DMatrix<f64>>> {
-        if let Some((cu, cp, phis)) = &self.cache {
-            if cu == u && *cp == p {
-                return Ok(phis.clone());
-            }
-        }
         Ok(self
             .segment_flows(u, p)?
             .into_iter()
