@@ -259,11 +259,19 @@ fn check_random(p: &BogieParams, label: &str) -> Outcome {
                 .iter()
                 .find(|s| s.orbit.v == nl.v_nonlinear)
                 .unwrap();
-            // The branch turns there: both neighbours lie above it ...
+            // The branch turns there: both neighbours lie above it, up to the accuracy
+            // of a speed at a fold, where v depends on the orbit only quadratically (1e-7
+            // relative: bogie 38 of seed 12, in hard flange contact, has a neighbour
+            // 7.8e-9 m/s below its fold at the UQ tolerances, whose v_NL differs from
+            // the default tolerances' by 3.7e-6 m/s) ...
             let (a, b) = (&branch.orbits[sp.after], &branch.orbits[sp.after + 1]);
+            let tol = 1e-7 * sp.orbit.v;
             assert!(
-                a.v >= sp.orbit.v - 1e-9 && b.v >= sp.orbit.v - 1e-9,
-                "{label}"
+                a.v >= sp.orbit.v - tol && b.v >= sp.orbit.v - tol,
+                "{label}: neighbours at {} and {} m/s, fold at {} m/s",
+                a.v,
+                b.v,
+                sp.orbit.v
             );
             // ... and two multipliers sit at +1.
             let d = sp.orbit.second_unit_multiplier_distance();

@@ -34,6 +34,9 @@ pub struct ContinuationParams {
     pub newton_step_tol: f64,
     /// The step grows by this factor after an easy step (at most `easy_iterations`).
     pub grow: f64,
+    /// The step grows by up to this factor after an easy step whose tangent turned by
+    /// less than max_turn / 4 (the growth aims at that turn).
+    pub grow_max: f64,
     /// Newton iterations that count as easy.
     pub easy_iterations: usize,
     /// The step shrinks by this factor after a failure.
@@ -62,6 +65,7 @@ impl Default for ContinuationParams {
             newton_tol: 1e-10,
             newton_step_tol: 1e-12,
             grow: 1.5,
+            grow_max: 4.0,
             easy_iterations: 3,
             shrink: 0.5,
             max_turn: 0.3,

@@ -453,11 +453,18 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let p = next.y[n];
         let out_of_bounds = p < self.params.p_min || p > self.params.p_max;
         let easy = next.iterations <= self.params.easy_iterations;
+        // After an easy step the step grows by `grow`, or faster where the tangent has
+        // barely turned (up to `grow_max`, aiming at a turn of max_turn / 4 per step):
+        // out of a tight bend of the branch the steps recover in a few steps, not
+        // dozens.
+        let turn = self.dot(&next.t, &cur.t).clamp(-1.0, 1.0).acos();
+        let by_turn = 0.25 * self.params.max_turn / turn.max(1e-12);
         self.cur = Some(next);
         if out_of_bounds {
             self.finish(StopReason::ParameterBound);
         } else if easy {
-            self.ds = (self.ds * self.params.grow).min(self.params.ds_max);
+            let g = by_turn.clamp(self.params.grow, self.params.grow_max.max(self.params.grow));
+            self.ds = (self.ds * g).min(self.params.ds_max);
         }
         self.step()
     }
