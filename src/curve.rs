@@ -108,6 +108,8 @@ pub struct CriticalCurve {
     pub codim2: Vec<Codim2Point>,
     /// Grid points without a fold (supercritical Hopf point, failures), with reasons.
     pub gaps: Vec<CurveGap>,
+    /// The other parameters.
+    pub params: BogieParams,
 }
 
 /// Options of the curve.
@@ -311,6 +313,7 @@ pub fn critical_curve(
         at,
         codim2,
         gaps,
+        params: base.clone(),
     })
 }
 

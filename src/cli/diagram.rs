@@ -61,6 +61,10 @@ pub fn run(args: Args) -> Result<()> {
         check_output_path("--json", j, "json")?;
     }
     let mut opts = BranchOptions::default();
+    // A drawn branch needs more orbits than a critical speed: steps of at most 0.5 (in
+    // mm and m/s) keep the polyline smooth at the figure's scale (v_NL is the same to
+    // 1e-11).
+    opts.continuation.ds_max = 0.5;
     opts.shooting.segments = super::input::segments(args.segments)?;
     let ramp = args.ramp.then(|| RampOptions {
         v_start: v_max,

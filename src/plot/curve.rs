@@ -2,7 +2,7 @@
 //! axis, the v_L and v_NL curves, the bistable band between them shaded, the nominal
 //! value marked, and the legend in the corner the data leaves free.
 
-use super::{Chart, LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend};
+use super::{Chart, LABEL_FONT, TICK_FONT, draw_legend, overrides, tick_label, titled};
 use crate::curve::CriticalCurve;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -21,16 +21,9 @@ fn engineering(x: f64) -> (i32, f64) {
     (3 * k, 10f64.powi(3 * k))
 }
 
-/// "x10^6" with a real superscript.
+/// "×10⁶": a power of ten with a real superscript.
 fn times_ten_to(e: i32) -> String {
-    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    let digits: String = e
-        .unsigned_abs()
-        .to_string()
-        .chars()
-        .map(|c| SUP[c.to_digit(10).unwrap_or(0) as usize])
-        .collect();
-    format!("×10{}{digits}", if e < 0 { "⁻" } else { "" })
+    format!("×10{}", super::superscript(e))
 }
 
 /// The legend corner with the fewest data points in a box of 40 % x 30 % of the plot.
@@ -88,14 +81,18 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
     };
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (960, 620)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (960, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
-        let mut chart: Chart<'_, '_> = ChartBuilder::on(&root)
+        let others = overrides(&c.params, &[c.param.as_str()])
+            .map(|o| format!("other parameters as printed except {o}"));
+        let body = titled(
+            &root,
+            &format!("Cooperrider bogie: critical speeds against {}", c.param),
+            others.as_deref(),
+        )?;
+        let mut chart: Chart<'_, '_> = ChartBuilder::on(&body)
             .margin(18)
-            .caption(
-                format!("Cooperrider bogie: critical speeds against {}", c.param),
-                ("sans-serif", TITLE_FONT),
-            )
+            .margin_right(36)
             .x_label_area_size(50)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
@@ -107,8 +104,8 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
             .label_style(("sans-serif", TICK_FONT))
             .axis_desc_style(("sans-serif", LABEL_FONT))
             .light_line_style(RGBColor(238, 238, 238))
-            .x_label_formatter(&|v| trim(*v))
-            .y_label_formatter(&|v| trim(*v))
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
             .draw()
             .map_err(e)?;
         // The bistable band: v_NL <= v < v_L, where q has both.
@@ -180,7 +177,7 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
                     NOMINAL.stroke_width(1),
                 ))
                 .map_err(e)?
-                .label(format!("nominal {} = {} {unit}", c.param, trim(xn)))
+                .label(format!("nominal {} = {} {unit}", c.param, tick_label(xn)))
                 .legend(|(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], NOMINAL.stroke_width(1))
                 });
@@ -192,24 +189,12 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
     Ok(svg)
 }
 
-/// A tick label without needless digits: "2.5", "60", "-1.25", never "-0".
-fn trim(v: f64) -> String {
-    let r = (v * 1e6).round() / 1e6;
-    let r = if r == 0.0 { 0.0 } else { r };
-    let s = format!("{r:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn labels_are_clean() {
-        assert_eq!(trim(2.5), "2.5");
-        assert_eq!(trim(60.0), "60");
-        assert_eq!(trim(-0.0000001), "0");
         assert_eq!(times_ten_to(6), "×10⁶");
         assert_eq!(times_ten_to(-3), "×10⁻³");
         assert_eq!(engineering(2.47e6), (6, 1e6));

@@ -2,7 +2,7 @@
 //! Hopf and fold points marked and labelled with their speeds; an optional ramping
 //! trajectory in grey.
 
-use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_mesh};
+use super::{LABEL_FONT, TICK_FONT, draw_mesh, free_box, overrides, titled};
 use crate::diagram::Diagram;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -88,13 +88,36 @@ fn stability_runs(d: &Diagram) -> Vec<(bool, Vec<(f64, f64)>)> {
     clipped
 }
 
+/// The points of a polyline with extra points on long segments (for the legend's
+/// search for free space: a long straight segment crosses boxes its ends miss).
+fn densify(run: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for w in run.windows(2) {
+        for k in 0..16 {
+            let t = k as f64 / 16.0;
+            out.push((
+                w[0].0 + t * (w[1].0 - w[0].0),
+                w[0].1 + t * (w[1].1 - w[0].1),
+            ));
+        }
+    }
+    out.extend(run.last());
+    out
+}
+
 /// Renders the diagram as an SVG document.
 pub fn diagram_svg(d: &Diagram) -> Result<String> {
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (960, 620)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (960, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
+        let others = overrides(&d.params, &[]).map(|o| format!("printed parameters except {o}"));
+        let body = titled(
+            &root,
+            "Cooperrider bogie: bifurcation diagram (cf. the paper's Fig. 2)",
+            others.as_deref(),
+        )?;
         let a_max = d
             .branch
             .orbits
@@ -108,12 +131,9 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
             )
             .fold(1.0, f64::max)
             * 1.12;
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(&body)
             .margin(16)
-            .caption(
-                "Cooperrider bogie: bifurcation diagram (cf. the paper's Fig. 2)",
-                ("sans-serif", TITLE_FONT),
-            )
+            .margin_right(36)
             .x_label_area_size(50)
             .y_label_area_size(70)
             .build_cartesian_2d(d.v_min..d.v_max, -0.02 * a_max..a_max)
@@ -163,20 +183,42 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
 
         // Hopf and fold markers with their speeds
         let font = ("sans-serif", LABEL_FONT).into_font().color(&MARK);
-        chart
-            .draw_series(std::iter::once(Circle::new(
-                (d.v_linear, 0.0),
-                6,
-                MARK.filled(),
-            )))
-            .map_err(e)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!("Hopf v_L = {:.3} m/s", d.v_linear),
-                (d.v_linear + 0.012 * (d.v_max - d.v_min), 0.05 * a_max),
-                font.clone(),
-            )))
-            .map_err(e)?;
+        let w = d.v_max - d.v_min;
+        if (d.v_min..=d.v_max).contains(&d.v_linear) {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (d.v_linear, 0.0),
+                    6,
+                    MARK.filled(),
+                )))
+                .map_err(e)?;
+            // the label to the right of the marker, or to its left near the right edge
+            let x = if d.v_linear < d.v_max - 0.3 * w {
+                d.v_linear + 0.012 * w
+            } else {
+                d.v_linear - 0.3 * w
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("Hopf v_L = {:.3} m/s", d.v_linear),
+                    (x, 0.05 * a_max),
+                    font.clone(),
+                )))
+                .map_err(e)?;
+        } else {
+            let side = if d.v_linear < d.v_min {
+                "below"
+            } else {
+                "above"
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("Hopf v_L = {:.3} m/s, {side} the plotted range", d.v_linear),
+                    (d.v_min + 0.012 * w, 0.05 * a_max),
+                    font.clone(),
+                )))
+                .map_err(e)?;
+        }
         for f in d
             .branch
             .folds
@@ -204,9 +246,9 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
                 )))
                 .map_err(e)?;
         }
-        // The legend, drawn in data coordinates so that dashed entries look dashed.
+        // The legend, drawn in data coordinates so that dashed entries look dashed, in
+        // the corner of the plot the data leave free.
         let (w, h) = (d.v_max - d.v_min, a_max);
-        let (x0, x1, xt) = (d.v_min + 0.02 * w, d.v_min + 0.07 * w, d.v_min + 0.085 * w);
         let mut entries: Vec<(String, RGBColor, bool)> = vec![
             ("trivial solution x = 0, stable".into(), TRIVIAL, true),
             ("trivial solution x = 0, unstable".into(), TRIVIAL, false),
@@ -216,7 +258,7 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
         if let Some(r) = &d.ramp {
             entries.push((
                 format!(
-                    "ramp, {} m/s^2: below {} mm at {:.3} m/s",
+                    "ramp, {} m/s²: below {} mm at {:.3} m/s",
                     r.options.rate,
                     r.options.threshold * 1e3,
                     r.v_drop
@@ -225,20 +267,38 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
                 true,
             ));
         }
-        let text = ("sans-serif", TICK_FONT).into_font();
         let rows = entries.len() + 1;
+        let row_h = 0.055;
+        let size = (0.42, row_h * rows as f64 + 0.03);
+        let mut data: Vec<(f64, f64)> = stability_runs(d)
+            .into_iter()
+            .flat_map(|(_, run)| densify(&run))
+            .collect();
+        data.extend(densify(&[(d.v_min, 0.0), (d.v_max, 0.0)]));
+        if let Some(r) = &d.ramp {
+            data.extend(r.peaks.iter().map(|p| (p.v, p.amplitude * 1e3)));
+        }
+        for f in &d.branch.folds {
+            // the fold labels, to the upper right of each fold marker
+            for k in 0..10 {
+                data.push((f.v + 0.03 * w * k as f64, f.amplitude_q1 * 1e3 + 0.12 * h));
+            }
+        }
+        let y_lo = -0.02 * a_max;
+        let (fx, fy) = free_box(&data, (d.v_min, d.v_max), (y_lo, a_max), size);
+        let at = |x: f64, y: f64| (d.v_min + x * w, y_lo + y * (a_max - y_lo));
+        let top = fy + size.1;
+        let (x0, x1, xt) = (fx + 0.01, fx + 0.06, fx + 0.075);
+        let text = ("sans-serif", TICK_FONT).into_font();
         chart
             .draw_series(std::iter::once(Rectangle::new(
-                [
-                    (d.v_min + 0.01 * w, h * 0.655),
-                    (d.v_min + 0.41 * w, h * (0.655 - 0.055 * rows as f64)),
-                ],
+                [at(fx, top), at(fx + size.0, fy)],
                 ShapeStyle::from(&WHITE.mix(0.92)).filled(),
             )))
             .map_err(e)?;
         for (i, (label, color, solid)) in entries.iter().enumerate() {
-            let y = h * (0.62 - 0.055 * i as f64);
-            let seg = vec![(x0, y), (x1, y)];
+            let y = top - row_h * (i as f64 + 0.8);
+            let seg = vec![at(x0, y), at(x1, y)];
             if *solid {
                 chart
                     .draw_series(LineSeries::new(seg, color.stroke_width(3)))
@@ -251,22 +311,22 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
             chart
                 .draw_series(std::iter::once(Text::new(
                     label.clone(),
-                    (xt, y + 0.018 * h),
+                    at(xt, y + 0.018),
                     text.clone(),
                 )))
                 .map_err(e)?;
         }
-        let y = h * (0.62 - 0.055 * entries.len() as f64);
+        let y = top - row_h * (entries.len() as f64 + 0.8);
         chart
             .draw_series([
-                Circle::new((x0 + 0.012 * w, y), 5, MARK.filled()).into_dyn(),
-                TriangleMarker::new((x0 + 0.035 * w, y), 7, MARK.filled()).into_dyn(),
+                Circle::new(at(x0 + 0.012, y), 5, MARK.filled()).into_dyn(),
+                TriangleMarker::new(at(x0 + 0.035, y), 7, MARK.filled()).into_dyn(),
             ])
             .map_err(e)?;
         chart
             .draw_series(std::iter::once(Text::new(
                 "Hopf point (v_L), fold (v_NL)",
-                (xt, y + 0.018 * h),
+                at(xt, y + 0.018),
                 text,
             )))
             .map_err(e)?;

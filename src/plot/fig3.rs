@@ -1,5 +1,5 @@
 //! Fig. 3: (left) the Monte Carlo variance of q1(t) for 100, 500 and 1000 realizations
-//! against the gPC variance; (right) the gPC mean of q1(t) with a +- one standard
+//! against the gPC variance; (right) the gPC mean of q1(t) with a ± one standard
 //! deviation band, and the collocation mean overlaid.
 
 use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh};
@@ -9,6 +9,8 @@ use plotters::prelude::*;
 
 const GPC: RGBColor = RGBColor(20, 60, 160);
 const SCM: RGBColor = RGBColor(230, 120, 0);
+const BAND: RGBColor = RGBColor(150, 180, 235);
+const BAND_EDGE: RGBColor = RGBColor(90, 130, 210);
 const MC: [RGBColor; 3] = [
     RGBColor(190, 190, 190),
     RGBColor(140, 140, 140),
@@ -23,27 +25,32 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
         let root = SVGBackend::with_string(&mut svg, (1200, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
         let title = format!(
-            "q1(t) at v = {} m/s with uncertain {}: gPC order {} ({} equations), collocation on {}^{} nodes, Monte Carlo",
+            "q1(t) at v = {} m/s from q1(0) = {} mm with uncertain {}: gPC order {} ({} equations), collocation on {}{} nodes, Monte Carlo",
             r.options.v,
+            super::tick_label(r.options.x0[0] * 1e3),
             r.params.join(", "),
             r.options.order,
             r.equations,
             r.options.scm_points,
-            r.params.len()
+            super::superscript(r.params.len() as i32)
         );
         let root = root.titled(&title, ("sans-serif", TITLE_FONT)).map_err(e)?;
         let (left, right) = root.split_horizontally(600);
         let t_end = *r.t.last().unwrap_or(&1.0);
 
-        // left: variances in mm^2
-        let to_mm2 = 1e6;
-        let vmax =
+        // left: variances in mm^2, or in um^2 when they are small (a variance of 1e-3
+        // mm^2 reads as 1000 um^2), with room above the data for the legend
+        let peak_m2 =
             r.mc.iter()
                 .flat_map(|m| m.var_q1.iter())
                 .chain(&r.gpc.var_q1)
-                .fold(0.0f64, |a, &b| a.max(b))
-                * to_mm2
-                * 1.1;
+                .fold(0.0f64, |a, &b| a.max(b));
+        let (to_mm2, var_unit) = if peak_m2 * 1e6 >= 0.5 {
+            (1e6, "mm²")
+        } else {
+            (1e12, "µm²")
+        };
+        let vmax = peak_m2 * to_mm2 * 1.45;
         let mut chart = ChartBuilder::on(&left)
             .margin(12)
             .x_label_area_size(44)
@@ -53,14 +60,9 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
         chart
             .configure_mesh()
             .x_desc("time t [s]")
-            .y_desc("variance of q1 [mm^2]")
-            .y_label_formatter(&|y| {
-                if vmax >= 0.1 {
-                    format!("{y:.2}")
-                } else {
-                    format!("{y:.1e}")
-                }
-            })
+            .y_desc(format!("variance of q1 [{var_unit}]"))
+            .x_label_formatter(&|v| super::tick_label(*v))
+            .y_label_formatter(&|v| super::tick_label(*v))
             .label_style(("sans-serif", TICK_FONT))
             .axis_desc_style(("sans-serif", LABEL_FONT))
             .light_line_style(RGBColor(238, 238, 238))
@@ -110,11 +112,13 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
             .chain(&lower)
             .fold(0.0f64, |a, b| a.max(b.abs()))
             * 1.1;
+        // room above the data for the legend
+        let (y_lo, y_hi) = (-amax, 1.5 * amax);
         let mut chart = ChartBuilder::on(&right)
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, -amax..amax)
+            .build_cartesian_2d(0.0..t_end, y_lo..y_hi)
             .map_err(e)?;
         draw_mesh(&mut chart, "time t [s]", "q1 [mm]")?;
         let band: Vec<(f64, f64)> =
@@ -124,10 +128,19 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
                 .chain(r.t.iter().copied().zip(lower.iter().copied()).rev())
                 .collect();
         chart
-            .draw_series(std::iter::once(Polygon::new(band, GPC.mix(0.25).filled())))
+            .draw_series(std::iter::once(Polygon::new(band, BAND.filled())))
             .map_err(e)?
-            .label("gPC mean +- one standard deviation")
-            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], GPC.mix(0.25).filled()));
+            .label("gPC mean ± one standard deviation")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BAND.filled()));
+        // the band's edges, so that a narrow band stays visible
+        for edge in [&upper, &lower] {
+            chart
+                .draw_series(LineSeries::new(
+                    r.t.iter().copied().zip(edge.iter().copied()),
+                    BAND_EDGE.stroke_width(1),
+                ))
+                .map_err(e)?;
+        }
         chart
             .draw_series(LineSeries::new(
                 r.t.iter().zip(&r.gpc.mean_q1).map(|(t, m)| (*t, m * to_mm)),

@@ -32,6 +32,8 @@ pub(crate) fn draw_mesh(chart: &mut Chart<'_, '_>, x_desc: &str, y_desc: &str) -
         .label_style(("sans-serif", TICK_FONT))
         .axis_desc_style(("sans-serif", LABEL_FONT))
         .light_line_style(RGBColor(238, 238, 238))
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
         .draw()
         .map_err(|e| anyhow!("drawing: {e}"))
 }
@@ -49,4 +51,131 @@ pub(crate) fn draw_legend<'a, 'b: 'a>(
         .border_style(RGBColor(180, 180, 180))
         .draw()
         .map_err(|e| anyhow!("drawing: {e}"))
+}
+
+/// Draws a centred title and, when given, a smaller subtitle under it at the top of
+/// `root`, and returns the area below them for the chart.
+pub(crate) fn titled<'a>(
+    root: &DrawingArea<SVGBackend<'a>, plotters::coord::Shift>,
+    title: &str,
+    subtitle: Option<&str>,
+) -> Result<DrawingArea<SVGBackend<'a>, plotters::coord::Shift>> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let (w, _) = root.dim_in_pixel();
+    let height = if subtitle.is_some() { 56 } else { 34 };
+    let (top, body) = root.split_vertically(height);
+    let centre = |size: f64| {
+        ("sans-serif", size).into_font().into_text_style(&top).pos(
+            plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ),
+        )
+    };
+    top.draw(&Text::new(
+        title.to_string(),
+        (w as i32 / 2, 8),
+        centre(TITLE_FONT),
+    ))
+    .map_err(e)?;
+    if let Some(sub) = subtitle {
+        top.draw(&Text::new(
+            sub.to_string(),
+            (w as i32 / 2, 34),
+            centre(TICK_FONT),
+        ))
+        .map_err(e)?;
+    }
+    Ok(body)
+}
+
+/// An integer in superscript digits: 3 -> "³", -12 -> "⁻¹²".
+pub(crate) fn superscript(e: i32) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let digits: String = e
+        .unsigned_abs()
+        .to_string()
+        .chars()
+        .map(|c| SUP[c.to_digit(10).unwrap_or(0) as usize])
+        .collect();
+    format!("{}{digits}", if e < 0 { "⁻" } else { "" })
+}
+
+/// A tick label without needless digits: "2.5", "60", "-1.25", never "-0" or "10.0".
+pub(crate) fn tick_label(v: f64) -> String {
+    let r = (v * 1e6).round() / 1e6;
+    let r = if r == 0.0 { 0.0 } else { r };
+    let s = format!("{r:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The parameters that differ from the printed bogie's, as "name = value, ..." (without
+/// `except`), or None when there are none: the subtitle of a figure.
+pub(crate) fn overrides(params: &crate::model::BogieParams, except: &[&str]) -> Option<String> {
+    let printed = crate::model::BogieParams::default();
+    let list: Vec<String> = crate::model::BogieParams::names()
+        .into_iter()
+        .filter(|n| !except.contains(n) && !crate::model::BogieParams::is_derived(n))
+        .filter_map(|n| {
+            let (a, b) = (params.get(n)?, printed.get(n)?);
+            (a != b).then(|| format!("{n} = {a}"))
+        })
+        .collect();
+    (!list.is_empty()).then(|| list.join(", "))
+}
+
+/// The corner (as fractions of the plot: x0, y0 of the box's lower-left corner) of a
+/// legend box of size (w, h) (fractions of the plot) that covers the fewest of `points`
+/// (data coordinates in `x` x `y`): upper left, upper right, lower right, lower left, in
+/// that order of preference.
+pub(crate) fn free_box(
+    points: &[(f64, f64)],
+    x: (f64, f64),
+    y: (f64, f64),
+    size: (f64, f64),
+) -> (f64, f64) {
+    let (w, h) = size;
+    let corners = [
+        (0.01, 0.99 - h),
+        (0.99 - w, 0.99 - h),
+        (0.99 - w, 0.03),
+        (0.01, 0.03),
+    ];
+    let covered = |(cx, cy): (f64, f64)| {
+        points
+            .iter()
+            .filter(|(px, py)| {
+                let fx = (px - x.0) / (x.1 - x.0);
+                let fy = (py - y.0) / (y.1 - y.0);
+                fx >= cx && fx <= cx + w && fy >= cy && fy <= cy + h
+            })
+            .count()
+    };
+    corners
+        .into_iter()
+        .min_by_key(|&c| covered(c))
+        .unwrap_or(corners[0])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_and_subtitles() {
+        assert_eq!(tick_label(10.0), "10");
+        assert_eq!(tick_label(2.5), "2.5");
+        assert_eq!(tick_label(-1e-9), "0");
+        let mut p = crate::model::BogieParams::default();
+        assert_eq!(overrides(&p, &[]), None);
+        p.set("k6", 3e6).unwrap();
+        assert_eq!(overrides(&p, &[]).as_deref(), Some("k6 = 3000000"));
+        assert_eq!(overrides(&p, &["k6"]), None);
+        // a cloud in the upper left sends the legend to the upper right
+        let pts: Vec<(f64, f64)> = (0..20).map(|i| (0.1 + 0.01 * i as f64, 0.9)).collect();
+        assert_eq!(
+            free_box(&pts, (0.0, 1.0), (0.0, 1.0), (0.4, 0.3)),
+            (0.59, 0.69)
+        );
+    }
 }

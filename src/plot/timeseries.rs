@@ -21,7 +21,15 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
             let ys: Vec<f64> = ts.x.iter().map(|x| x[comp] * scale).collect();
             let ymax = ys.iter().fold(0.0f64, |m, y| m.max(y.abs())).max(1e-6) * 1.1;
             let caption = if i == 0 {
-                format!("Cooperrider bogie at v = {} m/s", ts.v)
+                let x0 = ts.x.first().copied().unwrap_or_default();
+                format!(
+                    "Cooperrider bogie at v = {} m/s from q1 = {} mm, q2 = {} mrad, q1' = {} m/s, q2' = {} rad/s",
+                    ts.v,
+                    super::tick_label(x0[0] * 1e3),
+                    super::tick_label(x0[1] * 1e3),
+                    super::tick_label(x0[2]),
+                    super::tick_label(x0[3])
+                )
             } else {
                 String::new()
             };
@@ -39,6 +47,8 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
                 .label_style(("sans-serif", TICK_FONT))
                 .axis_desc_style(("sans-serif", LABEL_FONT))
                 .light_line_style(RGBColor(235, 235, 235))
+                .x_label_formatter(&|v| super::tick_label(*v))
+                .y_label_formatter(&|v| super::tick_label(*v))
                 .draw()
                 .map_err(|e| anyhow!("drawing: {e}"))?;
             chart

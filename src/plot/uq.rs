@@ -46,7 +46,7 @@ pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
             ),
             (
                 bottom,
-                "variance of v_NL [(m/s)^2]",
+                "variance of v_NL [(m/s)²]",
                 f.mc.variance,
                 f.mc.std_error_variance,
                 false,
@@ -67,7 +67,7 @@ pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
                 .map_err(e)?;
             chart
                 .configure_mesh()
-                .x_desc("SCM order N ((N+1)^d nodes)")
+                .x_desc("SCM order N ((N+1)ᵈ nodes)")
                 .y_desc(label)
                 .x_labels(f.scm.len() + 1)
                 .x_label_formatter(&|x| format!("{x:.0}"))
@@ -130,6 +130,8 @@ pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
             .label_style(("sans-serif", TICK_FONT))
             .axis_desc_style(("sans-serif", LABEL_FONT))
             .light_line_style(RGBColor(238, 238, 238))
+            .x_label_formatter(&|v| super::tick_label(*v))
+            .y_label_formatter(&|v| super::tick_label(*v))
             .draw()
             .map_err(e)?;
         chart
