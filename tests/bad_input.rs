@@ -154,6 +154,46 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         (vec!["table1", "--mc-samples", "0"], "--mc-samples 0"),
         (vec!["gpc", "--order", "0", "--out", &out], "--order 0"),
         (vec!["gpc", "--v", "-1", "--json", &json], "-1"),
+        (
+            vec!["curve", "--param", "k7", "--from", "1", "--to", "2"],
+            "k7",
+        ),
+        (
+            vec!["curve", "--param", "beta", "--from", "1", "--to", "2"],
+            "beta",
+        ),
+        (
+            vec!["curve", "--param", "k6", "--from", "3e6", "--to", "2e6"],
+            "--from 3000000",
+        ),
+        (
+            vec!["curve", "--param", "k6", "--from", "-1e6", "--to", "2e6"],
+            "k6 = -1000000",
+        ),
+        (
+            vec![
+                "curve", "--param", "k6", "--from", "2e6", "--to", "3e6", "--at", "4e6",
+            ],
+            "--at 4000000",
+        ),
+        (
+            vec![
+                "curve", "--param", "k6", "--from", "2e6", "--to", "3e6", "--at", "x",
+            ],
+            "'x'",
+        ),
+        (
+            vec![
+                "curve", "--param", "k6", "--from", "2e6", "--to", "3e6", "--points", "1",
+            ],
+            "--points 1",
+        ),
+        (
+            vec![
+                "curve", "--param", "k6", "--from", "2e6", "--to", "3e6", "--out", &png,
+            ],
+            "png",
+        ),
         (vec!["frobnicate"], "frobnicate"),
     ];
     assert!(table.len() >= 30);
