@@ -2,7 +2,7 @@
 //! estimate and its 95 % band (left), and histograms of direct Monte Carlo values against
 //! surrogate samples (right).
 
-use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend};
+use super::{LABEL_FONT, TICK_FONT, draw_legend};
 use crate::studies::figures::UqFigure;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -30,7 +30,10 @@ pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
             "v_NL with uncertain {} (5 % std): SCM against Monte Carlo",
             f.params.join(", ")
         );
-        let root = root.titled(&title, ("sans-serif", TITLE_FONT)).map_err(e)?;
+        let names: Vec<&str> = f.params.iter().map(String::as_str).collect();
+        let others =
+            super::overrides(&f.base, &names).map(|o| format!("printed parameters except {o}"));
+        let root = super::titled(&root, &title, others.as_deref())?;
         let (left, right) = root.split_horizontally(600);
         let (top, bottom) = left.split_vertically(260);
         let orders = f.scm.iter().map(|p| p.order as f64);

@@ -61,6 +61,9 @@ pub struct UqFigure {
     pub mc: McReference,
     /// The histograms.
     pub histograms: Histograms,
+    /// The parameters around which the inputs vary.
+    #[serde(default)]
+    pub base: BogieParams,
 }
 
 fn density(values: &[f64], edges: &[f64]) -> Vec<f64> {
@@ -139,6 +142,7 @@ pub fn uq_figure(
         .map(|i| lo + (hi - lo) * i as f64 / nb as f64)
         .collect();
     Ok(UqFigure {
+        base: base.clone(),
         params: inputs.names(),
         scm,
         mc: McReference {
