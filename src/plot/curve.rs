@@ -2,7 +2,7 @@
 //! axis, the v_L and v_NL curves, the bistable band between them shaded, the nominal
 //! value marked, and the legend in the corner the data leaves free.
 
-use super::{Chart, LABEL_FONT, TICK_FONT, draw_legend, overrides, tick_label, titled};
+use super::{Chart, FineGroup, LABEL_FONT, TICK_FONT, draw_legend, overrides, tick_label, titled};
 use crate::curve::CriticalCurve;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -80,6 +80,7 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
         (false, false) => format!("{} {}", times_ten_to(exp), c.unit),
     };
     let mut svg = String::new();
+    let mut groups: Vec<FineGroup> = Vec::new();
     {
         let root = SVGBackend::with_string(&mut svg, (960, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
@@ -109,6 +110,10 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
             .draw()
             .map_err(e)?;
         // The bistable band: v_NL <= v < v_L, where q has both.
+        // The band and curves at sub-pixel precision (see `FineGroup`); the series
+        // plotters draws are empty and carry the legend entries.
+        let mut fine = FineGroup::open(&mut chart, "curve")?;
+        let none = std::iter::empty::<(f64, f64)>;
         let band_top: Vec<(f64, f64)> = fold
             .iter()
             .filter_map(|&(x, _)| hopf.iter().find(|h| h.0 == x).copied())
@@ -120,22 +125,25 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
                 .copied()
                 .collect();
             poly.extend(band_top.iter().rev().copied());
+            fine.polygon(poly, BAND, 0.45);
             chart
-                .draw_series(std::iter::once(Polygon::new(poly, BAND.mix(0.45).filled())))
+                .draw_series(LineSeries::new(none(), BAND.stroke_width(1)))
                 .map_err(e)?
                 .label("bistable: stable running and stable hunting")
                 .legend(|(x, y)| {
                     Rectangle::new([(x, y - 6), (x + 20, y + 6)], BAND.mix(0.45).filled())
                 });
         }
+        fine.line(hopf.clone(), LINEAR, 3.0, None);
         chart
-            .draw_series(LineSeries::new(hopf.clone(), LINEAR.stroke_width(3)))
+            .draw_series(LineSeries::new(none(), LINEAR.stroke_width(3)))
             .map_err(e)?
             .label("v_L, linear critical speed (Hopf point)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LINEAR.stroke_width(3)));
         if !fold.is_empty() {
+            fine.line(fold.clone(), NONLINEAR, 3.0, None);
             chart
-                .draw_series(LineSeries::new(fold.clone(), NONLINEAR.stroke_width(3)))
+                .draw_series(LineSeries::new(none(), NONLINEAR.stroke_width(3)))
                 .map_err(e)?
                 .label("v_NL, nonlinear critical speed (fold of cycles)")
                 .legend(|(x, y)| {
@@ -185,6 +193,10 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
         let all: Vec<(f64, f64)> = hopf.iter().chain(&fold).copied().collect();
         draw_legend(&mut chart, free_corner(&all, (x0, x1), (y0, y1)))?;
         root.present().map_err(e)?;
+        groups.push(fine);
+    }
+    for g in groups {
+        g.write_into(&mut svg)?;
     }
     Ok(svg)
 }

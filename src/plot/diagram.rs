@@ -2,7 +2,7 @@
 //! Hopf and fold points marked and labelled with their speeds; an optional ramping
 //! trajectory in grey.
 
-use super::{LABEL_FONT, TICK_FONT, draw_mesh, free_box, overrides, titled};
+use super::{FineGroup, LABEL_FONT, TICK_FONT, draw_mesh, free_box, overrides, titled};
 use crate::diagram::Diagram;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -109,6 +109,7 @@ fn densify(run: &[(f64, f64)]) -> Vec<(f64, f64)> {
 pub fn diagram_svg(d: &Diagram) -> Result<String> {
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
     let mut svg = String::new();
+    let mut groups: Vec<FineGroup> = Vec::new();
     {
         let root = SVGBackend::with_string(&mut svg, (960, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
@@ -140,46 +141,31 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
             .map_err(e)?;
         draw_mesh(&mut chart, "speed v [m/s]", "amplitude max |q1| [mm]")?;
 
+        // The data lines at sub-pixel precision (see `FineGroup`).
+        let mut fine = FineGroup::open(&mut chart, "diagram")?;
         if let Some(r) = &d.ramp {
-            chart
-                .draw_series(LineSeries::new(
-                    r.peaks
-                        .iter()
-                        .filter(|p| p.v >= d.v_min)
-                        .map(|p| (p.v, p.amplitude * 1e3)),
-                    RAMP.stroke_width(1),
-                ))
-                .map_err(e)?;
+            fine.line(
+                r.peaks
+                    .iter()
+                    .filter(|p| p.v >= d.v_min)
+                    .map(|p| (p.v, p.amplitude * 1e3)),
+                RAMP,
+                1.0,
+                None,
+            );
         }
-
         // trivial branch: stable below v_L, unstable above
         let v_l = d.v_linear.clamp(d.v_min, d.v_max);
-        chart
-            .draw_series(LineSeries::new(
-                vec![(d.v_min, 0.0), (v_l, 0.0)],
-                TRIVIAL.stroke_width(3),
-            ))
-            .map_err(e)?;
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(v_l, 0.0), (d.v_max, 0.0)],
-                8,
-                6,
-                TRIVIAL.stroke_width(2),
-            ))
-            .map_err(e)?;
-
+        fine.line([(d.v_min, 0.0), (v_l, 0.0)], TRIVIAL, 3.0, None);
+        fine.line([(v_l, 0.0), (d.v_max, 0.0)], TRIVIAL, 2.0, Some((8.0, 6.0)));
         for (stable, run) in stability_runs(d) {
             if stable {
-                chart
-                    .draw_series(LineSeries::new(run, BRANCH.stroke_width(3)))
-                    .map_err(e)?;
+                fine.line(run, BRANCH, 3.0, None);
             } else {
-                chart
-                    .draw_series(DashedLineSeries::new(run, 8, 6, BRANCH.stroke_width(2)))
-                    .map_err(e)?;
+                fine.line(run, BRANCH, 2.0, Some((8.0, 6.0)));
             }
         }
+        groups.push(fine);
 
         // Hopf and fold markers with their speeds
         let font = ("sans-serif", LABEL_FONT).into_font().color(&MARK);
@@ -331,6 +317,9 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
             )))
             .map_err(e)?;
         root.present().map_err(e)?;
+    }
+    for g in groups {
+        g.write_into(&mut svg)?;
     }
     Ok(svg)
 }

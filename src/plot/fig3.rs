@@ -2,7 +2,7 @@
 //! against the gPC variance; (right) the gPC mean of q1(t) with a ± one standard
 //! deviation band, and the collocation mean overlaid.
 
-use super::{LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh};
+use super::{FineGroup, LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh};
 use crate::studies::transient::TransientResult;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -21,6 +21,7 @@ const MC: [RGBColor; 3] = [
 pub fn fig3_svg(r: &TransientResult) -> Result<String> {
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
     let mut svg = String::new();
+    let mut groups: Vec<FineGroup> = Vec::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1200, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
@@ -68,24 +69,35 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
             .light_line_style(RGBColor(238, 238, 238))
             .draw()
             .map_err(e)?;
+        // the data at sub-pixel precision (see `FineGroup`); the series plotters draws
+        // are empty and carry the legend entries
+        let none = std::iter::empty::<(f64, f64)>;
+        let mut fine = FineGroup::open(&mut chart, "variance")?;
         for (i, m) in r.mc.iter().enumerate() {
             let c = MC[i.min(2)];
+            fine.line(
+                r.t.iter().zip(&m.var_q1).map(|(t, v)| (*t, v * to_mm2)),
+                c,
+                1.0,
+                None,
+            );
             chart
-                .draw_series(LineSeries::new(
-                    r.t.iter().zip(&m.var_q1).map(|(t, v)| (*t, v * to_mm2)),
-                    c.stroke_width(1),
-                ))
+                .draw_series(LineSeries::new(none(), c.stroke_width(1)))
                 .map_err(e)?
                 .label(format!("Monte Carlo, {} realizations", m.solves))
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                 });
         }
+        fine.line(
+            r.t.iter().zip(&r.gpc.var_q1).map(|(t, v)| (*t, v * to_mm2)),
+            GPC,
+            2.0,
+            None,
+        );
+        groups.push(fine);
         chart
-            .draw_series(LineSeries::new(
-                r.t.iter().zip(&r.gpc.var_q1).map(|(t, v)| (*t, v * to_mm2)),
-                GPC.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
             .map_err(e)?
             .label("gPC (Galerkin)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
@@ -127,40 +139,50 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
                 .zip(upper.iter().copied())
                 .chain(r.t.iter().copied().zip(lower.iter().copied()).rev())
                 .collect();
+        let mut fine = FineGroup::open(&mut chart, "mean")?;
+        fine.polygon(band, BAND, 1.0);
+        // the band's edges, so that a narrow band stays visible
+        for edge in [&upper, &lower] {
+            fine.line(
+                r.t.iter().copied().zip(edge.iter().copied()),
+                BAND_EDGE,
+                1.0,
+                None,
+            );
+        }
         chart
-            .draw_series(std::iter::once(Polygon::new(band, BAND.filled())))
+            .draw_series(LineSeries::new(none(), BAND.stroke_width(1)))
             .map_err(e)?
             .label("gPC mean ± one standard deviation")
             .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BAND.filled()));
-        // the band's edges, so that a narrow band stays visible
-        for edge in [&upper, &lower] {
-            chart
-                .draw_series(LineSeries::new(
-                    r.t.iter().copied().zip(edge.iter().copied()),
-                    BAND_EDGE.stroke_width(1),
-                ))
-                .map_err(e)?;
-        }
+        fine.line(
+            r.t.iter().zip(&r.gpc.mean_q1).map(|(t, m)| (*t, m * to_mm)),
+            GPC,
+            2.0,
+            None,
+        );
         chart
-            .draw_series(LineSeries::new(
-                r.t.iter().zip(&r.gpc.mean_q1).map(|(t, m)| (*t, m * to_mm)),
-                GPC.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
             .map_err(e)?
             .label("gPC mean")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
+        fine.line(
+            r.t.iter().zip(&r.scm.mean_q1).map(|(t, m)| (*t, m * to_mm)),
+            SCM,
+            2.0,
+            Some((6.0, 4.0)),
+        );
+        groups.push(fine);
         chart
-            .draw_series(DashedLineSeries::new(
-                r.t.iter().zip(&r.scm.mean_q1).map(|(t, m)| (*t, m * to_mm)),
-                6,
-                4,
-                SCM.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(none(), SCM.stroke_width(2)))
             .map_err(e)?
             .label(format!("collocation mean, {} nodes", r.scm.solves))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SCM.stroke_width(2)));
         draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(e)?;
+    }
+    for g in groups {
+        g.write_into(&mut svg)?;
     }
     Ok(svg)
 }

@@ -53,6 +53,121 @@ pub(crate) fn draw_legend<'a, 'b: 'a>(
         .map_err(|e| anyhow!("drawing: {e}"))
 }
 
+/// Data lines at sub-pixel precision. plotters' SVG backend maps every coordinate to a
+/// whole pixel, which draws a gently sloping curve as a staircase; a [`FineGroup`] keeps
+/// the float pixel coordinates of its lines and polygons and is written into the SVG in
+/// place of a marker drawn where the group was opened, so it keeps its place in the
+/// drawing order (under legends drawn later), clipped to the plotting area.
+pub(crate) struct FineGroup {
+    key: String,
+    x: (f64, f64, f64, f64),
+    y: (f64, f64, f64, f64),
+    clip: (f64, f64, f64, f64),
+    body: String,
+}
+
+impl FineGroup {
+    /// Opens a group in `chart`: `key` must be unique in the figure.
+    pub(crate) fn open(chart: &mut Chart<'_, '_>, key: &str) -> Result<Self> {
+        let area = chart.plotting_area();
+        let (xr, yr) = (area.get_x_range(), area.get_y_range());
+        let a = area.map_coordinate(&(xr.start, yr.start));
+        let b = area.map_coordinate(&(xr.end, yr.end));
+        let marker = format!("fine-group-{key}");
+        chart
+            .draw_series(std::iter::once(Text::new(
+                marker.clone(),
+                (xr.start, yr.start),
+                ("sans-serif", 1.0).into_font(),
+            )))
+            .map_err(|e| anyhow!("drawing: {e}"))?;
+        let (x0, x1) = (a.0.min(b.0) as f64, a.0.max(b.0) as f64);
+        let (y0, y1) = (a.1.min(b.1) as f64, a.1.max(b.1) as f64);
+        Ok(Self {
+            key: marker,
+            x: (xr.start, xr.end, a.0 as f64, b.0 as f64),
+            y: (yr.start, yr.end, a.1 as f64, b.1 as f64),
+            clip: (x0, y0, x1 - x0, y1 - y0),
+            body: String::new(),
+        })
+    }
+
+    fn px(&self, (u, v): (f64, f64)) -> (f64, f64) {
+        let (u0, u1, p0, p1) = self.x;
+        let (v0, v1, q0, q1) = self.y;
+        (
+            p0 + (u - u0) / (u1 - u0) * (p1 - p0),
+            q0 + (v - v0) / (v1 - v0) * (q1 - q0),
+        )
+    }
+
+    fn points(&self, pts: impl IntoIterator<Item = (f64, f64)>) -> String {
+        pts.into_iter()
+            .filter(|(u, v)| u.is_finite() && v.is_finite())
+            .map(|p| {
+                let (a, b) = self.px(p);
+                format!("{a:.2},{b:.2}")
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    /// A polyline of `width` px, solid or dashed (dash, gap in px).
+    pub(crate) fn line(
+        &mut self,
+        pts: impl IntoIterator<Item = (f64, f64)>,
+        color: RGBColor,
+        width: f64,
+        dash: Option<(f64, f64)>,
+    ) {
+        let dash = dash.map_or(String::new(), |(d, g)| {
+            format!(" stroke-dasharray=\"{d} {g}\"")
+        });
+        let RGBColor(r, g, b) = color;
+        self.body += &format!(
+            "<polyline fill=\"none\" stroke=\"#{r:02X}{g:02X}{b:02X}\" stroke-width=\"{width}\" stroke-linejoin=\"round\"{dash} points=\"{}\"/>\n",
+            self.points(pts)
+        );
+    }
+
+    /// A filled polygon with `opacity`.
+    pub(crate) fn polygon(
+        &mut self,
+        pts: impl IntoIterator<Item = (f64, f64)>,
+        color: RGBColor,
+        opacity: f64,
+    ) {
+        let RGBColor(r, g, b) = color;
+        self.body += &format!(
+            "<polygon fill=\"#{r:02X}{g:02X}{b:02X}\" fill-opacity=\"{opacity}\" stroke=\"none\" points=\"{}\"/>\n",
+            self.points(pts)
+        );
+    }
+
+    /// Writes the group into `svg` in place of its marker.
+    pub(crate) fn write_into(self, svg: &mut String) -> Result<()> {
+        let at = svg
+            .find(&self.key)
+            .ok_or_else(|| anyhow!("drawing: the marker of {} is missing", self.key))?;
+        let start = svg[..at]
+            .rfind("<text")
+            .ok_or_else(|| anyhow!("drawing: the marker of {} is not a text", self.key))?;
+        let end = at
+            + svg[at..]
+                .find("</text>")
+                .ok_or_else(|| anyhow!("drawing: the marker of {} is not closed", self.key))?
+            + "</text>".len();
+        let (x, y, w, h) = self.clip;
+        let id = self.key.replace(' ', "-");
+        let group = format!(
+            "<clipPath id=\"{id}\"><rect x=\"{x}\" y=\"{y}\" width=\"{w}\" height=\"{h}\"/></clipPath>\n<g clip-path=\"url(#{id})\">\n{}</g>",
+            self.body
+        );
+        svg.replace_range(start..end, &group);
+        Ok(())
+    }
+}
+
 /// Draws a centred title and, when given, a smaller subtitle under it at the top of
 /// `root`, and returns the area below them for the chart.
 pub(crate) fn titled<'a>(
@@ -160,6 +275,40 @@ pub(crate) fn free_box(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A fine group's line keeps fractional pixel coordinates, maps the data corners to
+    /// the plotting area's corners, and replaces its marker in the SVG.
+    #[test]
+    fn fine_groups_draw_at_sub_pixel_precision() {
+        let mut svg = String::new();
+        let mut groups = Vec::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (200, 100)).into_drawing_area();
+            let mut chart = ChartBuilder::on(&root)
+                .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+                .unwrap();
+            let mut g = FineGroup::open(&mut chart, "t").unwrap();
+            g.line(
+                [(0.0, 0.0), (0.5, 0.333), (1.0, 1.0)],
+                RGBColor(1, 2, 3),
+                2.0,
+                None,
+            );
+            groups.push(g);
+            root.present().unwrap();
+        }
+        for g in groups {
+            g.write_into(&mut svg).unwrap();
+        }
+        assert!(!svg.contains(">fine-group-t<"), "{svg}");
+        assert!(svg.contains("stroke=\"#010203\""), "{svg}");
+        // (0, 0) is the lower left pixel (0, 99), (1, 1) the upper right (199, 0), as
+        // plotters maps them; 0.333 of 99 px is 32.967 px, not a whole 33
+        assert!(
+            svg.contains("points=\"0.00,99.00 99.50,66.03 199.00,0.00\""),
+            "{svg}"
+        );
+    }
 
     #[test]
     fn ticks_and_subtitles() {

@@ -8,6 +8,7 @@ use plotters::prelude::*;
 /// Renders the time series as an SVG document.
 pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
     let mut svg = String::new();
+    let mut groups = Vec::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("drawing: {e}"))?;
@@ -51,14 +52,20 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
                 .y_label_formatter(&|v| super::tick_label(*v))
                 .draw()
                 .map_err(|e| anyhow!("drawing: {e}"))?;
-            chart
-                .draw_series(LineSeries::new(
-                    ts.t.iter().copied().zip(ys.iter().copied()),
-                    BLUE.stroke_width(1),
-                ))
-                .map_err(|e| anyhow!("drawing: {e}"))?;
+            // the trace at sub-pixel precision (see `FineGroup`)
+            let mut fine = super::FineGroup::open(&mut chart, &format!("trace-{i}"))?;
+            fine.line(
+                ts.t.iter().copied().zip(ys.iter().copied()),
+                RGBColor(0, 0, 255),
+                1.0,
+                None,
+            );
+            groups.push(fine);
         }
         root.present().map_err(|e| anyhow!("drawing: {e}"))?;
+    }
+    for g in groups {
+        g.write_into(&mut svg)?;
     }
     Ok(svg)
 }
