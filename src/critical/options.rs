@@ -73,10 +73,18 @@ impl Default for BranchOptions {
                 state_scales: vec![1e-3, 1e-3, 1e-2, 1e-2],
                 period_scale: 1e-2,
                 state_guard: 100.0,
-                // The step size controls the state and the transition matrix, so the
-                // monodromy matrix is as accurate as the orbit: the trivial multiplier
-                // stays within 1e-6 of 1 on the whole branch, also in flange contact.
-                integrator: IntegratorOptions::with_tolerances(1e-11, 1e-14),
+                // The step size controls the state at these tolerances and the transition
+                // matrix and d/dp at 10 times them: the trivial multiplier stays within
+                // 1e-8 of 1 on the whole branch of the printed bogie (8.6e-9, as with the
+                // matrix at the state's tolerances), v_NL moves by 1.4e-11 m/s, for 20 %
+                // less time. At 100 times, 7 of the wide box's 100 random bogies fail
+                // (none at 10); with the matrix not controlled at all the trivial
+                // multiplier drifts to 2e-4 in flange contact.
+                integrator: IntegratorOptions {
+                    error_components: 4,
+                    tail_tolerance_factor: 10.0,
+                    ..IntegratorOptions::with_tolerances(1e-11, 1e-14)
+                },
                 ..ShootingOptions::default()
             },
             continuation: ContinuationParams {
@@ -102,10 +110,10 @@ impl Default for BranchOptions {
 }
 
 impl BranchOptions {
-    /// The options for many evaluations (UQ): full error control (state and transition
-    /// matrix) at tolerances 1e-10 / 1e-13 instead of 1e-11 / 1e-14. Measured on the
-    /// printed bogie's whole branch (Hopf point to 1.5 v_L): v_NL within 2e-11 m/s of the
-    /// default, the trivial multiplier within 6e-8 of 1, about two thirds of the time.
+    /// The options for many evaluations (UQ): tolerances 1e-10 / 1e-13 on the state
+    /// instead of 1e-11 / 1e-14 (the transition matrix at 10 times them, as in the
+    /// default). Measured on the printed bogie's whole branch (Hopf point to 1.5 v_L):
+    /// v_NL within 2e-11 m/s of the default, the trivial multiplier within 1e-7 of 1.
     /// (Step control on the state alone, the earlier UQ setting, is cheaper still but
     /// lets the trivial multiplier drift to 2e-4 in flange contact at high speed, which
     /// the whole-branch definition of v_NL cannot afford.)

@@ -23,9 +23,14 @@ pub struct IntegratorOptions {
     pub max_steps: usize,
     /// Take constant steps of `h_init` without error control (for convergence studies).
     pub fixed_step: bool,
-    /// Only the first `error_components` components enter the error norm; 0 means all.
-    /// Used to let the state alone, not its variational matrix, choose the step sequence.
+    /// Only the first `error_components` components enter the error norm at the
+    /// tolerances above; 0 means all. Used to let the state, not its variational matrix,
+    /// choose the step sequence.
     pub error_components: usize,
+    /// The components after the first `error_components` enter the error norm at the
+    /// tolerances times this factor (infinite: not at all, the default).
+    #[serde(default = "infinite")]
+    pub tail_tolerance_factor: f64,
 }
 
 impl Default for IntegratorOptions {
@@ -38,6 +43,7 @@ impl Default for IntegratorOptions {
             max_steps: 200_000,
             fixed_step: false,
             error_components: 0,
+            tail_tolerance_factor: f64::INFINITY,
         }
     }
 }
@@ -69,6 +75,10 @@ impl IntegratorOptions {
             )))
         }
     }
+}
+
+fn infinite() -> f64 {
+    f64::INFINITY
 }
 
 /// Work counters of an integration.
@@ -301,9 +311,12 @@ impl Dop853 {
         }
     }
 
-    /// Hairer's combined 5th/3rd-order error estimate, scaled by the tolerances.
+    /// Hairer's combined 5th/3rd-order error estimate, scaled by the tolerances (the
+    /// tail components at `tail_tolerance_factor` times them, when that is finite).
     fn error_norm(&mut self, h: f64) -> f64 {
-        let m = self.error_dim();
+        let head = self.error_dim();
+        let tail = self.opts.tail_tolerance_factor;
+        let m = if tail.is_finite() { self.n } else { head };
         self.e5[..m].fill(0.0);
         self.e3[..m].fill(0.0);
         for j in 0..STAGES {
@@ -322,7 +335,10 @@ impl Dop853 {
         }
         let (mut err5, mut err3) = (0.0, 0.0);
         for i in 0..m {
-            let sk = self.scale(self.y[i], self.ytmp[i]);
+            let mut sk = self.scale(self.y[i], self.ytmp[i]);
+            if i >= head {
+                sk *= tail;
+            }
             err5 += (self.e5[i] / sk).powi(2);
             err3 += (self.e3[i] / sk).powi(2);
         }
