@@ -8,8 +8,9 @@
 //! A warm result is only returned when it is verified, otherwise the caller traces the
 //! branch from the Hopf point ([`super::analyze`]):
 //! - every fold of the neighbour converged, with max |R| and the fold function small;
-//! - at each, the trivial multiplier is within `trivial_tol` of +1 and a second one
-//!   within [`FOLD_MULTIPLIER_TOL`] (a fold of cycles: two multipliers at +1);
+//! - at each, the two multipliers closest to +1 lie within [`FOLD_MULTIPLIER_TOL`] of it
+//!   and their mean within `trivial_tol` (a fold of cycles: the trivial multiplier and
+//!   the fold's form a Jordan block at +1, which rounding splits into 1 +- delta);
 //! - each fold still turns the same way (the curvature p'' of the branch keeps its sign
 //!   and does not collapse: the branch turns there) and keeps its number of multipliers
 //!   outside the unit circle, so the stable stretches the folds bound are the same;
@@ -20,8 +21,10 @@
 //!
 //! What the check cannot see is a pair of folds born between the two points (a cusp of
 //! the branch away from every known fold). Neighbours are close (the study chains nodes
-//! by nearest neighbours), the neighbour's whole branch was traced, and each chain starts
-//! with a cold trace; the study records which path each node took.
+//! by nearest neighbours), every chain descends from a branch traced whole (the centre's),
+//! and the study records which path each node took. A generalized Hopf point crossed on
+//! the way is harmless: the stable stretch it creates starts at v_L, and v_NL < v_L is
+//! required.
 
 use super::branch::{HuntingBranch, bogie_orbit_problem};
 use super::error::{CriticalError, CriticalResult, numerical};
