@@ -82,7 +82,7 @@ impl Default for BranchOptions {
                 // multiplier drifts to 2e-4 in flange contact.
                 integrator: IntegratorOptions {
                     error_components: 4,
-                    tail_tolerance_factor: 10.0,
+                    tail_tolerance_factor: Some(10.0),
                     ..IntegratorOptions::with_tolerances(1e-11, 1e-14)
                 },
                 ..ShootingOptions::default()

@@ -28,9 +28,9 @@ pub struct IntegratorOptions {
     /// choose the step sequence.
     pub error_components: usize,
     /// The components after the first `error_components` enter the error norm at the
-    /// tolerances times this factor (infinite: not at all, the default).
-    #[serde(default = "infinite")]
-    pub tail_tolerance_factor: f64,
+    /// tolerances times this factor (None, the default: not at all). An Option rather
+    /// than an infinite factor, so that the options survive a JSON round trip.
+    pub tail_tolerance_factor: Option<f64>,
 }
 
 impl Default for IntegratorOptions {
@@ -43,7 +43,7 @@ impl Default for IntegratorOptions {
             max_steps: 200_000,
             fixed_step: false,
             error_components: 0,
-            tail_tolerance_factor: f64::INFINITY,
+            tail_tolerance_factor: None,
         }
     }
 }
@@ -66,7 +66,10 @@ impl IntegratorOptions {
             && self.h_init >= 0.0
             && self.h_max > 0.0
             && self.max_steps > 0
-            && (!self.fixed_step || self.h_init > 0.0);
+            && (!self.fixed_step || self.h_init > 0.0)
+            && self
+                .tail_tolerance_factor
+                .is_none_or(|f| f > 0.0 && f.is_finite());
         if ok {
             Ok(())
         } else {
@@ -75,10 +78,6 @@ impl IntegratorOptions {
             )))
         }
     }
-}
-
-fn infinite() -> f64 {
-    f64::INFINITY
 }
 
 /// Work counters of an integration.
@@ -312,11 +311,11 @@ impl Dop853 {
     }
 
     /// Hairer's combined 5th/3rd-order error estimate, scaled by the tolerances (the
-    /// tail components at `tail_tolerance_factor` times them, when that is finite).
+    /// tail components at `tail_tolerance_factor` times them, when there is one).
     fn error_norm(&mut self, h: f64) -> f64 {
         let head = self.error_dim();
         let tail = self.opts.tail_tolerance_factor;
-        let m = if tail.is_finite() { self.n } else { head };
+        let m = if tail.is_some() { self.n } else { head };
         self.e5[..m].fill(0.0);
         self.e3[..m].fill(0.0);
         for j in 0..STAGES {
@@ -336,8 +335,8 @@ impl Dop853 {
         let (mut err5, mut err3) = (0.0, 0.0);
         for i in 0..m {
             let mut sk = self.scale(self.y[i], self.ytmp[i]);
-            if i >= head {
-                sk *= tail;
+            if let (Some(f), true) = (tail, i >= head) {
+                sk *= f;
             }
             err5 += (self.e5[i] / sk).powi(2);
             err3 += (self.e3[i] / sk).powi(2);
@@ -558,6 +557,29 @@ impl Dop853 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The options survive a JSON round trip (plans and checkpoints store them), with
+    /// and without a tail factor; a factor that is not positive and finite is refused.
+    #[test]
+    fn options_round_trip_through_json() {
+        for opts in [
+            IntegratorOptions::default(),
+            IntegratorOptions {
+                error_components: 4,
+                tail_tolerance_factor: Some(10.0),
+                ..IntegratorOptions::default()
+            },
+        ] {
+            let text = serde_json::to_string(&opts).unwrap();
+            let back: IntegratorOptions = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, opts, "{text}");
+        }
+        let bad = IntegratorOptions {
+            tail_tolerance_factor: Some(0.0),
+            ..IntegratorOptions::default()
+        };
+        assert!(bad.validate().is_err());
+    }
 
     /// y' = y cos t, y(0) = 1: y = exp(sin t).
     struct ExpSin;
