@@ -22,7 +22,7 @@
 //!   there: past it the branch may still fold back below v_L (a supercritical Hopf point
 //!   whose branch folds back), and v_NL stays that fold while it lies below v_L.
 
-use crate::critical::warm::{FoldSeed, WarmOptions, seed_from_branch, warm_nonlinear};
+use crate::critical::warm::{FoldSeed, SpeedPath, WarmOptions, seed_from_branch, warm_nonlinear};
 use crate::critical::{
     BranchOptions, CriticalAnalysis, CriticalOptions, LinearOutcome, NonlinearCase, analyze,
     hopf_kind, linear_outcome,
@@ -54,7 +54,7 @@ pub struct FoldCurvePoint {
     pub period: f64,
     /// "warm" (the fold continued from the previous point), "cold" (the branch traced
     /// from the Hopf point) or "fallback" (a warm step refused, then traced).
-    pub path: String,
+    pub path: SpeedPath,
 }
 
 /// Both speeds at a value named with `--at`.
@@ -138,7 +138,7 @@ enum PointResult {
     Fold {
         v: f64,
         period: f64,
-        path: &'static str,
+        path: SpeedPath,
         seed: Option<FoldSeed>,
     },
     NoFold(String),
@@ -227,7 +227,7 @@ pub fn critical_curve(
                     result = Some(PointResult::Fold {
                         v,
                         period,
-                        path: "warm",
+                        path: SpeedPath::Warm,
                         seed: Some(next),
                     });
                 }
@@ -235,7 +235,11 @@ pub fn critical_curve(
             let result = match result {
                 Some(r) => r,
                 None => {
-                    let path = if prev.is_some() { "fallback" } else { "cold" };
+                    let path = if prev.is_some() {
+                        SpeedPath::Fallback
+                    } else {
+                        SpeedPath::Cold
+                    };
                     let (r, kind) = cold_point(&params, opts, path);
                     kinds[i] = kind;
                     r
@@ -252,7 +256,7 @@ pub fn critical_curve(
                         value: q,
                         v_nonlinear: v,
                         period,
-                        path: path.into(),
+                        path,
                     });
                     prev = seed.map(|s| (q, s));
                     if i == start {
@@ -321,7 +325,7 @@ pub fn critical_curve(
 fn cold_point(
     params: &BogieParams,
     opts: &CurveOptions,
-    path: &'static str,
+    path: SpeedPath,
 ) -> (PointResult, Option<HopfKind>) {
     match analyze(params, &opts.critical, &opts.branch, None, &mut |_, _| {}) {
         Ok(CriticalAnalysis::Found {

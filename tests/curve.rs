@@ -3,6 +3,7 @@
 //! warm between them; the curves are monotone in k6 over +-4 standard deviations, as the
 //! UQ study's Sobol indices (v_NL rising with k6) say.
 
+use bifur::critical::warm::SpeedPath;
 use bifur::critical::{BranchOptions, CriticalOptions, critical_speeds};
 use bifur::curve::{CurveOptions, critical_curve};
 use bifur::model::BogieParams;
@@ -24,7 +25,7 @@ fn at_values_equal_the_critical_command() {
         c.codim2,
         c.gaps
     );
-    assert!(c.fold.iter().filter(|f| f.path == "warm").count() >= 9);
+    assert!(c.fold.iter().filter(|f| f.path == SpeedPath::Warm).count() >= 9);
     for a in &c.at {
         let mut p = base.clone();
         p.set("k6", a.value).unwrap();

@@ -2,6 +2,8 @@
 //! parameters agree with the cold trace from the Hopf point to 1e-8 m/s, and a warm start
 //! is refused (so the caller traces the branch) where it cannot be certified.
 
+mod common;
+
 use bifur::critical::warm::{WarmOptions, seed_from_branch, warm_nonlinear};
 use bifur::critical::{
     BranchOptions, CriticalAnalysis, CriticalOptions, HuntingBranch, LinearCritical,
@@ -80,21 +82,11 @@ fn warm_equals_cold_away_in_k6() {
 #[test]
 fn a_lower_fold_than_the_neighbours_is_caught() {
     let mut p = BogieParams::default();
-    for (n, v) in [
-        ("m", 4490.73),
-        ("I", 6898.42),
-        ("k4", 471097.0),
-        ("k6", 2.85757e6),
-        ("D2", 43083.5),
-        ("muN", 9993.71),
-        ("Gpiab", 1.0297e7),
-        ("lambda", 0.0444212),
-        ("a", 0.387237),
-    ] {
+    for (n, v) in common::CASE_ZERO {
         p.set(n, v).unwrap();
     }
     let opts = BranchOptions::fold_search();
-    let (lin, nl, br) = cold(&p);
+    let (_, nl, br) = cold(&p);
     let seed = seed_from_branch(&p, &opts, &br, &nl).expect("a fold seed");
     assert_eq!(seed.folds.len(), 3);
     assert_eq!(seed.v_nl_fold, 2);
@@ -114,7 +106,6 @@ fn a_lower_fold_than_the_neighbours_is_caught() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("lowest stable fold"), "{err}");
-    let _ = lin;
 }
 
 /// Every node of an SCM order-4 study in k6, k4, D2 (125 nodes): warm and cold agree to

@@ -10,6 +10,8 @@
 //! `cargo test --release --test wide_box -- --ignored --nocapture`, which prints the counts
 //! of each outcome (the README's table).
 
+mod common;
+
 use bifur::critical::verify::verify;
 use bifur::critical::{
     BranchOptions, CriticalAnalysis, CriticalOptions, FOLD_MULTIPLIER_TOL, HuntingBranch,
@@ -56,17 +58,7 @@ fn found(p: &BogieParams) -> (LinearCritical, NonlinearCritical, HuntingBranch) 
 /// but from the stable stretch beyond the third fold the motion keeps hunting.
 #[test]
 fn the_lowest_fold_not_the_first() {
-    let p = with(&[
-        ("m", 4490.73),
-        ("I", 6898.42),
-        ("k4", 471097.0),
-        ("k6", 2.85757e6),
-        ("D2", 43083.5),
-        ("muN", 9993.71),
-        ("Gpiab", 1.0297e7),
-        ("lambda", 0.0444212),
-        ("a", 0.387237),
-    ]);
+    let p = with(&common::CASE_ZERO);
     let (lin, nl, branch) = found(&p);
     assert_eq!(nl.hopf_kind, HopfKind::Subcritical);
     assert_eq!(nl.case, NonlinearCase::Fold);

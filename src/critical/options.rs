@@ -110,17 +110,21 @@ impl Default for BranchOptions {
 }
 
 impl BranchOptions {
-    /// The options for many evaluations (UQ): tolerances 1e-10 / 1e-13 on the state
-    /// instead of 1e-11 / 1e-14 (the transition matrix at 10 times them, as in the
-    /// default). Measured on the printed bogie's whole branch (Hopf point to 1.5 v_L):
-    /// v_NL within 2e-11 m/s of the default, the trivial multiplier within 1e-7 of 1.
-    /// (Step control on the state alone, the earlier UQ setting, is cheaper still but
-    /// lets the trivial multiplier drift to 2e-4 in flange contact at high speed, which
-    /// the whole-branch definition of v_NL cannot afford.)
+    /// The options for many evaluations (UQ): full error control (state and transition
+    /// matrix alike) at tolerances 1e-10 / 1e-13 instead of 1e-11 / 1e-14. Measured on
+    /// the printed bogie's whole branch (Hopf point to 1.5 v_L): v_NL within 2e-11 m/s of
+    /// the default, the trivial multiplier within 6e-8 of 1. The default's looser
+    /// tolerance on the matrix (10 times the state's) is not used here: at these
+    /// tolerances it let the trivial multiplier reach 1.6e-6 at a 3-sigma point of the
+    /// paper's study (k6, k4, D2 at z = 2.21, 3.00, -0.49; `tests/property.rs` found it),
+    /// past the UQ accuracy gate. Step control on the state alone lets it drift to 2e-4
+    /// in flange contact.
     pub fn fold_search() -> Self {
         let mut o = Self::default();
         o.shooting.integrator.rtol = 1e-10;
         o.shooting.integrator.atol = 1e-13;
+        o.shooting.integrator.error_components = 0;
+        o.shooting.integrator.tail_tolerance_factor = None;
         o
     }
 

@@ -30,7 +30,7 @@ use super::branch::{HuntingBranch, bogie_orbit_problem};
 use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
 use super::nonlinear::{FOLD_MULTIPLIER_TOL, NonlinearCase, NonlinearCritical};
-use super::options::BranchOptions;
+use super::options::{BranchOptions, amplitude_scale};
 use crate::model::BogieParams;
 use continuation::Error as LibError;
 use continuation::branch::{
@@ -39,6 +39,49 @@ use continuation::branch::{
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
+
+/// How a point's v_NL was computed (in a study's node JSON and `bifur curve`'s).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedPath {
+    /// The branch traced from the Hopf point (a chain's first point, or no usable seed).
+    #[default]
+    Cold,
+    /// The neighbour's folds solved for here, and certified.
+    Warm,
+    /// A warm start was refused (its reason is in the checkpoint's node state) and the
+    /// branch was traced.
+    Fallback,
+}
+
+impl std::fmt::Display for SpeedPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SpeedPath::Cold => "cold",
+            SpeedPath::Warm => "warm",
+            SpeedPath::Fallback => "fallback",
+        })
+    }
+}
+
+impl SpeedPath {
+    /// The code the engine carries as the third output.
+    pub fn code(self) -> f64 {
+        match self {
+            SpeedPath::Cold => 0.0,
+            SpeedPath::Warm => 1.0,
+            SpeedPath::Fallback => 2.0,
+        }
+    }
+    /// The path of a code (anything unknown reads as cold).
+    pub fn from_code(c: f64) -> Self {
+        match c as i64 {
+            1 => SpeedPath::Warm,
+            2 => SpeedPath::Fallback,
+            _ => SpeedPath::Cold,
+        }
+    }
+}
 
 /// One fold of a solved branch, as a warm start needs it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,7 +251,7 @@ pub fn seed_from_branch(
                 unstable: 0,
                 unit_distances: [f64::NAN; 2],
             },
-            &WarmOptions::default().fold,
+            &fold_options(&WarmOptions::default(), params),
         )
         .ok()?;
         if o.v == nl.v_nonlinear {
@@ -259,6 +302,15 @@ pub fn warm_nonlinear(
     )))
 }
 
+/// The fold solver's options for `params`: the residual (in the state's units) scaled
+/// like the state, by [`amplitude_scale`], as the branch's own tolerances are.
+fn fold_options(wopts: &WarmOptions, params: &BogieParams) -> FoldOptions {
+    FoldOptions {
+        residual_tol: wopts.fold.residual_tol * amplitude_scale(params),
+        ..wopts.fold.clone()
+    }
+}
+
 /// Solves every seed fold at path(k / steps), k = 1..steps.
 fn walk(
     seed: &FoldSeed,
@@ -275,11 +327,7 @@ fn walk(
             path(s).map_err(|e| refused(format!("the parameters at {s} of the path: {e}")))?;
         let bopts = opts.for_bogie(&params);
         let mut problem = bogie_orbit_problem(&params, &bopts)?;
-        let fold_opts = FoldOptions {
-            residual_tol: wopts.fold.residual_tol
-                * (bopts.newton.residual_tol / opts.newton.residual_tol),
-            ..wopts.fold.clone()
-        };
+        let fold_opts = fold_options(wopts, &params);
         for f in folds.iter_mut() {
             let s = solve_one(&mut problem, f, &fold_opts)
                 .map_err(numerical(format!("the fold near v = {:.6} m/s", f.v)))?;

@@ -2,7 +2,9 @@
 //! axis, the v_L and v_NL curves, the bistable band between them shaded, the nominal
 //! value marked, and the legend in the corner the data leaves free.
 
-use super::{Chart, FineGroup, LABEL_FONT, TICK_FONT, draw_legend, overrides, tick_label, titled};
+use super::{
+    Chart, FineGroup, densify, draw_legend, draw_mesh, free_corner, overrides, tick_label, titled,
+};
 use crate::curve::CriticalCurve;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -24,30 +26,6 @@ fn engineering(x: f64) -> (i32, f64) {
 /// "×10⁶": a power of ten with a real superscript.
 fn times_ten_to(e: i32) -> String {
     format!("×10{}", super::superscript(e))
-}
-
-/// The legend corner with the fewest data points in a box of 40 % x 30 % of the plot.
-fn free_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
-    let count = |left: bool, top: bool| {
-        points
-            .iter()
-            .filter(|(px, py)| {
-                let fx = (px - x.0) / (x.1 - x.0);
-                let fy = (py - y.0) / (y.1 - y.0);
-                (if left { fx < 0.4 } else { fx > 0.6 }) && (if top { fy > 0.7 } else { fy < 0.3 })
-            })
-            .count()
-    };
-    [
-        (SeriesLabelPosition::UpperLeft, count(true, true)),
-        (SeriesLabelPosition::UpperRight, count(false, true)),
-        (SeriesLabelPosition::LowerRight, count(false, false)),
-        (SeriesLabelPosition::LowerLeft, count(true, false)),
-    ]
-    .into_iter()
-    .min_by_key(|(_, c)| *c)
-    .map(|(p, _)| p)
-    .unwrap_or(SeriesLabelPosition::UpperLeft)
 }
 
 /// The chart as an SVG string.
@@ -98,17 +76,11 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("{} [{unit}]", c.param))
-            .y_desc("speed v [m/s]")
-            .label_style(("sans-serif", TICK_FONT))
-            .axis_desc_style(("sans-serif", LABEL_FONT))
-            .light_line_style(RGBColor(238, 238, 238))
-            .x_label_formatter(&|v| tick_label(*v))
-            .y_label_formatter(&|v| tick_label(*v))
-            .draw()
-            .map_err(e)?;
+        draw_mesh(
+            &mut chart,
+            &format!("{} [{unit}]", c.param),
+            "speed v [m/s]",
+        )?;
         // The bistable band: v_NL <= v < v_L, where q has both.
         // The band and curves at sub-pixel precision (see `FineGroup`); the series
         // plotters draws are empty and carry the legend entries.
@@ -190,7 +162,7 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
                     PathElement::new(vec![(x, y), (x + 20, y)], NOMINAL.stroke_width(1))
                 });
         }
-        let all: Vec<(f64, f64)> = hopf.iter().chain(&fold).copied().collect();
+        let all: Vec<(f64, f64)> = densify(&hopf).into_iter().chain(densify(&fold)).collect();
         draw_legend(&mut chart, free_corner(&all, (x0, x1), (y0, y1)))?;
         root.present().map_err(e)?;
         groups.push(fine);

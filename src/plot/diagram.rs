@@ -2,7 +2,7 @@
 //! Hopf and fold points marked and labelled with their speeds; an optional ramping
 //! trajectory in grey.
 
-use super::{FineGroup, LABEL_FONT, TICK_FONT, draw_mesh, free_box, overrides, titled};
+use super::{FineGroup, LABEL_FONT, TICK_FONT, densify, draw_mesh, free_box, overrides, titled};
 use crate::diagram::Diagram;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -86,23 +86,6 @@ fn stability_runs(d: &Diagram) -> Vec<(bool, Vec<(f64, f64)>)> {
         }
     }
     clipped
-}
-
-/// The points of a polyline with extra points on long segments (for the legend's
-/// search for free space: a long straight segment crosses boxes its ends miss).
-fn densify(run: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    for w in run.windows(2) {
-        for k in 0..16 {
-            let t = k as f64 / 16.0;
-            out.push((
-                w[0].0 + t * (w[1].0 - w[0].0),
-                w[0].1 + t * (w[1].1 - w[0].1),
-            ));
-        }
-    }
-    out.extend(run.last());
-    out
 }
 
 /// Renders the diagram as an SVG document.

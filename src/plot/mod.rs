@@ -239,23 +239,27 @@ pub(crate) fn overrides(params: &crate::model::BogieParams, except: &[&str]) -> 
     (!list.is_empty()).then(|| list.join(", "))
 }
 
-/// The corner (as fractions of the plot: x0, y0 of the box's lower-left corner) of a
-/// legend box of size (w, h) (fractions of the plot) that covers the fewest of `points`
-/// (data coordinates in `x` x `y`): upper left, upper right, lower right, lower left, in
-/// that order of preference.
-pub(crate) fn free_box(
+/// The corners a legend box of size (w, h) (fractions of the plot) may take, as the
+/// fractions (x0, y0) of its lower-left corner, with plotters' names for them: upper
+/// left, upper right, lower right, lower left, in that order of preference.
+fn legend_corners((w, h): (f64, f64)) -> [((f64, f64), SeriesLabelPosition); 4] {
+    [
+        ((0.01, 0.99 - h), SeriesLabelPosition::UpperLeft),
+        ((0.99 - w, 0.99 - h), SeriesLabelPosition::UpperRight),
+        ((0.99 - w, 0.03), SeriesLabelPosition::LowerRight),
+        ((0.01, 0.03), SeriesLabelPosition::LowerLeft),
+    ]
+}
+
+/// The corner of [`legend_corners`] whose box covers the fewest of `points` (data
+/// coordinates in `x` x `y`; polylines should be [`densify`]d first).
+fn best_corner(
     points: &[(f64, f64)],
     x: (f64, f64),
     y: (f64, f64),
     size: (f64, f64),
-) -> (f64, f64) {
+) -> ((f64, f64), SeriesLabelPosition) {
     let (w, h) = size;
-    let corners = [
-        (0.01, 0.99 - h),
-        (0.99 - w, 0.99 - h),
-        (0.99 - w, 0.03),
-        (0.01, 0.03),
-    ];
     let covered = |(cx, cy): (f64, f64)| {
         points
             .iter()
@@ -266,10 +270,48 @@ pub(crate) fn free_box(
             })
             .count()
     };
-    corners
+    legend_corners(size)
         .into_iter()
-        .min_by_key(|&c| covered(c))
-        .unwrap_or(corners[0])
+        .min_by_key(|(c, _)| covered(*c))
+        .expect("four corners")
+}
+
+/// The lower-left corner (fractions of the plot) of a hand-drawn legend box of `size`
+/// that covers the fewest data points (see [`best_corner`]).
+pub(crate) fn free_box(
+    points: &[(f64, f64)],
+    x: (f64, f64),
+    y: (f64, f64),
+    size: (f64, f64),
+) -> (f64, f64) {
+    best_corner(points, x, y, size).0
+}
+
+/// The position of plotters' legend box that covers the fewest data points, for a box
+/// of about 40 % x 30 % of the plot (see [`best_corner`]).
+pub(crate) fn free_corner(
+    points: &[(f64, f64)],
+    x: (f64, f64),
+    y: (f64, f64),
+) -> SeriesLabelPosition {
+    best_corner(points, x, y, (0.4, 0.3)).1
+}
+
+/// The points of a polyline with extra points on long segments (for the legend's
+/// search for free space: a long straight segment crosses boxes its ends miss).
+pub(crate) fn densify(run: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for w in run.windows(2) {
+        for k in 0..16 {
+            let t = k as f64 / 16.0;
+            out.push((
+                w[0].0 + t * (w[1].0 - w[0].0),
+                w[0].1 + t * (w[1].1 - w[0].1),
+            ));
+        }
+    }
+    out.extend(run.last());
+    out
 }
 
 #[cfg(test)]

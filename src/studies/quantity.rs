@@ -4,6 +4,7 @@
 //! point, see `crate::critical::warm`), falling back to cold when a warm result cannot be
 //! certified.
 
+pub use crate::critical::warm::SpeedPath;
 use crate::critical::warm::{FoldSeed, WarmOptions, seed_from_branch, warm_nonlinear};
 use crate::critical::{
     BranchOptions, CriticalAnalysis, CriticalError, CriticalOptions, CriticalResult, LinearOutcome,
@@ -11,39 +12,6 @@ use crate::critical::{
 };
 use crate::model::BogieParams;
 use serde::{Deserialize, Serialize};
-
-/// How a point's v_NL was computed.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SpeedPath {
-    /// The branch traced from the Hopf point (a chain's first point, or no usable seed).
-    #[default]
-    Cold,
-    /// The neighbour's folds solved for here, and certified.
-    Warm,
-    /// A warm start was refused (its reason is in the checkpoint's node state) and the
-    /// branch was traced.
-    Fallback,
-}
-
-impl SpeedPath {
-    /// The code the engine carries as the third output.
-    pub fn code(self) -> f64 {
-        match self {
-            SpeedPath::Cold => 0.0,
-            SpeedPath::Warm => 1.0,
-            SpeedPath::Fallback => 2.0,
-        }
-    }
-    /// The path of a code (anything unknown reads as cold).
-    pub fn from_code(c: f64) -> Self {
-        match c as i64 {
-            1 => SpeedPath::Warm,
-            2 => SpeedPath::Fallback,
-            _ => SpeedPath::Cold,
-        }
-    }
-}
 
 /// The critical speeds at one input point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -42,6 +42,22 @@ pub trait Observer: Sync {
 pub struct Silent;
 impl Observer for Silent {}
 
+/// A node's outcome as recorded: the values if there are `outputs` of them, else a
+/// failure of kind "outputs", or the function's own failure with its kind.
+fn node_result<E: NodeError>(r: Result<Vec<f64>, E>, outputs: usize) -> Result<Vec<f64>, Failure> {
+    match r {
+        Ok(v) if v.len() == outputs => Ok(v),
+        Ok(v) => Err(Failure {
+            kind: "outputs".into(),
+            reason: format!("{} outputs, expected {outputs}", v.len()),
+        }),
+        Err(e) => Err(Failure {
+            kind: e.kind(),
+            reason: e.to_string(),
+        }),
+    }
+}
+
 /// Evaluates `f` at `points[i]` for every i in `indices`, in parallel (rayon), reusing
 /// and filling `checkpoint`. `outputs` is the number of values `f` returns; a result of
 /// another length is a failure of kind "outputs". The results come back in the order
@@ -72,17 +88,7 @@ where
                 return Ok((i, Ok(v)));
             }
             let z = &points[i];
-            let r = match f(z) {
-                Ok(v) if v.len() == outputs => Ok(v),
-                Ok(v) => Err(Failure {
-                    kind: "outputs".into(),
-                    reason: format!("{} outputs, expected {outputs}", v.len()),
-                }),
-                Err(e) => Err(Failure {
-                    kind: e.kind(),
-                    reason: e.to_string(),
-                }),
-            };
+            let r = node_result(f(z), outputs);
             if let (Ok(v), Some(c)) = (&r, checkpoint) {
                 c.store(i, z, v)?;
             }
@@ -144,17 +150,7 @@ where
                 }
                 let z = &points[i];
                 let (r, next) = f(z, state.as_ref());
-                let r = match r {
-                    Ok(v) if v.len() == outputs => Ok(v),
-                    Ok(v) => Err(Failure {
-                        kind: "outputs".into(),
-                        reason: format!("{} outputs, expected {outputs}", v.len()),
-                    }),
-                    Err(e) => Err(Failure {
-                        kind: e.kind(),
-                        reason: e.to_string(),
-                    }),
-                };
+                let r = node_result(r, outputs);
                 if let (Ok(v), Some(c)) = (&r, checkpoint) {
                     let stored = next.as_ref().and_then(|s| serde_json::to_value(s).ok());
                     c.store_with_state(i, z, v, stored)?;
