@@ -13,12 +13,16 @@
 //! Modules form a one-way stack: rules and indices at the bottom, cubature and sampling
 //! on them, chaos on cubature, the engine on top; none imports one above it.
 
+pub mod adaptive;
 pub mod chaos;
 pub mod cubature;
+pub mod distributions;
 pub mod engine;
 pub mod estimators;
+pub mod genz_keister;
 pub mod hermite;
 pub mod moments;
 pub mod multi_index;
 pub mod product;
+pub mod pseudo_spectral;
 pub mod sampling;

@@ -38,6 +38,25 @@ pub fn tensor(d: usize, n: usize) -> Vec<Vec<usize>> {
         .collect()
 }
 
+/// All alpha with alpha_i <= caps_i (an anisotropic tensor set), the last index
+/// fastest.
+pub fn tensor_capped(caps: &[usize]) -> Vec<Vec<usize>> {
+    let mut out = vec![Vec::with_capacity(caps.len())];
+    for &c in caps {
+        out = out
+            .into_iter()
+            .flat_map(|a| {
+                (0..=c).map(move |k| {
+                    let mut b = a.clone();
+                    b.push(k);
+                    b
+                })
+            })
+            .collect();
+    }
+    out
+}
+
 /// Binomial coefficient C(n, k) as f64.
 pub fn binomial(n: usize, k: usize) -> f64 {
     if k > n {
@@ -58,6 +77,7 @@ mod tests {
             for n in 0..=5 {
                 assert_eq!(total_degree(d, n).len() as f64, binomial(n + d, d));
                 assert_eq!(tensor(d, n).len(), (n + 1).pow(d as u32));
+                assert_eq!(tensor_capped(&vec![n; d]).len(), (n + 1).pow(d as u32));
             }
         }
         let t = total_degree(2, 2);
