@@ -435,6 +435,7 @@ fn params_lists_every_parameter_and_the_distributions() {
         .find(|g| g["name"] == "k4")
         .unwrap()
         .clone();
+    assert_eq!(k4["distribution"].as_str(), Some("normal"));
     assert_eq!(k4["mean"].as_f64(), Some(1.824e5));
-    assert_eq!(k4["variance"].as_f64(), Some(8.30e7));
+    assert!((k4["std"].as_f64().unwrap().powi(2) / 8.30e7 - 1.0).abs() < 1e-15);
 }

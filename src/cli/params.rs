@@ -37,17 +37,20 @@ pub fn run(args: Args) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&inputs)?);
         } else {
             println!(
-                "{:<7} {:>14} {:>14} {:>12} {:>7}  unit",
-                "name", "mean", "variance", "std", "std %"
+                "{:<7} {:<8} {:>14} {:>14} {:>12} {:>7}  unit",
+                "name", "family", "mean", "variance", "std", "std %"
             );
             for g in &inputs.inputs {
+                let d = &g.distribution;
+                let (mean, var) = (d.mean(), d.variance());
                 println!(
-                    "{:<7} {:>14.6e} {:>14.6e} {:>12.4e} {:>6.2}%  {}",
+                    "{:<7} {:<8} {:>14.6e} {:>14.6e} {:>12.4e} {:>6.2}%  {}",
                     g.name,
-                    g.mean,
-                    g.variance,
-                    g.std(),
-                    100.0 * g.std() / g.mean,
+                    d.family(),
+                    mean,
+                    var,
+                    var.sqrt(),
+                    100.0 * var.sqrt() / mean,
                     BogieParams::unit(&g.name).unwrap_or("")
                 );
             }

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 #[command(
     long_about = "The paper's Table 1: mean and variance of v_NL (and of v_L) for each of the seven \
     subsets of {k6, k4, D2}, by Monte Carlo (500 samples, 1000 for the 3-D case), quasi-Monte Carlo \
-    (250 Sobol points) and stochastic collocation at the order where the variance of v_NL changes by \
+    (8 Owen-scrambled replicates of 256 Sobol points, with standard errors; --paper-qmc: the \
+    paper's first 250 points of the plain sequence) and stochastic collocation at the order where the variance of v_NL changes by \
     less than 1e-4 (relative) from the previous order. Writes table1.md and table1.json to --out-dir \
     and prints the Markdown."
 )]
@@ -26,9 +27,14 @@ pub struct Args {
     /// Monte Carlo samples (3-D row; 2 to 1e7).
     #[arg(long = "mc-samples-3d", default_value_t = 1000)]
     mc_samples_3d: usize,
-    /// QMC samples (2 to 1e7).
-    #[arg(long = "qmc-samples", default_value_t = 250)]
-    qmc_samples: usize,
+    /// QMC samples per replicate (a power of two, 2 to 1e7; default 256, or 250 with
+    /// --paper-qmc).
+    #[arg(long = "qmc-samples")]
+    qmc_samples: Option<usize>,
+    /// QMC as the paper did it: the first --qmc-samples (250) points of the plain Sobol
+    /// sequence, one set, no standard error.
+    #[arg(long = "paper-qmc")]
+    paper_qmc: bool,
     /// Seed of the Monte Carlo samples.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -46,10 +52,20 @@ pub struct Args {
 /// Runs `bifur table1`.
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
+    let qmc_samples = args
+        .qmc_samples
+        .unwrap_or(if args.paper_qmc { 250 } else { 256 });
+    if !args.paper_qmc && !qmc_samples.is_power_of_two() {
+        return Err(InputError(format!(
+            "--qmc-samples {qmc_samples} is invalid: scrambled QMC needs a power of two, e.g. {} (or --paper-qmc for the plain sequence)",
+            qmc_samples.next_power_of_two()
+        ))
+        .into());
+    }
     for (flag, n) in [
         ("--mc-samples", args.mc_samples),
         ("--mc-samples-3d", args.mc_samples_3d),
-        ("--qmc-samples", args.qmc_samples),
+        ("--qmc-samples", qmc_samples),
     ] {
         if !(2..=10_000_000).contains(&n) {
             return Err(InputError(format!(
@@ -62,7 +78,12 @@ pub fn run(args: Args) -> Result<()> {
     let opts = Table1Options {
         mc_samples: args.mc_samples,
         mc_samples_3d: args.mc_samples_3d,
-        qmc_samples: args.qmc_samples,
+        qmc_samples,
+        qmc_scrambles: if args.paper_qmc {
+            0
+        } else {
+            Table1Options::default().qmc_scrambles
+        },
         seed: args.seed,
         allow_failures: args.allow_failures,
         warm_start: !args.cold,

@@ -23,8 +23,9 @@ use std::path::PathBuf;
     ((N+1)^d nodes) and a chaos of degree <= N in each variable.\n\
     --method sparse: Smolyak sparse grid of level N (chaos of total degree <= N).\n\
     --method mc: Monte Carlo with --samples seeded pseudo-random points.\n\
-    --method qmc: quasi-Monte Carlo with --samples Sobol points (--scrambles R: R randomly \
-    shifted replicates for an error bar).\n\n    For large studies: --checkpoint DIR resumes a killed run; `bifur uq plan`, `bifur uq eval     --shard I/N` and `bifur uq merge` split a study over processes or cluster jobs (README)."
+    --method qmc: quasi-Monte Carlo: --scrambles R (default 8) Owen-scrambled replicates of \
+    --samples Sobol points (default 256, a power of two), with standard errors from their spread; \
+    --scrambles 0 takes the plain sequence (the paper's: --scrambles 0 --samples 250).\n\n    For large studies: --checkpoint DIR resumes a killed run; `bifur uq plan`, `bifur uq eval     --shard I/N` and `bifur uq merge` split a study over processes or cluster jobs (README)."
 )]
 pub struct Args {
     #[command(subcommand)]
@@ -88,9 +89,10 @@ pub struct StudyArgs {
     /// Order (scm) or level (sparse), 1-12; scm at most 20,000 tensor nodes.
     #[arg(long, default_value_t = StudyOptions::default().order)]
     order: usize,
-    /// Number of samples (mc, qmc), 2 to 1e7.
-    #[arg(long, default_value_t = StudyOptions::default().samples)]
-    samples: usize,
+    /// Number of samples, 2 to 1e7: mc (default 500), qmc per replicate (default 256; a
+    /// power of two unless --scrambles 0).
+    #[arg(long)]
+    samples: Option<usize>,
     /// Uncertain parameters, comma-separated, from k6, k4, D2.
     #[arg(
         long = "uncertain",
@@ -108,8 +110,10 @@ pub struct StudyArgs {
     /// Seed of Monte Carlo and of the QMC shifts.
     #[arg(long, default_value_t = StudyOptions::default().seed)]
     seed: u64,
-    /// Randomized QMC replicates (each of --samples points: the evaluations multiply).
-    #[arg(long, default_value_t = StudyOptions::default().scrambles)]
+    /// Owen-scrambled QMC replicates, each of --samples points (the evaluations
+    /// multiply); their spread gives the standard errors. 0: the plain Sobol sequence (the
+    /// paper's 250 points: --scrambles 0 --samples 250).
+    #[arg(long, default_value_t = StudyOptions::QMC_SCRAMBLES)]
     scrambles: usize,
     /// Exclude points whose analysis fails (reported in the output) instead of stopping.
     #[arg(long = "allow-failures")]
@@ -213,7 +217,9 @@ impl StudyArgs {
         let opts = StudyOptions {
             method: self.method.into(),
             order: self.order,
-            samples: self.samples,
+            samples: self
+                .samples
+                .unwrap_or(StudyOptions::default_samples(self.method.into())),
             seed: self.seed,
             scrambles: self.scrambles,
             allow_failures: self.allow_failures,

@@ -231,6 +231,18 @@ impl BogieParams {
         MEANINGS.iter().find(|(n, _)| *n == name).map(|(_, m)| *m)
     }
 
+    /// The smallest value a parameter may take (0 for masses, lengths, stiffnesses,
+    /// dampers and creep constants; None for the offsets that may have either sign).
+    pub fn lower_bound(name: &str) -> Option<f64> {
+        TABLE
+            .iter()
+            .find(|(n, _, _)| *n == name)
+            .and_then(|(_, _, d)| match d {
+                Domain::Positive | Domain::NonNegative => Some(0.0),
+                Domain::Finite => None,
+            })
+    }
+
     /// Whether a parameter is derived from others (beta, kappa).
     pub fn is_derived(name: &str) -> bool {
         matches!(name, "beta" | "kappa")

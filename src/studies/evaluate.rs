@@ -219,12 +219,7 @@ pub fn evaluate_subset(
             )),
             Err(Failure { kind, reason }) => {
                 let zi = &plan.points[index];
-                let params = inputs
-                    .inputs
-                    .iter()
-                    .zip(zi)
-                    .map(|(g, &x)| (g.name.clone(), g.value(x)))
-                    .collect();
+                let params = inputs.named_values_at(zi);
                 failures.push(NodeFailure {
                     index,
                     z: zi.clone(),

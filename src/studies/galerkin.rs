@@ -71,6 +71,10 @@ impl GalerkinBogie {
         quad_points: Option<usize>,
     ) -> Result<Self, String> {
         let d = inputs.dim();
+        let normals = inputs.independent_normals().ok_or_else(|| {
+            "the Galerkin system needs independent normal inputs (use SCM for other distributions)"
+                .to_string()
+        })?;
         let indices = total_degree(d, order);
         let parts = Bogie::new(base.clone()).affine_parts();
         let mut nonlinear = base.clone();
@@ -79,8 +83,8 @@ impl GalerkinBogie {
             let terms = entries(a);
             let (mean, std, matrix) = match inputs.inputs.iter().position(|g| g.name == *name) {
                 Some(i) => {
-                    let g = &inputs.inputs[i];
-                    (g.mean, g.std(), Some(multiplication_matrix(&indices, i)))
+                    let (mean, std) = normals[i];
+                    (mean, std, Some(multiplication_matrix(&indices, i)))
                 }
                 None => (base.get(name).ok_or("internal: parameter")?, 0.0, None),
             };

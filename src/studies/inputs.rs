@@ -1,30 +1,42 @@
-//! The random inputs: independent Gaussians for parameters of the model, as they enter
-//! the equations (docs/model.md, "The stochastic model", and correction 3 on k4 and D2).
+//! The random inputs: model parameters with distributions (normal, truncated normal,
+//! lognormal, uniform, beta) and optional correlations, as they enter the equations
+//! (docs/model.md, "The stochastic model", and correction 3 on k4 and D2).
+//!
+//! Every input is a function of one standard normal germ, x_i = F_i^{-1}(Phi(y_i))
+//! (`uq::distributions`, which says why a transform rather than an Askey family per
+//! input). Correlations are those of the germs y = L z, L the Cholesky factor of their
+//! correlation matrix (a Gaussian copula): for normal inputs the Pearson correlation of
+//! the parameters, for lognormal ones that of their logarithms. The studies work in the
+//! independent standard normals z.
+//!
+//! A parameter that cannot be negative (a stiffness, a mass) must get a distribution
+//! that cannot either: a normal input is refused when it is negative with a probability
+//! above 1e-9 (the mean within 6 standard deviations of 0); bounded ones need lower >= 0.
 
 use crate::model::BogieParams;
 use serde::{Deserialize, Serialize};
+pub use uq::distributions::Distribution;
+use uq::distributions::cholesky;
 
-/// One Gaussian input.
+/// One uncertain parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GaussianInput {
+pub struct UncertainInput {
     /// Model parameter name (as in docs/model.md).
     pub name: String,
-    /// Mean, in the parameter's unit.
-    pub mean: f64,
-    /// Variance, in the unit squared.
-    pub variance: f64,
+    /// Its distribution.
+    #[serde(flatten)]
+    pub distribution: Distribution,
 }
 
-impl GaussianInput {
-    /// Standard deviation.
-    pub fn std(&self) -> f64 {
-        self.variance.sqrt()
-    }
-
-    /// The parameter value for a standard normal z.
-    pub fn value(&self, z: f64) -> f64 {
-        self.mean + self.std() * z
-    }
+/// A correlation between the germs of two inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Correlation {
+    /// The first parameter.
+    pub a: String,
+    /// The second parameter.
+    pub b: String,
+    /// The correlation coefficient of their standard normal germs, in (-1, 1).
+    pub rho: f64,
 }
 
 /// How the paper's per-side k4 and D2 enter the equations (docs/model.md, correction 3).
@@ -41,15 +53,27 @@ pub enum Preset {
 /// The uncertain parameters of a study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RandomInputs {
-    /// The inputs, independent.
-    pub inputs: Vec<GaussianInput>,
+    /// The inputs.
+    pub inputs: Vec<UncertainInput>,
+    /// Correlations of their germs (none: independent).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub correlations: Vec<Correlation>,
 }
 
 /// The names that may be uncertain in the built-in presets.
 pub const PRESET_NAMES: [&str; 3] = ["k6", "k4", "D2"];
 
+/// The nine parameters of the many-parameter sensitivity study.
+pub const SENSITIVITY_NAMES: [&str; 9] =
+    ["m", "I", "k4", "k6", "D2", "muN", "Gpiab", "lambda", "a"];
+
+/// The largest probability of a negative value accepted from a normal input of a
+/// parameter that cannot be negative.
+pub const NEGATIVE_PROBABILITY_TOL: f64 = 1e-9;
+
 impl RandomInputs {
-    /// The built-in distributions for the given parameter names (a subset of k6, k4, D2).
+    /// The built-in normal distributions for the given parameter names (a subset of
+    /// k6, k4, D2).
     pub fn preset(names: &[&str], preset: Preset) -> Result<Self, String> {
         let side_factor = match preset {
             Preset::IndependentSides => 2.0,
@@ -57,7 +81,7 @@ impl RandomInputs {
         };
         let mut inputs = Vec::new();
         for &name in names {
-            let (mean, variance) = match name {
+            let (mean, variance): (f64, f64) = match name {
                 // printed as is: k6 ~ N(2.71e6, 1.84e10)
                 "k6" => (2.71e6, 1.84e10),
                 // per side N(9.12e4, 4.15e7)
@@ -71,17 +95,51 @@ impl RandomInputs {
                     ));
                 }
             };
-            inputs.push(GaussianInput {
+            inputs.push(UncertainInput {
                 name: name.to_string(),
-                mean,
-                variance,
+                distribution: Distribution::Normal {
+                    mean,
+                    std: variance.sqrt(),
+                },
             });
         }
-        Self::new(inputs)
+        Self::new(inputs, Vec::new())
     }
 
-    /// Checked inputs: known parameter names, each once, finite means, positive variances.
-    pub fn new(inputs: Vec<GaussianInput>) -> Result<Self, String> {
+    /// Lognormal inputs around the parameters' values in `base`, each with the standard
+    /// deviation `relative_std` times its value: the default of the sensitivity study
+    /// (lognormal because every one of them is positive).
+    pub fn relative(names: &[&str], base: &BogieParams, relative_std: f64) -> Result<Self, String> {
+        if !(relative_std.is_finite() && relative_std > 0.0) {
+            return Err(format!(
+                "the relative standard deviation {relative_std} must be finite and positive"
+            ));
+        }
+        let inputs = names
+            .iter()
+            .map(|&name| {
+                let mean = base
+                    .get(name)
+                    .ok_or_else(|| format!("unknown parameter '{name}'"))?;
+                Ok(UncertainInput {
+                    name: name.to_string(),
+                    distribution: Distribution::LogNormal {
+                        mean,
+                        std: relative_std * mean.abs(),
+                    },
+                })
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        Self::new(inputs, Vec::new())
+    }
+
+    /// Checked inputs: known, non-derived parameter names, each once; valid
+    /// distributions that respect the parameter's sign; correlations between listed
+    /// inputs, each pair once, in (-1, 1), forming a positive definite matrix.
+    pub fn new(
+        inputs: Vec<UncertainInput>,
+        correlations: Vec<Correlation>,
+    ) -> Result<Self, String> {
         if inputs.is_empty() {
             return Err("no uncertain parameters".into());
         }
@@ -94,55 +152,103 @@ impl RandomInputs {
                     valid.join(", ")
                 ));
             }
+            if BogieParams::is_derived(&g.name) {
+                return Err(format!(
+                    "'{}' is derived from alpha and x_f and cannot be uncertain by itself",
+                    g.name
+                ));
+            }
             if inputs[..i].iter().any(|h| h.name == g.name) {
                 return Err(format!("parameter '{}' is listed twice", g.name));
             }
-            if !g.mean.is_finite() {
-                return Err(format!("mean of {} = {} is not finite", g.name, g.mean));
-            }
-            if !(g.variance.is_finite() && g.variance > 0.0) {
-                return Err(format!(
-                    "variance of {} = {} must be finite and positive",
-                    g.name, g.variance
-                ));
-            }
+            g.distribution
+                .validate()
+                .map_err(|e| format!("{} ({}): {e}", g.name, g.distribution.family()))?;
+            check_sign(g)?;
         }
-        Ok(Self { inputs })
+        let out = Self {
+            inputs,
+            correlations,
+        };
+        out.correlation_factor()?;
+        Ok(out)
     }
 
-    /// Reads inputs from TOML: one table per parameter, `[k6] mean = 2.71e6  variance = 1.84e10`.
+    /// The lower Cholesky factor of the germs' correlation matrix (None: independent).
+    fn correlation_factor(&self) -> Result<Option<Vec<Vec<f64>>>, String> {
+        if self.correlations.is_empty() {
+            return Ok(None);
+        }
+        let d = self.dim();
+        let mut r = vec![vec![0.0; d]; d];
+        for (i, row) in r.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        let index = |n: &str| {
+            self.inputs
+                .iter()
+                .position(|g| g.name == n)
+                .ok_or_else(|| format!("correlation names '{n}', which is not an uncertain input"))
+        };
+        for c in &self.correlations {
+            let (i, j) = (index(&c.a)?, index(&c.b)?);
+            if i == j {
+                return Err(format!("correlation of '{}' with itself", c.a));
+            }
+            if !(c.rho.is_finite() && c.rho.abs() < 1.0) {
+                return Err(format!(
+                    "correlation of {} and {} = {} must lie strictly between -1 and 1",
+                    c.a, c.b, c.rho
+                ));
+            }
+            if r[i][j] != 0.0 {
+                return Err(format!("correlation of {} and {} is given twice", c.a, c.b));
+            }
+            r[i][j] = c.rho;
+            r[j][i] = c.rho;
+        }
+        cholesky(&r).map(Some).map_err(|k| {
+            format!(
+                "the correlations are not a valid correlation matrix (not positive definite at '{}')",
+                self.inputs[k].name
+            )
+        })
+    }
+
+    /// Reads inputs from TOML: one table per parameter with its distribution
+    /// (`distribution` = "normal" (the default), "truncated-normal", "lognormal",
+    /// "uniform" or "beta", and its parameters: `mean` and `std` or `variance`; `lower`
+    /// and `upper`; `alpha` and `beta`), and an optional table `[correlation]` of
+    /// `"name1,name2" = rho`.
     pub fn from_toml(text: &str) -> Result<Self, String> {
         let table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| format!("malformed TOML: {}", e.message()))?;
         let mut inputs = Vec::new();
+        let mut correlations = Vec::new();
         for (name, value) in &table {
             let t = value
                 .as_table()
-                .ok_or_else(|| format!("'{name}' must be a table with mean and variance"))?;
-            let num = |key: &str| -> Result<f64, String> {
-                match t.get(key) {
-                    Some(toml::Value::Float(f)) => Ok(*f),
-                    Some(toml::Value::Integer(i)) => Ok(*i as f64),
-                    Some(other) => Err(format!(
-                        "{name}.{key} must be a number, found {}",
-                        other.type_str()
-                    )),
-                    None => Err(format!("{name} lacks '{key}'")),
+                .ok_or_else(|| format!("'{name}' must be a table with its distribution"))?;
+            if name == "correlation" {
+                for (pair, rho) in t {
+                    let (a, b) = pair.split_once(',').ok_or_else(|| {
+                        format!("correlation key '{pair}' must name two parameters: \"k4,D2\"")
+                    })?;
+                    correlations.push(Correlation {
+                        a: a.trim().to_string(),
+                        b: b.trim().to_string(),
+                        rho: number(pair, "correlation", rho)?,
+                    });
                 }
-            };
-            if let Some(extra) = t.keys().find(|k| *k != "mean" && *k != "variance") {
-                return Err(format!(
-                    "{name}: unknown key '{extra}' (expected mean, variance)"
-                ));
+                continue;
             }
-            inputs.push(GaussianInput {
+            inputs.push(UncertainInput {
                 name: name.clone(),
-                mean: num("mean")?,
-                variance: num("variance")?,
+                distribution: distribution_from_toml(name, t)?,
             });
         }
-        Self::new(inputs)
+        Self::new(inputs, correlations)
     }
 
     /// Number of inputs d.
@@ -155,11 +261,47 @@ impl RandomInputs {
         self.inputs.iter().map(|g| g.name.clone()).collect()
     }
 
+    /// Independent normal inputs as (mean, std) (None if any is not normal or any are
+    /// correlated): what the Galerkin system needs.
+    pub fn independent_normals(&self) -> Option<Vec<(f64, f64)>> {
+        if !self.correlations.is_empty() {
+            return None;
+        }
+        self.inputs
+            .iter()
+            .map(|g| match g.distribution {
+                Distribution::Normal { mean, std } => Some((mean, std)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The parameter values at the independent standard normal point z.
+    pub fn values_at(&self, z: &[f64]) -> Vec<f64> {
+        let y: Vec<f64> = match self.correlation_factor() {
+            Ok(Some(l)) => l
+                .iter()
+                .map(|row| row.iter().zip(z).map(|(a, b)| a * b).sum())
+                .collect(),
+            _ => z.to_vec(),
+        };
+        self.inputs
+            .iter()
+            .zip(y)
+            .map(|(g, y)| g.distribution.from_standard_normal(y))
+            .collect()
+    }
+
+    /// The parameter values at z by name.
+    pub fn named_values_at(&self, z: &[f64]) -> std::collections::BTreeMap<String, f64> {
+        self.names().into_iter().zip(self.values_at(z)).collect()
+    }
+
     /// The model parameters for the standard normal vector z.
     pub fn params_at(&self, base: &BogieParams, z: &[f64]) -> Result<BogieParams, String> {
         let mut p = base.clone();
-        for (g, &zi) in self.inputs.iter().zip(z) {
-            p.set(&g.name, g.value(zi))
+        for (g, x) in self.inputs.iter().zip(self.values_at(z)) {
+            p.set(&g.name, x)
                 .map_err(|e| format!("at z = {z:?}: {e}"))?;
         }
         p.validate().map_err(|e| e.to_string())?;
@@ -167,19 +309,140 @@ impl RandomInputs {
     }
 }
 
+/// Refuses a distribution that reaches below the parameter's lower bound (0 for all but
+/// the offsets).
+fn check_sign(g: &UncertainInput) -> Result<(), String> {
+    let Some(floor) = BogieParams::lower_bound(&g.name) else {
+        return Ok(());
+    };
+    let d = &g.distribution;
+    match *d {
+        Distribution::Normal { mean, std } => {
+            let p = d.cdf(floor);
+            if p > NEGATIVE_PROBABILITY_TOL {
+                return Err(format!(
+                    "{}: a normal with mean {mean} and std {std} is negative with probability {p:.1e}; a parameter that cannot be negative needs lognormal, truncated-normal (lower >= 0), uniform or beta",
+                    g.name
+                ));
+            }
+        }
+        _ => {
+            let (lower, _) = d.support();
+            if lower < floor {
+                return Err(format!(
+                    "{}: the {} reaches {lower}, but the parameter cannot be negative (lower >= 0 needed)",
+                    g.name,
+                    d.family()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn number(key: &str, owner: &str, v: &toml::Value) -> Result<f64, String> {
+    match v {
+        toml::Value::Float(f) => Ok(*f),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        other => Err(format!(
+            "{owner}.{key} must be a number, found {}",
+            other.type_str()
+        )),
+    }
+}
+
+fn distribution_from_toml(name: &str, t: &toml::Table) -> Result<Distribution, String> {
+    let family = match t.get("distribution") {
+        None => "normal",
+        Some(toml::Value::String(s)) => s.as_str(),
+        Some(other) => {
+            return Err(format!(
+                "{name}.distribution must be a string, found {}",
+                other.type_str()
+            ));
+        }
+    };
+    let allowed: &[&str] = match family {
+        "normal" | "lognormal" => &["mean", "std", "variance"],
+        "truncated-normal" => &["mean", "std", "variance", "lower", "upper"],
+        "uniform" => &["lower", "upper"],
+        "beta" => &["alpha", "beta", "lower", "upper"],
+        other => {
+            return Err(format!(
+                "{name}: unknown distribution '{other}' (normal, truncated-normal, lognormal, uniform, beta)"
+            ));
+        }
+    };
+    if let Some(extra) = t
+        .keys()
+        .find(|k| *k != "distribution" && !allowed.contains(&k.as_str()))
+    {
+        return Err(format!(
+            "{name}: unknown key '{extra}' for a {family} distribution (expected {})",
+            allowed.join(", ")
+        ));
+    }
+    let get = |key: &str| t.get(key).map(|v| number(key, name, v)).transpose();
+    let need = |key: &str| get(key)?.ok_or_else(|| format!("{name} lacks '{key}'"));
+    let std = || -> Result<f64, String> {
+        match (get("std")?, get("variance")?) {
+            (Some(_), Some(_)) => Err(format!("{name}: give std or variance, not both")),
+            (Some(s), None) => Ok(s),
+            (None, Some(v)) if v > 0.0 => Ok(v.sqrt()),
+            (None, Some(v)) => Err(format!(
+                "variance of {name} = {v} must be finite and positive"
+            )),
+            (None, None) => Err(format!("{name} lacks 'std' (or 'variance')")),
+        }
+    };
+    Ok(match family {
+        "normal" => Distribution::Normal {
+            mean: need("mean")?,
+            std: std()?,
+        },
+        "lognormal" => Distribution::LogNormal {
+            mean: need("mean")?,
+            std: std()?,
+        },
+        "truncated-normal" => Distribution::TruncatedNormal {
+            mean: need("mean")?,
+            std: std()?,
+            lower: get("lower")?.unwrap_or(f64::NEG_INFINITY),
+            upper: get("upper")?.unwrap_or(f64::INFINITY),
+        },
+        "uniform" => Distribution::Uniform {
+            lower: need("lower")?,
+            upper: need("upper")?,
+        },
+        _ => Distribution::Beta {
+            alpha: need("alpha")?,
+            beta: need("beta")?,
+            lower: need("lower")?,
+            upper: need("upper")?,
+        },
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn normal(inputs: &RandomInputs, i: usize) -> (f64, f64) {
+        match inputs.inputs[i].distribution {
+            Distribution::Normal { mean, std } => (mean, std),
+            _ => panic!("not normal"),
+        }
+    }
+
     #[test]
     fn presets_follow_model_card() {
         let r = RandomInputs::preset(&["k6", "k4", "D2"], Preset::IndependentSides).unwrap();
-        assert_eq!(r.inputs[1].mean, 1.824e5);
-        assert!((r.inputs[1].variance - 8.30e7).abs() < 1e-6);
-        assert!((r.inputs[2].variance - 2.14e6).abs() < 1e-6);
-        assert!((r.inputs[1].std() / r.inputs[1].mean - 0.05).abs() < 0.001);
+        assert_eq!(normal(&r, 1).0, 1.824e5);
+        assert!((normal(&r, 1).1.powi(2) - 8.30e7).abs() < 1e-6);
+        assert!((normal(&r, 2).1.powi(2) - 2.14e6).abs() < 1e-6);
+        assert!((normal(&r, 1).1 / normal(&r, 1).0 - 0.05).abs() < 0.001);
         let c = RandomInputs::preset(&["k4"], Preset::CorrelatedSides).unwrap();
-        assert!((c.inputs[0].variance - 1.66e8).abs() < 1e-6);
+        assert!((normal(&c, 0).1.powi(2) - 1.66e8).abs() < 1e-6);
         assert!(RandomInputs::preset(&["m"], Preset::IndependentSides).is_err());
     }
 
@@ -193,22 +456,63 @@ mod tests {
         let p = r.params_at(&BogieParams::default(), &[1.0, -2.0]).unwrap();
         assert_eq!(p.k6, 2.7e6 + 1e5);
         assert_eq!(p.m, 4980.0);
-        assert!(
-            RandomInputs::from_toml("[k6]\nmean = 1\nvariance = 0\n")
-                .unwrap_err()
-                .contains("variance")
-        );
-        assert!(RandomInputs::from_toml("[k6]\nmean = 1\nvariance = -1\n").is_err());
-        assert!(
-            RandomInputs::from_toml("[k7]\nmean = 1\nvariance = 1\n")
-                .unwrap_err()
-                .contains("k7")
-        );
-        assert!(
-            RandomInputs::from_toml("[k6]\nmean = 1\n")
-                .unwrap_err()
-                .contains("variance")
-        );
+        let err = |t: &str| RandomInputs::from_toml(t).unwrap_err();
+        assert!(err("[k6]\nmean = 1\nvariance = 0\n").contains("variance"));
+        assert!(err("[k6]\nmean = 1e6\nstd = -1\n").contains("std"));
+        assert!(err("[k7]\nmean = 1\nvariance = 1\n").contains("k7"));
+        assert!(err("[k6]\nmean = 1\n").contains("std"));
         assert!(RandomInputs::from_toml("k6 = 3").is_err());
+        assert!(
+            err("[k6]\ndistribution = \"uniform\"\nlower = 3e6\nupper = 2e6\n").contains("lower")
+        );
+        assert!(err("[k6]\ndistribution = \"gamma\"\nmean = 1\n").contains("gamma"));
+        assert!(err("[k6]\ndistribution = \"uniform\"\nmean = 1\n").contains("mean"));
+        assert!(err("[beta]\nmean = 1\nstd = 0.01\n").contains("derived"));
+        // a stiffness that could go negative
+        assert!(err("[k4]\nmean = 1.8e5\nstd = 1e5\n").contains("negative"));
+        assert!(
+            err("[k4]\ndistribution = \"uniform\"\nlower = -1\nupper = 2e5\n").contains("negative")
+        );
+        // the same spread as a lognormal is fine and stays positive
+        let r = RandomInputs::from_toml(
+            "[k4]\ndistribution = \"lognormal\"\nmean = 1.8e5\nstd = 1e5\n",
+        )
+        .unwrap();
+        assert!(r.values_at(&[-9.0])[0] > 0.0);
+    }
+
+    /// Correlated germs: the parameters' correlation through quadrature equals rho for
+    /// normal inputs; bad matrices are refused.
+    #[test]
+    fn correlations_are_those_of_the_germs() {
+        let r = RandomInputs::from_toml(
+            "[k4]\nmean = 1.8e5\nstd = 9e3\n[D2]\nmean = 2.9e4\nstd = 1.4e3\n[correlation]\n\"k4,D2\" = 0.6\n",
+        )
+        .unwrap();
+        // order: D2, k4 (the TOML table is sorted)
+        let rule = uq::cubature::tensor_rule(2, 4);
+        let vals: Vec<Vec<f64>> = rule.nodes.iter().map(|z| r.values_at(z)).collect();
+        let e = |f: &dyn Fn(&[f64]) -> f64| -> f64 {
+            vals.iter().zip(&rule.weights).map(|(v, w)| w * f(v)).sum()
+        };
+        let (m0, m1) = (e(&|v| v[0]), e(&|v| v[1]));
+        let cov = e(&|v| (v[0] - m0) * (v[1] - m1));
+        let (s0, s1) = (
+            e(&|v| (v[0] - m0).powi(2)).sqrt(),
+            e(&|v| (v[1] - m1).powi(2)).sqrt(),
+        );
+        assert!((cov / (s0 * s1) - 0.6).abs() < 1e-12);
+        let bad = |c: &str| {
+            RandomInputs::from_toml(&format!(
+                "[k4]\nmean = 1.8e5\nstd = 9e3\n[D2]\nmean = 2.9e4\nstd = 1.4e3\n[k6]\nmean = 2.7e6\nstd = 1e5\n[correlation]\n{c}"
+            ))
+            .unwrap_err()
+        };
+        assert!(bad("\"k4,D2\" = 1.0\n").contains("between"));
+        assert!(bad("\"k4,m\" = 0.5\n").contains("'m'"));
+        assert!(
+            bad("\"k4,D2\" = 0.9\n\"k4,k6\" = 0.9\n\"D2,k6\" = -0.9\n")
+                .contains("positive definite")
+        );
     }
 }

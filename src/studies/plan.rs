@@ -22,7 +22,8 @@ pub struct StudyOptions {
     pub samples: usize,
     /// Seed of MC and of the QMC shifts.
     pub seed: u64,
-    /// Randomized QMC replicates (0: the plain Sobol sequence).
+    /// Owen-scrambled QMC replicates, each of `samples` points (a power of two); 0: the
+    /// plain Sobol sequence after the origin, any count (the paper's way).
     pub scrambles: usize,
     /// Exclude failed points instead of stopping.
     pub allow_failures: bool,
@@ -51,7 +52,7 @@ impl Default for StudyOptions {
             order: 4,
             samples: 500,
             seed: 1,
-            scrambles: 0,
+            scrambles: Self::QMC_SCRAMBLES,
             allow_failures: false,
             branch: BranchOptions::fold_search(),
             critical: CriticalOptions::default(),
@@ -80,9 +81,28 @@ pub enum StudyError {
     /// Samples out of 2..=1e7.
     #[error("samples {0} is invalid: it must be between 2 and 1e7")]
     Samples(usize),
+    /// Scrambled QMC with a count that is not a power of two.
+    #[error(
+        "samples {0} is invalid for scrambled QMC: it must be a power of two, e.g. {next} (2^m scrambled Sobol points are balanced, others are not; --scrambles 0 takes the plain sequence with any count)",
+        next = .0.next_power_of_two()
+    )]
+    NotPowerOfTwo(usize),
 }
 
 impl StudyOptions {
+    /// The default number of scrambled QMC replicates.
+    pub const QMC_SCRAMBLES: usize = 8;
+
+    /// The default number of samples: 500 for Monte Carlo (the paper's), 256 per
+    /// replicate for QMC (a power of two; the paper's 250 unscrambled points sit 4-5 %
+    /// low in the variance, see `uq::sampling`).
+    pub fn default_samples(method: Method) -> usize {
+        match method {
+            Method::Qmc => 256,
+            _ => 500,
+        }
+    }
+
     /// The largest tensor rule a study evaluates.
     pub const MAX_TENSOR_NODES: usize = 20_000;
 
@@ -103,6 +123,11 @@ impl StudyOptions {
             }
         } else if !(2..=10_000_000).contains(&self.samples) {
             return Err(StudyError::Samples(self.samples));
+        } else if self.method == Method::Qmc
+            && self.scrambles > 0
+            && !self.samples.is_power_of_two()
+        {
+            return Err(StudyError::NotPowerOfTwo(self.samples));
         }
         Ok(())
     }

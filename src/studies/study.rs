@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 use uq::chaos::Chaos;
 use uq::cubature::Cubature;
-use uq::estimators::sample_stats;
+use uq::estimators::{net_variance, sample_stats};
 use uq::multi_index::{tensor, total_degree};
 
 /// Estimated moments of one output.
@@ -123,18 +123,21 @@ fn sample_moments(values: &[f64]) -> Moments {
     }
 }
 
-/// Combines randomized-QMC replicates: the mean of the replicate estimates, with the
-/// standard error from their spread.
+/// Combines scrambled-QMC replicates: the mean of the replicate estimates (each
+/// replicate's variance with the divisor M of a net, `uq::estimators::net_variance`),
+/// with the standard errors from their spread (none from a single replicate).
 fn replicate_moments(reps: &[Vec<f64>]) -> Moments {
     let means: Vec<f64> = reps.iter().map(|r| sample_stats(r).mean).collect();
-    let vars: Vec<f64> = reps.iter().map(|r| sample_stats(r).variance).collect();
-    let (m, v) = (sample_stats(&means), sample_stats(&vars));
+    let vars: Vec<f64> = reps.iter().map(|r| net_variance(r)).collect();
+    let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let se = |v: &[f64]| (v.len() >= 2).then(|| sample_stats(v).std_error_mean);
+    let variance = avg(&vars);
     Moments {
-        mean: m.mean,
-        variance: v.mean,
-        std: v.mean.sqrt(),
-        std_error_mean: Some(m.std_error_mean),
-        std_error_variance: Some(v.std_error_mean),
+        mean: avg(&means),
+        variance,
+        std: variance.sqrt(),
+        std_error_mean: se(&means),
+        std_error_variance: se(&vars),
         sobol_first: None,
         sobol_total: None,
     }
@@ -151,12 +154,7 @@ fn records(
         .zip(v)
         .map(|((z, &weight), v)| NodeRecord {
             z: z.clone(),
-            params: inputs
-                .inputs
-                .iter()
-                .zip(z)
-                .map(|(g, &x)| (g.name.clone(), g.value(x)))
-                .collect(),
+            params: inputs.named_values_at(z),
             weight,
             v_linear: v.map(|v| v.v_linear),
             v_nonlinear: v.map(|v| v.v_nonlinear),
@@ -239,7 +237,7 @@ pub fn assemble(
             if gn.iter().any(|g| g.len() < 2) {
                 bail!("fewer than 2 successful samples");
             }
-            let (ml, mn) = if opts.scrambles > 1 && opts.method == Method::Qmc {
+            let (ml, mn) = if opts.scrambles >= 1 && opts.method == Method::Qmc {
                 (replicate_moments(&gl), replicate_moments(&gn))
             } else {
                 (sample_moments(&gl.concat()), sample_moments(&gn.concat()))

@@ -56,8 +56,10 @@ pub struct Table1Options {
     pub mc_samples: usize,
     /// MC samples for the 3-D row (the paper: 1000).
     pub mc_samples_3d: usize,
-    /// QMC samples (the paper: 250).
+    /// QMC samples per replicate (the paper: 250 unscrambled; here 256 by default).
     pub qmc_samples: usize,
+    /// Owen-scrambled QMC replicates (0: the plain sequence, the paper's way).
+    pub qmc_scrambles: usize,
     /// Start each point's v_NL from its neighbour's folds (`StudyOptions::warm_start`).
     pub warm_start: bool,
     /// Target relative change of the variance of v_NL between SCM orders.
@@ -75,7 +77,8 @@ impl Default for Table1Options {
         Self {
             mc_samples: 500,
             mc_samples_3d: 1000,
-            qmc_samples: 250,
+            qmc_samples: 256,
+            qmc_scrambles: StudyOptions::QMC_SCRAMBLES,
             scm_tolerance: 1e-4,
             scm_max_order: [6, 5, 4],
             seed: 1,
@@ -169,6 +172,7 @@ pub fn table1(
             &StudyOptions {
                 method: Method::Qmc,
                 samples: opts.qmc_samples,
+                scrambles: opts.qmc_scrambles,
                 ..common
             },
         )?;
@@ -208,16 +212,21 @@ pub fn markdown(rows: &[Table1Row], nonlinear: bool) -> String {
         "| uncertain | MC mean | MC var | QMC mean | QMC var | SCM mean | SCM var | SCM order | evaluations MC / QMC / SCM | time MC / QMC / SCM [s] |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    // the standard error of a scrambled-QMC variance, when there is one
+    let with_se = |q: &crate::studies::study::Moments| match q.std_error_variance {
+        Some(se) => format!("{:.7} ± {:.1e}", q.variance, se),
+        None => format!("{:.7}", q.variance),
+    };
     for r in rows {
         let (m, q, c) = (pick(&r.mc), pick(&r.qmc), pick(&r.scm));
         let _ = writeln!(
             s,
-            "| {} | {:.6} | {:.7} | {:.6} | {:.7} | {:.6} | {:.7} | {} ({:.1e}) | {} / {} / {} | {:.1} / {:.1} / {:.1} |",
+            "| {} | {:.6} | {:.7} | {:.6} | {} | {:.6} | {:.7} | {} ({:.1e}) | {} / {} / {} | {:.1} / {:.1} / {:.1} |",
             r.params.join(", "),
             m.mean,
             m.variance,
             q.mean,
-            q.variance,
+            with_se(&q),
             c.mean,
             c.variance,
             r.scm_convergence.order,
@@ -230,6 +239,14 @@ pub fn markdown(rows: &[Table1Row], nonlinear: bool) -> String {
             r.scm.wall_time_s
         );
     }
-    let _ = writeln!(s, "\nMean [m/s] and variance [(m/s)^2] of {what}.");
+    let qmc = rows.first().map_or(String::new(), |r| match r.qmc.nodes.len() {
+        n if r.qmc.v_nonlinear.std_error_variance.is_some() => format!(
+            " QMC: {} Owen-scrambled replicates of {} Sobol points, ± one standard error from their spread.",
+            n / r.qmc.samples.unwrap_or(n).max(1),
+            r.qmc.samples.unwrap_or(n)
+        ),
+        n => format!(" QMC: the first {n} points of the plain Sobol sequence (the paper's)."),
+    });
+    let _ = writeln!(s, "\nMean [m/s] and variance [(m/s)^2] of {what}.{qmc}");
     s
 }

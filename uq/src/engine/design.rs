@@ -3,7 +3,7 @@
 //! replicates), all in standard normal coordinates.
 
 use crate::cubature::{sparse_grid, tensor_rule};
-use crate::sampling::{monte_carlo, random_shift, sobol_normal};
+use crate::sampling::{monte_carlo, sobol_normal, sobol_scrambled_normal};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -19,7 +19,9 @@ pub enum Method {
     Sparse,
     /// Monte Carlo with `samples` seeded pseudo-random points.
     Mc,
-    /// Quasi-Monte Carlo with `samples` Sobol points (randomized replicates if `scrambles`).
+    /// Quasi-Monte Carlo with `samples` Sobol points: `scrambles` Owen-scrambled
+    /// replicates (from the origin; `samples` a power of two), or with `scrambles` = 0
+    /// the plain sequence after the origin (any count, the paper's way).
     Qmc,
 }
 
@@ -52,7 +54,7 @@ pub struct Design {
     pub samples: usize,
     /// Seed of MC and of the QMC shifts.
     pub seed: u64,
-    /// Randomized QMC replicates (0: the plain Sobol sequence).
+    /// Owen-scrambled QMC replicates (0: the plain Sobol sequence).
     pub scrambles: usize,
 }
 
@@ -65,6 +67,12 @@ pub enum PlanError {
     /// No uncertain input.
     #[error("a study needs at least one uncertain input")]
     NoInputs,
+    /// Scrambled QMC with a count that is not a power of two.
+    #[error(
+        "scrambled QMC needs a power of two of samples, got {0}: 2^m scrambled Sobol points are balanced, others are not (use {next}, or --scrambles 0 for the plain sequence)",
+        next = .0.next_power_of_two()
+    )]
+    NotPowerOfTwo(usize),
 }
 
 /// The nodes of a design.
@@ -101,6 +109,12 @@ pub fn nodes(d: usize, design: &Design) -> Result<Nodes, PlanError> {
             if design.samples < 2 {
                 return Err(PlanError::TooFewSamples(design.samples));
             }
+            if design.method == Method::Qmc
+                && design.scrambles > 0
+                && !design.samples.is_power_of_two()
+            {
+                return Err(PlanError::NotPowerOfTwo(design.samples));
+            }
             let replicates = if design.method == Method::Qmc {
                 design.scrambles.max(1)
             } else {
@@ -111,12 +125,10 @@ pub fn nodes(d: usize, design: &Design) -> Result<Nodes, PlanError> {
             for r in 0..replicates {
                 let z = match design.method {
                     Method::Mc => monte_carlo(d, design.samples, design.seed),
-                    _ if design.scrambles > 0 => sobol_normal(
-                        d,
-                        design.samples,
-                        Some(&random_shift(d, design.seed, r as u64)),
-                    ),
-                    _ => sobol_normal(d, design.samples, None),
+                    _ if design.scrambles > 0 => {
+                        sobol_scrambled_normal(d, design.samples, design.seed, r as u64)
+                    }
+                    _ => sobol_normal(d, design.samples),
                 };
                 groups.push((points.len(), points.len() + z.len()));
                 points.extend(z);
