@@ -82,17 +82,18 @@ fn ranking_and_near_additivity_of_the_variances() {
     }
 }
 
-/// The sparse grid (level 2, 25 nodes) and the tensor rule (order 2, 27 nodes) agree on
-/// the 3-D moments to 1e-3 relative: two different cubatures of one smooth function.
+/// The nested sparse grid (level 2, 37 nodes) and the tensor rule (order 4, 125 nodes)
+/// agree on the 3-D moments to 1e-4 relative: two different cubatures of one smooth
+/// function (SCM's order 4 is converged to 1e-6, Table 1).
 #[test]
 fn sparse_grid_agrees_with_tensor_collocation() {
-    let tensor = study(&["k6", "k4", "D2"], Method::Scm, 2, 0);
+    let tensor = study(&["k6", "k4", "D2"], Method::Scm, 4, 0);
     let sparse = study(&["k6", "k4", "D2"], Method::Sparse, 2, 0);
-    assert_eq!(sparse.evaluations, 25);
+    assert_eq!(sparse.evaluations, 37);
     let (a, b) = (&tensor.v_nonlinear, &sparse.v_nonlinear);
-    assert!((a.mean - b.mean).abs() < 1e-3 * a.std);
+    assert!((a.mean - b.mean).abs() < 1e-4 * a.std);
     assert!(
-        (a.variance - b.variance).abs() < 1e-3 * a.variance,
+        (a.variance - b.variance).abs() < 1e-4 * a.variance,
         "{} vs {}",
         a.variance,
         b.variance

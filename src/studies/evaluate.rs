@@ -37,6 +37,8 @@ pub struct NodeFailure {
 /// terminal; otherwise (a batch job, a log file) a line on stderr every 10 % or every
 /// 10 seconds, whichever comes first.
 struct Progress {
+    /// No bar, no lines (a caller that reports its own progress).
+    silent: bool,
     bar: ProgressBar,
     terminal: bool,
     label: String,
@@ -68,7 +70,7 @@ impl uq::engine::Observer for Progress {
     fn node_done(&self, _index: usize) {
         self.bar.inc(1);
         let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
-        if self.terminal {
+        if self.terminal || self.silent {
             return;
         }
         let total = self.total.load(Ordering::SeqCst).max(1);
@@ -139,6 +141,16 @@ pub fn evaluate_subset(
     label: &str,
     checkpoint: Option<&Path>,
 ) -> Result<(Vec<IndexedValue>, Vec<NodeFailure>)> {
+    evaluate_with(plan, indices, Some(label), checkpoint)
+}
+
+/// [`evaluate_subset`], silent without a label.
+fn evaluate_with(
+    plan: &StudyPlan,
+    indices: &[usize],
+    label: Option<&str>,
+    checkpoint: Option<&Path>,
+) -> Result<(Vec<IndexedValue>, Vec<NodeFailure>)> {
     let inputs = &plan.inputs;
     let store = checkpoint
         .map(|d| {
@@ -146,7 +158,13 @@ pub fn evaluate_subset(
                 .map_err(anyhow::Error::from)
         })
         .transpose()?;
-    let bar = ProgressBar::new(indices.len() as u64);
+    let silent = label.is_none();
+    let label = label.unwrap_or("");
+    let bar = if silent {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(indices.len() as u64)
+    };
     bar.set_style(
         ProgressStyle::with_template(
             "{msg} [{bar:30}] {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
@@ -167,6 +185,7 @@ pub fn evaluate_subset(
         )
     };
     let progress = Progress {
+        silent,
         terminal: std::io::stderr().is_terminal(),
         bar,
         label: label.to_string(),
@@ -242,4 +261,36 @@ pub fn evaluate_subset(
         );
     }
     Ok((values, failures))
+}
+
+/// The critical speeds at arbitrary points of `inputs` (standard normal coordinates),
+/// evaluated like a plan's (chains, warm starts, retries, progress), for constructions
+/// that choose their points as they go (the adaptive grid, pick-freeze sampling); with
+/// no label, silently (the caller reports progress). Any failure is an error naming the
+/// point.
+pub fn evaluate_points(
+    inputs: &super::inputs::RandomInputs,
+    base: &crate::model::BogieParams,
+    options: &super::plan::StudyOptions,
+    points: &[Vec<f64>],
+    label: Option<&str>,
+) -> Result<Vec<CriticalSpeeds>> {
+    let n = points.len();
+    let plan = StudyPlan {
+        options: super::plan::StudyOptions {
+            allow_failures: false,
+            ..options.clone()
+        },
+        inputs: inputs.clone(),
+        base: base.clone(),
+        points: points.to_vec(),
+        weights: vec![1.0 / n.max(1) as f64; n],
+        groups: vec![(0, n)],
+    };
+    let all: Vec<usize> = (0..n).collect();
+    let (values, _) = evaluate_with(&plan, &all, label, None)?;
+    values
+        .into_iter()
+        .map(|(i, v)| v.ok_or_else(|| anyhow::anyhow!("point {i} failed")))
+        .collect()
 }

@@ -6,6 +6,7 @@
 pub mod evaluate;
 pub mod figures;
 pub mod galerkin;
+pub mod grids;
 pub mod inputs;
 pub mod plan;
 pub mod quantity;

@@ -65,9 +65,14 @@ impl Default for StudyOptions {
 /// Settings a study cannot run with.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StudyError {
-    /// Order (SCM) or level (sparse) out of 1..=12.
+    /// Order (SCM) out of 1..=12.
     #[error("order {0} is invalid: it must be between 1 and 12")]
     Order(usize),
+    /// Level (sparse) out of 1..=4.
+    #[error(
+        "order {0} is invalid for the sparse grid: its level must be between 1 and 4 (the nested Genz-Keister rules have 1, 3, 9, 19 and 35 nodes)"
+    )]
+    Level(usize),
     /// A tensor rule too large to evaluate.
     #[error("order {order} in {dim} dimensions means {nodes} nodes; use the sparse method")]
     TooManyNodes {
@@ -110,6 +115,9 @@ impl StudyOptions {
     /// [`StudyOptions::MAX_TENSOR_NODES`] tensor nodes, 2 to 1e7 samples.
     pub fn validate(&self, dim: usize) -> std::result::Result<(), StudyError> {
         if self.method.is_spectral() {
+            if self.method == Method::Sparse && !(1..=4).contains(&self.order) {
+                return Err(StudyError::Level(self.order));
+            }
             if self.order == 0 || self.order > 12 {
                 return Err(StudyError::Order(self.order));
             }

@@ -13,7 +13,9 @@ use std::time::Instant;
 use uq::chaos::Chaos;
 use uq::cubature::Cubature;
 use uq::estimators::{net_variance, sample_stats};
-use uq::multi_index::{tensor, total_degree};
+use uq::cubature::{Family, isotropic_set};
+use uq::multi_index::tensor;
+use uq::pseudo_spectral::{NodeTable, pseudo_spectral};
 
 /// Estimated moments of one output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -199,12 +201,7 @@ pub fn assemble(
     }
     let nodes = records(inputs, &plan.points, &plan.weights, values);
     let (v_l, v_nl, chaos, order, samples) = match opts.method {
-        Method::Scm | Method::Sparse => {
-            let basis = if opts.method == Method::Scm {
-                tensor(d, opts.order)
-            } else {
-                total_degree(d, opts.order)
-            };
+        Method::Scm => {
             let rule = Cubature {
                 nodes: plan.points.clone(),
                 weights: plan.weights.clone(),
@@ -213,16 +210,33 @@ pub fn assemble(
             if vals.is_empty() {
                 bail!("every collocation node failed");
             }
-            let cl = Chaos::project(
-                &rule_ok,
-                &vals.iter().map(|v| v.v_linear).collect::<Vec<_>>(),
-                basis.clone(),
-            );
-            let cn = Chaos::project(
-                &rule_ok,
-                &vals.iter().map(|v| v.v_nonlinear).collect::<Vec<_>>(),
-                basis,
-            );
+            let project = |f: fn(&CriticalSpeeds) -> f64| {
+                Chaos::project(
+                    &rule_ok,
+                    &vals.iter().map(f).collect::<Vec<_>>(),
+                    tensor(d, opts.order),
+                )
+            };
+            let (cl, cn) = (project(|v| v.v_linear), project(|v| v.v_nonlinear));
+            let (ml, mn) = (spectral_moments(&cl, &names), spectral_moments(&cn, &names));
+            (ml, mn, Some([cl, cn]), Some(opts.order), None)
+        }
+        Method::Sparse => {
+            // the pseudo-spectral projection needs the value at every node
+            let failed = values.iter().filter(|v| v.is_none()).count();
+            if failed > 0 {
+                bail!(
+                    "{failed} of {} sparse-grid nodes failed; the sparse projection needs every node (use --method scm with --allow-failures)",
+                    values.len()
+                );
+            }
+            let mut table = NodeTable::new();
+            for (z, v) in plan.points.iter().zip(values.iter().flatten()) {
+                table.insert(z, vec![v.v_linear, v.v_nonlinear]);
+            }
+            let set = isotropic_set(Family::GenzKeister, d, opts.order);
+            let project = |k| pseudo_spectral(Family::GenzKeister, &set, &|z| table.get(z, k));
+            let (cl, cn) = (project(0), project(1));
             let (ml, mn) = (spectral_moments(&cl, &names), spectral_moments(&cn, &names));
             (ml, mn, Some([cl, cn]), Some(opts.order), None)
         }

@@ -44,12 +44,16 @@ impl Default for AdaptiveOptions {
 }
 
 /// One step of the construction, for a convergence history.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AdaptiveStep {
     /// Nodes evaluated so far.
     pub nodes: usize,
     /// The error estimate (the sum of the active indicators).
     pub error_estimate: f64,
+    /// The mean of each output then.
+    pub means: Vec<f64>,
+    /// The variance of each output then.
+    pub variances: Vec<f64>,
 }
 
 /// The outcome.
@@ -156,6 +160,14 @@ impl State<'_> {
     }
 }
 
+/// The variance of a chaos given by its coefficients.
+fn variance_of(c: &Coefficients) -> f64 {
+    c.iter()
+        .filter(|(a, _)| a.iter().any(|&k| k > 0))
+        .map(|(a, v)| v * v * crate::chaos::basis_norm(a))
+        .sum()
+}
+
 /// The L2 norm of a chaos given by its coefficients.
 fn l2(c: &Coefficients) -> f64 {
     c.iter()
@@ -200,11 +212,7 @@ pub fn adaptive(
         total
             .iter()
             .map(|c| {
-                let v: f64 = c
-                    .iter()
-                    .filter(|(a, _)| a.iter().any(|&k| k > 0))
-                    .map(|(a, v)| v * v * crate::chaos::basis_norm(a))
-                    .sum();
+                let v = variance_of(c);
                 // an output (nearly) constant: measure its surpluses against 1e-8 of its
                 // size, so that round-off (1e-16) does not count as variation
                 let size = c.values().map(|x| x.abs()).sum::<f64>();
@@ -229,6 +237,11 @@ pub fn adaptive(
         history.push(AdaptiveStep {
             nodes: st.nodes.len(),
             error_estimate: estimate,
+            means: total
+                .iter()
+                .map(|c| c.get(&vec![0; d]).copied().unwrap_or(0.0))
+                .collect(),
+            variances: total.iter().map(variance_of).collect(),
         });
         if estimate <= opts.tolerance && !old.is_empty() {
             converged = true;

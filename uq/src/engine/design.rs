@@ -1,8 +1,9 @@
-//! Where the nodes of a study come from: tensor Gauss-Hermite collocation, a Smolyak
-//! sparse grid, seeded Monte Carlo, or Sobol quasi-Monte Carlo (optionally randomized
-//! replicates), all in standard normal coordinates.
+//! Where the nodes of a study come from: tensor Gauss-Hermite collocation, a nested
+//! (Genz-Keister) Smolyak sparse grid, seeded Monte Carlo, or Sobol quasi-Monte Carlo
+//! (Owen-scrambled replicates or the plain sequence), all in standard normal
+//! coordinates.
 
-use crate::cubature::{sparse_grid, tensor_rule};
+use crate::cubature::{Family, isotropic_set, smolyak, tensor_rule};
 use crate::sampling::{monte_carlo, sobol_normal, sobol_scrambled_normal};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -14,8 +15,8 @@ pub enum Method {
     /// Stochastic collocation on the tensor Gauss-Hermite rule with order + 1 points per
     /// dimension, chaos of degree <= order in each variable.
     Scm,
-    /// Smolyak sparse grid of level `order` on Gauss-Hermite rules, chaos of total degree
-    /// <= order.
+    /// Smolyak sparse grid of level `order` (1 to 4) on the nested Genz-Keister rules,
+    /// the chaos by the sparse pseudo-spectral projection.
     Sparse,
     /// Monte Carlo with `samples` seeded pseudo-random points.
     Mc,
@@ -96,7 +97,10 @@ pub fn nodes(d: usize, design: &Design) -> Result<Nodes, PlanError> {
             let rule = if design.method == Method::Scm {
                 tensor_rule(d, design.order + 1)
             } else {
-                sparse_grid(d, design.order)
+                smolyak(
+                    Family::GenzKeister,
+                    &isotropic_set(Family::GenzKeister, d, design.order),
+                )
             };
             let n = rule.nodes.len();
             Nodes {
