@@ -9,6 +9,7 @@ mod gpc;
 mod input;
 mod params;
 mod ramp;
+mod sensitivity;
 mod simulate;
 mod table1;
 mod uq;
@@ -44,6 +45,9 @@ enum Command {
     Table1(table1::Args),
     /// The paper's Figs. 4-6: SCM convergence against MC, and histograms.
     UqFigures(uq_figures::Args),
+    /// Sobol indices of v_L and v_NL under nine (or any) uncertain parameters, by an
+    /// adaptive sparse grid checked against sampling (table, JSON, bar chart).
+    Sensitivity(sensitivity::Args),
     /// The paper's Fig. 3: q1(t, Z) by Galerkin gPC, collocation and Monte Carlo.
     Gpc(gpc::Args),
     /// The model's parameters (unit, default, meaning, coupling) or, with --stochastic,
@@ -63,6 +67,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Table1(args) => table1::run(args),
         Command::UqFigures(args) => uq_figures::run(args),
         Command::Gpc(args) => gpc::run(args),
+        Command::Sensitivity(args) => sensitivity::run(args),
         Command::Params(args) => params::run(args),
     }
 }

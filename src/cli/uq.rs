@@ -133,11 +133,7 @@ pub fn resolve_inputs(
     file: Option<&PathBuf>,
 ) -> Result<RandomInputs, InputError> {
     if let Some(path) = file {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError(format!("cannot read inputs file '{}': {e}", path.display()))
-        })?;
-        return RandomInputs::from_toml(&text)
-            .map_err(|e| InputError(format!("inputs file '{}': {e}", path.display())));
+        return read_inputs_file(path);
     }
     let names: Vec<&str> = uncertain
         .split(',')
@@ -146,6 +142,14 @@ pub fn resolve_inputs(
         .collect();
     RandomInputs::preset(&names, preset)
         .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}")))
+}
+
+/// The distributions of a TOML inputs file (`RandomInputs::from_toml`).
+pub fn read_inputs_file(path: &std::path::Path) -> Result<RandomInputs, InputError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError(format!("cannot read inputs file '{}': {e}", path.display())))?;
+    RandomInputs::from_toml(&text)
+        .map_err(|e| InputError(format!("inputs file '{}': {e}", path.display())))
 }
 
 /// A number for people: fixed point from 1e-3 to 1e6, scientific notation outside.

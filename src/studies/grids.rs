@@ -100,7 +100,10 @@ pub fn tensor_estimate(cache: &mut SpeedCache, order: usize) -> Result<(GridEsti
         let vals: Vec<f64> = v.iter().map(|x| x[k]).collect();
         Chaos::project(&rule, &vals, tensor(d, order))
     });
-    Ok((estimate("tensor", order.to_string(), rule.nodes.len(), &chaos), chaos))
+    Ok((
+        estimate("tensor", order.to_string(), rule.nodes.len(), &chaos),
+        chaos,
+    ))
 }
 
 /// The isotropic nested (Genz-Keister) sparse grid of `level`, by the pseudo-spectral
@@ -112,7 +115,10 @@ pub fn sparse_estimate(cache: &mut SpeedCache, level: usize) -> Result<(GridEsti
     cache.speeds(&nodes, Some(&format!("sparse level {level}")))?;
     let table = &cache.table;
     let chaos = [0, 1].map(|k| pseudo_spectral(Family::GenzKeister, &set, &|z| table.get(z, k)));
-    Ok((estimate("sparse", level.to_string(), nodes.len(), &chaos), chaos))
+    Ok((
+        estimate("sparse", level.to_string(), nodes.len(), &chaos),
+        chaos,
+    ))
 }
 
 /// The dimension-adaptive nested sparse grid (`uq::adaptive`) for v_L and v_NL.

@@ -12,8 +12,8 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 use uq::chaos::Chaos;
 use uq::cubature::Cubature;
-use uq::estimators::{net_variance, sample_stats};
 use uq::cubature::{Family, isotropic_set};
+use uq::estimators::{net_variance, sample_stats};
 use uq::multi_index::tensor;
 use uq::pseudo_spectral::{NodeTable, pseudo_spectral};
 
