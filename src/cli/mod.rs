@@ -6,9 +6,11 @@ mod critical;
 mod curve;
 mod diagram;
 mod gpc;
+mod grids;
 mod input;
 mod params;
 mod ramp;
+mod risk;
 mod sensitivity;
 mod simulate;
 mod table1;
@@ -45,6 +47,12 @@ enum Command {
     Table1(table1::Args),
     /// The paper's Figs. 4-6: SCM convergence against MC, and histograms.
     UqFigures(uq_figures::Args),
+    /// Node counts against accuracy of the tensor, sparse and adaptive grids in 3, 6 and
+    /// 9 dimensions (Markdown, JSON).
+    Grids(grids::Args),
+    /// Hunting risk against speed: P(v_NL <= v) and P(v_L <= v) from a chaos surrogate,
+    /// checked against direct Monte Carlo (SVG, JSON).
+    Risk(risk::Args),
     /// Sobol indices of v_L and v_NL under nine (or any) uncertain parameters, by an
     /// adaptive sparse grid checked against sampling (table, JSON, bar chart).
     Sensitivity(sensitivity::Args),
@@ -68,6 +76,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::UqFigures(args) => uq_figures::run(args),
         Command::Gpc(args) => gpc::run(args),
         Command::Sensitivity(args) => sensitivity::run(args),
+        Command::Risk(args) => risk::run(args),
+        Command::Grids(args) => grids::run(args),
         Command::Params(args) => params::run(args),
     }
 }

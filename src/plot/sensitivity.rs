@@ -46,7 +46,10 @@ pub fn sensitivity_svg(r: &SensitivityResult) -> Result<String> {
         .map(|g| g.distribution.variance().sqrt() / g.distribution.mean().abs())
         .collect();
     let spread = if cvs.iter().all(|c| (c / cvs[0] - 1.0).abs() < 1e-9) {
-        format!(" with {} % standard deviation", super::tick_label(100.0 * cvs[0]))
+        format!(
+            " with {} % standard deviation",
+            super::tick_label(100.0 * cvs[0])
+        )
     } else {
         String::new()
     };

@@ -10,6 +10,7 @@ pub mod grids;
 pub mod inputs;
 pub mod plan;
 pub mod quantity;
+pub mod risk;
 pub mod sensitivity;
 pub mod shard;
 pub mod study;

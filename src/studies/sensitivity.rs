@@ -6,7 +6,9 @@
 //! bootstrap standard errors, and the
 //! isotropic grids' node counts for the same accuracy.
 
-use super::grids::{GridEstimate, SpeedCache, adaptive_estimate, sparse_estimate};
+use super::grids::{
+    GridEstimate, SpeedCache, adaptive_estimate, first_step_within, sparse_estimate,
+};
 use super::inputs::RandomInputs;
 use super::plan::StudyOptions;
 use crate::model::BogieParams;
@@ -320,15 +322,7 @@ pub fn sensitivity(
             .zip(&reference)
             .all(|(x, r)| (x / r - 1.0).abs() <= opts.accuracy)
     };
-    // the first step from which the adaptive variances stay within the accuracy
-    let mut adaptive_nodes = None;
-    for step in r.history.iter().rev() {
-        if within(&step.variances) {
-            adaptive_nodes = Some(step.nodes);
-        } else {
-            break;
-        }
-    }
+    let adaptive_nodes = first_step_within(&r.history, &reference, opts.accuracy);
     let iso = isotropic.iter().find(|g| within(&g.variances));
     let node_counts = NodeCounts {
         accuracy: opts.accuracy,

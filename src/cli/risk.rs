@@ -1,0 +1,258 @@
+//! `bifur risk`: hunting risk against speed.
+
+use super::ParamArgs;
+use super::choices::{MethodArg, PresetArg};
+use super::input::{InputError, check_output_path};
+use crate::output::write_output;
+use crate::plot::risk::risk_svg;
+use crate::studies::risk::{RiskOptions, RiskResult, risk};
+use crate::studies::study::{Method, StudyOptions};
+use anyhow::Result;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `bifur risk`.
+#[derive(Debug, clap::Args)]
+#[command(
+    long_about = "Hunting risk against speed: P(v_NL <= v), the probability that a hunting orbit \
+    exists at v (a large disturbance can start hunting), and P(v_L <= v), the probability that \
+    straight running itself is unstable, from a chaos surrogate of the critical speeds (SCM of \
+    --order, default 4, or the nested sparse grid) sampled --samples times (default 1e6), with a \
+    95 % band (the sampling's Wilson interval widened by the change from the surrogate one order \
+    lower), checked against --mc-samples direct Monte Carlo runs of the model at a few speeds. \
+    --risk R also reports the speed at which P(v_NL <= v) = R (and the same for v_L): what a speed \
+    limit is set from. The inputs are the paper's stochastic model (k6, k4, D2) unless --uncertain \
+    or --inputs say otherwise."
+)]
+pub struct Args {
+    /// Speeds as FROM:TO:STEP [m/s].
+    #[arg(long, default_value = "50:75:0.25", value_name = "FROM:TO:STEP")]
+    speeds: String,
+    /// The risk whose speed to report (0 < R < 1), e.g. 1e-3.
+    #[arg(long, value_name = "R")]
+    risk: Option<f64>,
+    /// The surrogate: scm or sparse.
+    #[arg(long, value_enum, default_value = "scm")]
+    method: MethodArg,
+    /// Order (scm, 2-8) or level (sparse, 2-4) of the surrogate.
+    #[arg(long, default_value_t = 4)]
+    order: usize,
+    /// Samples of the surrogate (1e3 to 1e7).
+    #[arg(long, default_value_t = 1_000_000)]
+    samples: usize,
+    /// Direct Monte Carlo runs of the model for the check (0: no check).
+    #[arg(long = "mc-samples", default_value_t = 1000)]
+    mc_samples: usize,
+    /// Speeds of the check, comma-separated [m/s] (default: where the surrogate's
+    /// P(v_NL <= v) is nearest 5, 25, 50, 75 and 95 %).
+    #[arg(long = "check-speeds", value_name = "V1,V2,...")]
+    check_speeds: Option<String>,
+    /// Uncertain parameters, comma-separated, from k6, k4, D2.
+    #[arg(long = "uncertain", default_value = "k6,k4,D2")]
+    uncertain: String,
+    /// How the per-side k4 and D2 enter the equations (docs/model.md, correction 3).
+    #[arg(long, value_enum, default_value = "independent-sides")]
+    preset: PresetArg,
+    /// TOML file of distributions instead of the presets (see `bifur uq --help`).
+    #[arg(long, value_name = "FILE.toml")]
+    inputs: Option<PathBuf>,
+    /// Seed of the samples.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Trace every point's branch from its Hopf point (no warm starts).
+    #[arg(long)]
+    cold: bool,
+    /// Write the curves, bands, checks and inputs as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+    /// Write the figure as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
+}
+
+/// Parses FROM:TO:STEP into the speeds (at most 10,000).
+fn speeds(spec: &str) -> Result<Vec<f64>, InputError> {
+    let bad = |why: &str| InputError(format!("--speeds '{spec}' is invalid: {why}"));
+    let parts: Vec<f64> = spec
+        .split(':')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad("expected FROM:TO:STEP, three numbers"))?;
+    let [from, to, step] = parts[..] else {
+        return Err(bad("expected FROM:TO:STEP, three numbers"));
+    };
+    if !(from.is_finite() && to.is_finite() && from > 0.0 && to > from) {
+        return Err(bad("FROM and TO must be positive with FROM < TO"));
+    }
+    if !(step.is_finite() && step > 0.0) {
+        return Err(bad("STEP must be positive"));
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
+    if n > 10_000 {
+        return Err(bad("more than 10,000 speeds"));
+    }
+    Ok((0..n).map(|k| from + k as f64 * step).collect())
+}
+
+/// The printed summary.
+pub fn summary(r: &RiskResult) -> String {
+    let mut s = String::new();
+    let [m, sd] = r.surrogate.v_nonlinear_mean_std;
+    let [ml, sdl] = r.surrogate.v_linear_mean_std;
+    let _ = writeln!(
+        s,
+        "surrogate: v_NL {m:.4} ± {sd:.4} m/s, v_L {ml:.4} ± {sdl:.4} m/s (mean ± std; {} evaluations)",
+        r.surrogate.evaluations
+    );
+    if let Some(k) = &r.risk {
+        let _ = writeln!(
+            s,
+            "risk {:e}: P(v_NL <= v) reached at v = {:.3} m/s (95 %: {:.3} to {:.3}); P(v_L <= v) at v = {:.3} m/s ({:.3} to {:.3})",
+            k.risk,
+            k.v_nonlinear,
+            k.v_nonlinear_band.lower,
+            k.v_nonlinear_band.upper,
+            k.v_linear,
+            k.v_linear_band.lower,
+            k.v_linear_band.upper
+        );
+    }
+    if !r.monte_carlo.is_empty() {
+        let _ = writeln!(
+            s,
+            "{:>8}  {:>10} {:>21}  {:>10} {:>21}",
+            "v [m/s]", "P(v_NL<=v)", "direct MC (95 %)", "P(v_L<=v)", "direct MC (95 %)"
+        );
+        for c in &r.monte_carlo {
+            let _ = writeln!(
+                s,
+                "{:>8.2}  {:>10.4} {:>7.4} [{:.4}, {:.4}]  {:>10.4} {:>7.4} [{:.4}, {:.4}]{}",
+                c.speed,
+                c.surrogate_p_nonlinear,
+                c.p_nonlinear,
+                c.p_nonlinear_band.lower,
+                c.p_nonlinear_band.upper,
+                c.surrogate_p_linear,
+                c.p_linear,
+                c.p_linear_band.lower,
+                c.p_linear_band.upper,
+                if c.agrees { "" } else { "  DISAGREES" }
+            );
+        }
+        let _ = writeln!(
+            s,
+            "{}",
+            if r.all_checks_agree {
+                "every check: the surrogate lies inside the direct Monte Carlo interval"
+            } else {
+                "WARNING: the surrogate lies outside the direct Monte Carlo interval at some speed"
+            }
+        );
+    }
+    let _ = writeln!(s, "{:.1} s", r.wall_time_s);
+    s
+}
+
+/// Runs `bifur risk`.
+pub fn run(args: Args) -> Result<()> {
+    let base = args.params.resolve()?;
+    let speeds = speeds(&args.speeds)?;
+    let method: Method = args.method.into();
+    match method {
+        Method::Scm if !(2..=8).contains(&args.order) => {
+            return Err(InputError(format!(
+                "--order {} is invalid for the scm surrogate: it must be between 2 and 8",
+                args.order
+            ))
+            .into());
+        }
+        Method::Sparse if !(2..=4).contains(&args.order) => {
+            return Err(InputError(format!(
+                "--order {} is invalid for the sparse surrogate: its level must be between 2 and 4",
+                args.order
+            ))
+            .into());
+        }
+        Method::Mc | Method::Qmc => {
+            return Err(InputError(format!(
+                "--method {} is invalid: the risk curves come from a chaos surrogate (scm or sparse)",
+                method.title()
+            ))
+            .into());
+        }
+        _ => {}
+    }
+    if !(1000..=10_000_000).contains(&args.samples) {
+        return Err(InputError(format!(
+            "--samples {} is invalid: it must be between 1e3 and 1e7",
+            args.samples
+        ))
+        .into());
+    }
+    if args.mc_samples == 1 || args.mc_samples > 1_000_000 {
+        return Err(InputError(format!(
+            "--mc-samples {} is invalid: it must be 0 (no check) or between 2 and 1e6",
+            args.mc_samples
+        ))
+        .into());
+    }
+    if let Some(r) = args.risk
+        && !(r > 0.0 && r < 1.0)
+    {
+        return Err(InputError(format!(
+            "--risk {r} is invalid: it must lie strictly between 0 and 1"
+        ))
+        .into());
+    }
+    let check_speeds = match &args.check_speeds {
+        None => Vec::new(),
+        Some(list) => list
+            .split(',')
+            .map(|s| {
+                s.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite() && *v > 0.0)
+                    .ok_or_else(|| {
+                        InputError(format!(
+                            "--check-speeds '{list}': '{}' is not a positive speed",
+                            s.trim()
+                        ))
+                    })
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    if let Some(p) = &args.json {
+        check_output_path("--json", p, "json")?;
+    }
+    if let Some(p) = &args.out {
+        check_output_path("--out", p, "svg")?;
+    }
+    let inputs =
+        super::uq::resolve_inputs(&args.uncertain, args.preset.into(), args.inputs.as_ref())?;
+    let opts = RiskOptions {
+        speeds,
+        method,
+        order: args.order,
+        surrogate_samples: args.samples,
+        mc_samples: args.mc_samples,
+        check_speeds,
+        risk: args.risk,
+        seed: args.seed,
+        study: StudyOptions {
+            warm_start: !args.cold,
+            ..StudyOptions::default()
+        },
+    };
+    let r = risk(&inputs, &base, &opts)?;
+    print!("{}", summary(&r));
+    if let Some(p) = &args.json {
+        write_output(p, serde_json::to_string_pretty(&r)?.as_bytes())?;
+    }
+    if let Some(p) = &args.out {
+        write_output(p, risk_svg(&r)?.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,333 @@
+//! Hunting risk against speed: P(v_NL <= v) (a hunting orbit exists at v, so a large
+//! enough disturbance can start hunting) and P(v_L <= v) (straight running itself is
+//! unstable) over a range of speeds, from a chaos surrogate of the critical speeds
+//! sampled many times, with a band and a check against direct Monte Carlo runs of the
+//! model; and the speed at which a chosen risk is reached (the quantile a speed limit is
+//! set from).
+//!
+//! The band at each speed is the 95 % Wilson interval of the surrogate's own sampling,
+//! widened on both sides by the surrogate's truncation error, estimated as the change
+//! of the probability from the surrogate one order lower. The direct Monte Carlo check
+//! gives its own 95 % Wilson interval; the two agree when the surrogate's probability
+//! lies inside it.
+
+use super::inputs::RandomInputs;
+use super::study::{Method, StudyOptions, StudyResult, run_study};
+use crate::model::BogieParams;
+use anyhow::{Result, bail};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+use uq::chaos::Chaos;
+use uq::estimators::{quantile_interval, wilson_interval};
+use uq::sampling::monte_carlo;
+
+/// The 95 % normal quantile.
+const Z95: f64 = 1.959_963_984_540_054;
+
+/// Settings of a risk study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RiskOptions {
+    /// The speeds [m/s].
+    pub speeds: Vec<f64>,
+    /// The surrogate's method (scm or sparse) and order (level); the one lower order
+    /// estimates its truncation error.
+    pub method: Method,
+    /// Order (SCM, at least 2) or level (sparse, 2 to 4).
+    pub order: usize,
+    /// Samples of the surrogate.
+    pub surrogate_samples: usize,
+    /// Direct Monte Carlo runs of the model for the check (0: none).
+    pub mc_samples: usize,
+    /// The speeds of the check [m/s] (empty: where the surrogate's P(v_NL <= v) is
+    /// nearest 0.05, 0.25, 0.5, 0.75 and 0.95).
+    pub check_speeds: Vec<f64>,
+    /// A risk whose speed to report (P(v_NL <= v) = risk, and the same for v_L).
+    pub risk: Option<f64>,
+    /// Seed of the samples.
+    pub seed: u64,
+    /// How each point is computed.
+    pub study: StudyOptions,
+}
+
+/// A probability with its 95 % band.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    /// Lower end.
+    pub lower: f64,
+    /// Upper end.
+    pub upper: f64,
+}
+
+/// The direct Monte Carlo check at one speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MonteCarloCheck {
+    /// The speed [m/s].
+    pub speed: f64,
+    /// Direct Monte Carlo P(v_NL <= v).
+    pub p_nonlinear: f64,
+    /// Its 95 % Wilson interval.
+    pub p_nonlinear_band: Band,
+    /// Direct Monte Carlo P(v_L <= v).
+    pub p_linear: f64,
+    /// Its 95 % Wilson interval.
+    pub p_linear_band: Band,
+    /// The surrogate's P(v_NL <= v) there.
+    pub surrogate_p_nonlinear: f64,
+    /// The surrogate's P(v_L <= v) there.
+    pub surrogate_p_linear: f64,
+    /// Whether both surrogate probabilities lie inside the Monte Carlo intervals.
+    pub agrees: bool,
+}
+
+/// The speed at which a risk is reached.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RiskSpeed {
+    /// The risk.
+    pub risk: f64,
+    /// v with P(v_NL <= v) = risk [m/s].
+    pub v_nonlinear: f64,
+    /// Its 95 % band [m/s].
+    pub v_nonlinear_band: Band,
+    /// v with P(v_L <= v) = risk [m/s].
+    pub v_linear: f64,
+    /// Its 95 % band [m/s].
+    pub v_linear_band: Band,
+}
+
+/// The surrogate behind the curves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SurrogateInfo {
+    /// "scm" or "sparse".
+    pub method: Method,
+    /// Its order (level).
+    pub order: usize,
+    /// Model evaluations of it and of the one an order lower.
+    pub evaluations: usize,
+    /// Samples drawn from it.
+    pub samples: usize,
+    /// Mean and standard deviation of v_NL [m/s].
+    pub v_nonlinear_mean_std: [f64; 2],
+    /// Mean and standard deviation of v_L [m/s].
+    pub v_linear_mean_std: [f64; 2],
+}
+
+/// The outcome.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RiskResult {
+    /// The speeds [m/s].
+    pub speeds: Vec<f64>,
+    /// P(v_NL <= v) at each speed, from the surrogate.
+    pub p_nonlinear: Vec<f64>,
+    /// Its 95 % band (surrogate sampling and truncation).
+    pub p_nonlinear_band: Vec<Band>,
+    /// P(v_L <= v) at each speed, from the surrogate.
+    pub p_linear: Vec<f64>,
+    /// Its 95 % band.
+    pub p_linear_band: Vec<Band>,
+    /// The direct Monte Carlo checks.
+    pub monte_carlo: Vec<MonteCarloCheck>,
+    /// Direct Monte Carlo runs behind the checks.
+    pub monte_carlo_samples: usize,
+    /// Whether every check agrees.
+    pub all_checks_agree: bool,
+    /// The speed of the requested risk.
+    pub risk: Option<RiskSpeed>,
+    /// The uncertain inputs.
+    pub inputs: RandomInputs,
+    /// How the probabilities were computed, in words.
+    pub method: String,
+    /// The surrogate.
+    pub surrogate: SurrogateInfo,
+    /// Wall time [s].
+    pub wall_time_s: f64,
+}
+
+/// The surrogate's values at the samples, sorted.
+fn sorted_samples(chaos: &Chaos, z: &[Vec<f64>]) -> Vec<f64> {
+    let mut v: Vec<f64> = z.par_iter().map(|z| chaos.eval(z)).collect();
+    v.par_sort_unstable_by(f64::total_cmp);
+    v
+}
+
+/// The number of values <= x in a sorted sample.
+fn count_le(sorted: &[f64], x: f64) -> usize {
+    sorted.partition_point(|&v| v <= x)
+}
+
+fn chaos_of(r: &StudyResult) -> Result<&[Chaos; 2]> {
+    r.chaos
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("the surrogate study has no chaos"))
+}
+
+/// Runs the risk study.
+pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Result<RiskResult> {
+    let start = Instant::now();
+    if !opts.method.is_spectral() {
+        bail!("the risk surrogate needs --method scm or sparse");
+    }
+    if opts.order < 2 {
+        bail!(
+            "the risk surrogate needs order (level) 2 or more: the order below estimates its error"
+        );
+    }
+    if opts.speeds.is_empty() {
+        bail!("no speeds");
+    }
+    let surrogate_at = |order| {
+        eprintln!("risk: surrogate of order {order}");
+        run_study(
+            inputs,
+            base,
+            &StudyOptions {
+                method: opts.method,
+                order,
+                ..opts.study.clone()
+            },
+        )
+    };
+    let high = surrogate_at(opts.order)?;
+    let low = surrogate_at(opts.order - 1)?;
+    let d = inputs.dim();
+    let n = opts.surrogate_samples;
+    eprintln!("risk: {n} samples of the surrogates");
+    let z = monte_carlo(d, n, opts.seed.wrapping_add(1));
+    let [hl, hn] = chaos_of(&high)?;
+    let [ll, ln] = chaos_of(&low)?;
+    let (sl, sn) = (sorted_samples(hl, &z), sorted_samples(hn, &z));
+    let (tl, tn) = (sorted_samples(ll, &z), sorted_samples(ln, &z));
+    drop(z);
+    let curve = |s: &[f64], t: &[f64]| -> (Vec<f64>, Vec<Band>) {
+        opts.speeds
+            .iter()
+            .map(|&v| {
+                let k = count_le(s, v);
+                let p = k as f64 / n as f64;
+                let truncation = (p - count_le(t, v) as f64 / n as f64).abs();
+                let (lo, hi) = wilson_interval(k, n, Z95);
+                (
+                    p,
+                    Band {
+                        lower: (lo - truncation).max(0.0),
+                        upper: (hi + truncation).min(1.0),
+                    },
+                )
+            })
+            .unzip()
+    };
+    let (p_nonlinear, p_nonlinear_band) = curve(&sn, &tn);
+    let (p_linear, p_linear_band) = curve(&sl, &tl);
+    let p_at = |s: &[f64], v: f64| count_le(s, v) as f64 / n as f64;
+    // the check
+    let mut monte_carlo = Vec::new();
+    if opts.mc_samples >= 2 {
+        let check_speeds = if opts.check_speeds.is_empty() {
+            [0.05, 0.25, 0.5, 0.75, 0.95]
+                .iter()
+                .map(|&q| {
+                    let v = sn[((q * n as f64) as usize).min(n - 1)];
+                    // on the speed grid's resolution, 0.25 m/s
+                    (v * 4.0).round() / 4.0
+                })
+                .collect()
+        } else {
+            opts.check_speeds.clone()
+        };
+        eprintln!("risk: {} direct Monte Carlo runs", opts.mc_samples);
+        let mc = run_study(
+            inputs,
+            base,
+            &StudyOptions {
+                method: Method::Mc,
+                samples: opts.mc_samples,
+                seed: opts.seed,
+                ..opts.study.clone()
+            },
+        )?;
+        let vals = |f: fn(&super::study::NodeRecord) -> Option<f64>| -> Vec<f64> {
+            mc.nodes.iter().filter_map(f).collect()
+        };
+        let (ml, mn) = (vals(|r| r.v_linear), vals(|r| r.v_nonlinear));
+        for v in check_speeds {
+            let prob = |vals: &[f64]| {
+                let k = vals.iter().filter(|&&x| x <= v).count();
+                let (lo, hi) = wilson_interval(k, vals.len(), Z95);
+                (
+                    k as f64 / vals.len() as f64,
+                    Band {
+                        lower: lo,
+                        upper: hi,
+                    },
+                )
+            };
+            let ((pn, bn), (pl, bl)) = (prob(&mn), prob(&ml));
+            let (sn_v, sl_v) = (p_at(&sn, v), p_at(&sl, v));
+            let inside = |p: f64, b: &Band| p >= b.lower && p <= b.upper;
+            monte_carlo.push(MonteCarloCheck {
+                speed: v,
+                p_nonlinear: pn,
+                p_nonlinear_band: bn,
+                p_linear: pl,
+                p_linear_band: bl,
+                surrogate_p_nonlinear: sn_v,
+                surrogate_p_linear: sl_v,
+                agrees: inside(sn_v, &bn) && inside(sl_v, &bl),
+            });
+        }
+    }
+    let risk = match opts.risk {
+        None => None,
+        Some(r) => {
+            let speed = |s: &[f64], t: &[f64]| {
+                let (lo, q, hi) = quantile_interval(s, r, Z95);
+                let truncation = (q - quantile_interval(t, r, Z95).1).abs();
+                (
+                    q,
+                    Band {
+                        lower: lo - truncation,
+                        upper: hi + truncation,
+                    },
+                )
+            };
+            let ((vn, bn), (vl, bl)) = (speed(&sn, &tn), speed(&sl, &tl));
+            Some(RiskSpeed {
+                risk: r,
+                v_nonlinear: vn,
+                v_nonlinear_band: bn,
+                v_linear: vl,
+                v_linear_band: bl,
+            })
+        }
+    };
+    let all_checks_agree = monte_carlo.iter().all(|c| c.agrees);
+    let method = format!(
+        "{} chaos of order {} sampled {n} times (band: 95 % Wilson interval of that sampling widened by the change from order {}); check: {} direct Monte Carlo runs, 95 % Wilson intervals",
+        opts.method.title(),
+        opts.order,
+        opts.order - 1,
+        opts.mc_samples
+    );
+    Ok(RiskResult {
+        speeds: opts.speeds.clone(),
+        p_nonlinear,
+        p_nonlinear_band,
+        p_linear,
+        p_linear_band,
+        monte_carlo,
+        monte_carlo_samples: opts.mc_samples,
+        all_checks_agree,
+        risk,
+        inputs: inputs.clone(),
+        method,
+        surrogate: SurrogateInfo {
+            method: opts.method,
+            order: opts.order,
+            evaluations: high.evaluations + low.evaluations,
+            samples: n,
+            v_nonlinear_mean_std: [high.v_nonlinear.mean, high.v_nonlinear.std],
+            v_linear_mean_std: [high.v_linear.mean, high.v_linear.std],
+        },
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
