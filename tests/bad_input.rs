@@ -22,6 +22,21 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
     let string = write("string.toml", "k4 = \"stiff\"\n");
     let zero_var = write("zero_var.toml", "[k6]\nmean = 2.7e6\nvariance = 0\n");
     let neg_var = write("neg_var.toml", "[k4]\nmean = 1.8e5\nvariance = -5\n");
+    let neg_std = write(
+        "neg_std.toml",
+        "[k6]\ndistribution = \"lognormal\"\nmean = 2.7e6\nstd = -1\n",
+    );
+    let flipped = write(
+        "flipped.toml",
+        "[k4]\ndistribution = \"uniform\"\nlower = 2e5\nupper = 1.5e5\n",
+    );
+    let nonexistent = write("k7.toml", "[k7]\nmean = 1\nstd = 0.1\n");
+    let negative = write("negative.toml", "[k4]\nmean = 1.8e5\nstd = 9e4\n");
+    let family = write("gamma.toml", "[k6]\ndistribution = \"gamma\"\nmean = 1\n");
+    let correlated = write(
+        "correlated.toml",
+        "[k4]\nmean = 1.8e5\nstd = 9e3\n[D2]\nmean = 2.9e4\nstd = 1.4e3\n[correlation]\n\"k4,D2\" = 0.5\n",
+    );
     let out = tmp("out.svg").to_string_lossy().into_owned();
     let json = tmp("out.json").to_string_lossy().into_owned();
     let png = tmp("fig2.png").to_string_lossy().into_owned();
@@ -194,6 +209,38 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
             ],
             "png",
         ),
+        (vec!["uq", "--inputs", &neg_std], "std = -1"),
+        (vec!["uq", "--inputs", &flipped], "lower = 200000"),
+        (vec!["uq", "--inputs", &nonexistent], "'k7'"),
+        (vec!["uq", "--inputs", &negative], "negative"),
+        (vec!["uq", "--inputs", &family], "'gamma'"),
+        (
+            vec!["uq", "--method", "qmc", "--samples", "500"],
+            "--samples 500",
+        ),
+        (
+            vec!["uq", "--method", "sparse", "--order", "5"],
+            "--order 5",
+        ),
+        (vec!["table1", "--qmc-samples", "250"], "--qmc-samples 250"),
+        (vec!["risk", "--speeds", "70:50:1"], "--speeds '70:50:1'"),
+        (vec!["risk", "--speeds", "50:75"], "--speeds '50:75'"),
+        (vec!["risk", "--risk", "1.5"], "--risk 1.5"),
+        (vec!["risk", "--method", "mc"], "--method MC"),
+        (vec!["risk", "--order", "1"], "--order 1"),
+        (vec!["risk", "--samples", "10"], "--samples 10"),
+        (vec!["risk", "--check-speeds", "60,x"], "'x'"),
+        (vec!["risk", "--out", &png], "png"),
+        (
+            vec!["sensitivity", "--relative-std", "-0.1"],
+            "--relative-std -0.1",
+        ),
+        (
+            vec!["sensitivity", "--isotropic-level", "5"],
+            "--isotropic-level 5",
+        ),
+        (vec!["sensitivity", "--tolerance", "0"], "--tolerance 0"),
+        (vec!["sensitivity", "--inputs", &correlated], "independent"),
         (vec!["frobnicate"], "frobnicate"),
     ];
     assert!(table.len() >= 30);

@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, default_value = "50:75:0.25", value_name = "FROM:TO:STEP")]
     speeds: String,
     /// The risk whose speed to report (0 < R < 1), e.g. 1e-3.
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
     risk: Option<f64>,
     /// The surrogate: scm or sparse.
     #[arg(long, value_enum, default_value = "scm")]

@@ -29,10 +29,14 @@ pub struct Args {
     #[arg(long, value_name = "FILE.toml")]
     inputs: Option<PathBuf>,
     /// Standard deviation of each default input as a fraction of its value.
-    #[arg(long = "relative-std", default_value_t = 0.05)]
+    #[arg(
+        long = "relative-std",
+        default_value_t = 0.05,
+        allow_negative_numbers = true
+    )]
     relative_std: f64,
     /// Tolerance of the adaptive grid (its error estimate, a conservative bound).
-    #[arg(long, default_value_t = SensitivityOptions::default().adaptive.tolerance)]
+    #[arg(long, default_value_t = SensitivityOptions::default().adaptive.tolerance, allow_negative_numbers = true)]
     tolerance: f64,
     /// Node budget of the adaptive grid.
     #[arg(long = "max-nodes", default_value_t = SensitivityOptions::default().adaptive.max_nodes)]
@@ -44,7 +48,7 @@ pub struct Args {
     #[arg(long = "check-samples", default_value_t = SensitivityOptions::default().check_samples)]
     check_samples: usize,
     /// Relative accuracy of the variances whose node counts are compared.
-    #[arg(long, default_value_t = SensitivityOptions::default().accuracy)]
+    #[arg(long, default_value_t = SensitivityOptions::default().accuracy, allow_negative_numbers = true)]
     accuracy: f64,
     /// Seed of the check's samples.
     #[arg(long, default_value_t = 1)]

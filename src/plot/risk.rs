@@ -10,7 +10,11 @@ use plotters::prelude::*;
 const LINEAR: RGBColor = RGBColor(20, 60, 160);
 const NONLINEAR: RGBColor = RGBColor(190, 40, 30);
 
-/// Renders the figure as SVG.
+/// A curve: probabilities, their bands, colour, legend label.
+type Curve<'a> = (&'a [f64], &'a [Band], RGBColor, &'a str);
+
+/// Renders the figure as SVG. The two panels differ in the y coordinate type (linear,
+/// logarithmic), so one macro draws both.
 pub fn risk_svg(r: &RiskResult) -> Result<String> {
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
     let mut svg = String::new();
@@ -36,20 +40,18 @@ pub fn risk_svg(r: &RiskResult) -> Result<String> {
         );
         let root = super::titled(&root, &title, Some(&subtitle))?;
         let (left, right) = root.split_horizontally(650);
-        let curves: [(&[f64], &[Band], RGBColor, &str, bool); 2] = [
+        let curves: [Curve; 2] = [
             (
                 &r.p_nonlinear,
                 &r.p_nonlinear_band,
                 NONLINEAR,
                 "P(v_NL ≤ v): a hunting orbit exists",
-                true,
             ),
             (
                 &r.p_linear,
                 &r.p_linear_band,
                 LINEAR,
                 "P(v_L ≤ v): straight running unstable",
-                false,
             ),
         ];
         for (area, log) in [(left, false), (right, true)] {
@@ -89,7 +91,7 @@ pub fn risk_svg(r: &RiskResult) -> Result<String> {
                         .draw()
                         .map_err(e)?;
                     let clamp = $clamp;
-                    for (p, band, colour, label, _) in curves {
+                    for (p, band, colour, label) in curves {
                         let mut poly: Vec<(f64, f64)> = r
                             .speeds
                             .iter()

@@ -175,7 +175,7 @@ fn spectral(c: &Chaos, names: &[String]) -> SpectralIndices {
 /// S_i = sum f(B) (f(AB_i) - f(A)) / (N V) (Saltelli's; Jansen's first-order form has
 /// several times its spread) and total T_i = sum (f(A) - f(AB_i))^2 / (2 N V)
 /// (Jansen's), V the variance of f(A) and f(B) pooled.
-fn pick_freeze(fa: &[f64], fb: &[f64], fab: &[Vec<f64>], rows: &[usize]) -> (Vec<f64>, Vec<f64>) {
+fn pick_freeze(fa: &[f64], fb: &[f64], fab: &[Vec<f64>], rows: &[usize]) -> Indices {
     let n = rows.len() as f64;
     let pooled: Vec<f64> = rows.iter().flat_map(|&j| [fa[j], fb[j]]).collect();
     let stats = uq::estimators::sample_stats(&pooled);
@@ -196,6 +196,9 @@ fn pick_freeze(fa: &[f64], fb: &[f64], fab: &[Vec<f64>], rows: &[usize]) -> (Vec
         .collect();
     (first, total)
 }
+
+/// First-order and total indices of every input.
+type Indices = (Vec<f64>, Vec<f64>);
 
 /// The pick-freeze check of both outputs with bootstrap standard errors.
 fn sampled_indices(
@@ -241,11 +244,11 @@ fn sampled_indices(
         let (fa, fb) = (col(0), col(n));
         let fab: Vec<Vec<f64>> = (0..d).map(|i| col((2 + i) * n)).collect();
         let (first, total) = pick_freeze(&fa, &fb, &fab, &rows);
-        let boot: Vec<(Vec<f64>, Vec<f64>)> = resamples
+        let boot: Vec<Indices> = resamples
             .iter()
             .map(|r| pick_freeze(&fa, &fb, &fab, r))
             .collect();
-        let se = |pick: &dyn Fn(&(Vec<f64>, Vec<f64>)) -> f64| {
+        let se = |pick: &dyn Fn(&Indices) -> f64| {
             let x: Vec<f64> = boot.iter().map(pick).collect();
             uq::estimators::sample_stats(&x).variance.sqrt()
         };

@@ -92,14 +92,19 @@ pub struct StudyResult {
     pub chaos: Option<[Chaos; 2]>,
 }
 
-fn spectral_moments(c: &Chaos, names: &[String]) -> Moments {
+/// Moments and, for independent inputs, Sobol indices by name (`names` None: correlated
+/// inputs, whose variance does not split by parameter; the chaos's indices would be
+/// those of the Cholesky-ordered germs).
+fn spectral_moments(c: &Chaos, names: Option<&[String]>) -> Moments {
     let variance = c.variance();
     let by_name = |f: &dyn Fn(usize) -> f64| {
-        names
-            .iter()
-            .enumerate()
-            .map(|(i, n)| (n.clone(), f(i)))
-            .collect()
+        names.map(|names| {
+            names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| (n.clone(), f(i)))
+                .collect()
+        })
     };
     Moments {
         mean: c.mean(),
@@ -107,8 +112,8 @@ fn spectral_moments(c: &Chaos, names: &[String]) -> Moments {
         std: variance.sqrt(),
         std_error_mean: None,
         std_error_variance: None,
-        sobol_first: Some(by_name(&|i| c.sobol_first(i))),
-        sobol_total: Some(by_name(&|i| c.sobol_total(i))),
+        sobol_first: by_name(&|i| c.sobol_first(i)),
+        sobol_total: by_name(&|i| c.sobol_total(i)),
     }
 }
 
@@ -200,6 +205,7 @@ pub fn assemble(
         bail!("{} values for {} points", values.len(), plan.points.len());
     }
     let nodes = records(inputs, &plan.points, &plan.weights, values);
+    let indexed = inputs.correlations.is_empty().then_some(names.as_slice());
     let (v_l, v_nl, chaos, order, samples) = match opts.method {
         Method::Scm => {
             let rule = Cubature {
@@ -218,7 +224,10 @@ pub fn assemble(
                 )
             };
             let (cl, cn) = (project(|v| v.v_linear), project(|v| v.v_nonlinear));
-            let (ml, mn) = (spectral_moments(&cl, &names), spectral_moments(&cn, &names));
+            let (ml, mn) = (
+                spectral_moments(&cl, indexed),
+                spectral_moments(&cn, indexed),
+            );
             (ml, mn, Some([cl, cn]), Some(opts.order), None)
         }
         Method::Sparse => {
@@ -237,7 +246,10 @@ pub fn assemble(
             let set = isotropic_set(Family::GenzKeister, d, opts.order);
             let project = |k| pseudo_spectral(Family::GenzKeister, &set, &|z| table.get(z, k));
             let (cl, cn) = (project(0), project(1));
-            let (ml, mn) = (spectral_moments(&cl, &names), spectral_moments(&cn, &names));
+            let (ml, mn) = (
+                spectral_moments(&cl, indexed),
+                spectral_moments(&cn, indexed),
+            );
             (ml, mn, Some([cl, cn]), Some(opts.order), None)
         }
         Method::Mc | Method::Qmc => {

@@ -47,10 +47,53 @@ pub fn net_variance(values: &[f64]) -> f64 {
     values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / m
 }
 
+/// The Wilson score interval of a proportion: `k` successes in `n` trials, `z` standard
+/// normal quantiles wide (1.96: 95 %). Unlike the normal approximation it stays inside
+/// [0, 1] and is not empty at k = 0 or k = n, where the risks of interest sit.
+pub fn wilson_interval(k: usize, n: usize, z: f64) -> (f64, f64) {
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = z * z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The order-statistic interval of the p-quantile of `sorted` values (ascending): the
+/// values at ranks n p -+ z sqrt(n p (1 - p)) (clamped), a distribution-free interval of
+/// about the normal coverage of z.
+pub fn quantile_interval(sorted: &[f64], p: f64, z: f64) -> (f64, f64, f64) {
+    let n = sorted.len();
+    let at = |r: f64| sorted[(r.floor().max(0.0) as usize).min(n - 1)];
+    let centre = n as f64 * p;
+    let half = z * (n as f64 * p * (1.0 - p)).sqrt();
+    (at(centre - half), at(centre), at(centre + half))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::sampling::monte_carlo;
+
+    /// Published Wilson intervals (z = 1.96): 0 of 10 gives [0, 0.2775], 5 of 10
+    /// [0.2366, 0.7634], 1 of 1000 [0.000177, 0.00565].
+    #[test]
+    fn wilson_intervals_match_published_values() {
+        let close = |a: (f64, f64), b: (f64, f64), tol: f64| {
+            (a.0 - b.0).abs() < tol && (a.1 - b.1).abs() < tol
+        };
+        assert!(close(wilson_interval(0, 10, 1.96), (0.0, 0.2775), 1e-4));
+        assert!(close(wilson_interval(5, 10, 1.96), (0.2366, 0.7634), 1e-4));
+        assert!(close(
+            wilson_interval(1, 1000, 1.96),
+            (0.000177, 0.00565),
+            1e-5
+        ));
+        let v: Vec<f64> = (0..1000).map(|i| i as f64).collect();
+        let (lo, q, hi) = quantile_interval(&v, 0.5, 1.96);
+        assert_eq!(q, 500.0);
+        assert!(lo < q && hi > q && (hi - lo - 62.0).abs() < 2.0);
+    }
 
     #[test]
     fn closed_form_small_sample() {
