@@ -52,11 +52,11 @@ fn nine_parameter_indices_are_consistent_and_checked() {
     let (a, i) = (c.adaptive_nodes.unwrap(), c.isotropic_nodes.unwrap());
     assert!(a < i, "adaptive {a} against isotropic {i}");
     let s = r.sampled.as_ref().unwrap();
-    for k in 0..2 {
+    for (k, out) in s.iter().enumerate() {
         assert!(
-            s[k].max_deviation_in_std_errors < 4.0,
+            out.max_deviation_in_std_errors < 4.0,
             "output {k}: {}",
-            s[k].max_deviation_in_std_errors
+            out.max_deviation_in_std_errors
         );
     }
     assert_eq!(r.check_samples, 96);
