@@ -263,10 +263,19 @@ pub fn assemble(
             if gn.iter().any(|g| g.len() < 2) {
                 bail!("fewer than 2 successful samples");
             }
-            let (ml, mn) = if opts.scrambles >= 1 && opts.method == Method::Qmc {
+            let (ml, mn) = if opts.method == Method::Mc {
+                (sample_moments(&gl.concat()), sample_moments(&gn.concat()))
+            } else if opts.scrambles >= 1 {
                 (replicate_moments(&gl), replicate_moments(&gn))
             } else {
-                (sample_moments(&gl.concat()), sample_moments(&gn.concat()))
+                // the plain sequence is deterministic: the standard errors of independent
+                // samples do not apply to it, and it has none of its own
+                let plain = |g: &[Vec<f64>]| Moments {
+                    std_error_mean: None,
+                    std_error_variance: None,
+                    ..sample_moments(&g.concat())
+                };
+                (plain(&gl), plain(&gn))
             };
             (ml, mn, None, None, Some(opts.samples))
         }
