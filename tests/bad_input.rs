@@ -72,7 +72,7 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         (vec!["simulate"], "--v <V> --t-end <T_END>"),
         (
             vec!["uq", "--method", "foo"],
-            "[possible values: scm, sparse, mc, qmc]",
+            "[possible values: scm, sparse, mc, qmc, adaptive]",
         ),
         (vec!["uq", "--json", &png], "give it a .json name"),
         (vec!["critical", "--segments", "65"], "--segments 65"),
@@ -241,6 +241,22 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         ),
         (vec!["sensitivity", "--tolerance", "0"], "--tolerance 0"),
         (vec!["sensitivity", "--inputs", &correlated], "independent"),
+        (
+            vec!["uq", "--method", "adaptive", "--tolerance", "0"],
+            "--tolerance 0",
+        ),
+        (
+            vec!["uq", "plan", "--method", "adaptive", "--out", &json],
+            "--method adaptive",
+        ),
+        (
+            vec!["uq", "--method", "adaptive", "--checkpoint", "/tmp/x"],
+            "--checkpoint",
+        ),
+        (
+            vec!["risk", "--method", "adaptive"],
+            "--method adaptive sparse grid",
+        ),
         (vec!["frobnicate"], "frobnicate"),
     ];
     assert!(table.len() >= 30);

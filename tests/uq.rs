@@ -99,3 +99,31 @@ fn sparse_grid_agrees_with_tensor_collocation() {
         b.variance
     );
 }
+
+/// The adaptive nested grid (tolerance 1e-3) and SCM of order 4 (125 nodes) agree on the
+/// 3-D moments of both speeds to 1e-6 relative, the adaptive one with fewer nodes; its
+/// records carry the final grid's weights, which sum to 1.
+#[test]
+fn adaptive_grid_agrees_with_tensor_collocation() {
+    let inputs = RandomInputs::preset(&["k6", "k4", "D2"], Preset::IndependentSides).unwrap();
+    let mut opts = StudyOptions {
+        method: Method::Adaptive,
+        ..StudyOptions::default()
+    };
+    opts.adaptive.tolerance = 1e-3;
+    let a = run_study(&inputs, &BogieParams::default(), &opts).unwrap();
+    let t = study(&["k6", "k4", "D2"], Method::Scm, 4, 0);
+    assert!(a.adaptive.as_ref().unwrap().converged);
+    assert!(a.evaluations < t.evaluations, "{}", a.evaluations);
+    for (x, y) in [(&a.v_linear, &t.v_linear), (&a.v_nonlinear, &t.v_nonlinear)] {
+        assert!(
+            (x.variance / y.variance - 1.0).abs() < 1e-6,
+            "{} vs {}",
+            x.variance,
+            y.variance
+        );
+        assert!((x.mean - y.mean).abs() < 1e-6 * y.std);
+    }
+    let w: f64 = a.nodes.iter().map(|n| n.weight).sum();
+    assert!((w - 1.0).abs() < 1e-12, "{w}");
+}

@@ -10,13 +10,17 @@ pub enum MethodArg {
     /// Stochastic collocation on the tensor Gauss-Hermite rule with order + 1 points per
     /// dimension, chaos of degree <= order in each variable.
     Scm,
-    /// Smolyak sparse grid of level `order` on Gauss-Hermite rules, chaos of total degree
-    /// <= order.
+    /// Smolyak sparse grid of level `order` (1-4) on the nested Genz-Keister rules, chaos
+    /// by the sparse pseudo-spectral projection.
     Sparse,
     /// Monte Carlo with `samples` seeded pseudo-random points.
     Mc,
-    /// Quasi-Monte Carlo with `samples` Sobol points (randomized replicates if `scrambles`).
+    /// Quasi-Monte Carlo: `scrambles` Owen-scrambled replicates of `samples` Sobol points
+    /// (the plain sequence with `scrambles` 0).
     Qmc,
+    /// The dimension-adaptive nested sparse grid, grown until its error estimate falls
+    /// below `tolerance` (or `max-nodes` are spent).
+    Adaptive,
 }
 
 impl From<MethodArg> for Method {
@@ -26,6 +30,7 @@ impl From<MethodArg> for Method {
             MethodArg::Sparse => Method::Sparse,
             MethodArg::Mc => Method::Mc,
             MethodArg::Qmc => Method::Qmc,
+            MethodArg::Adaptive => Method::Adaptive,
         }
     }
 }

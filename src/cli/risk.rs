@@ -175,9 +175,9 @@ pub fn run(args: Args) -> Result<()> {
             ))
             .into());
         }
-        Method::Mc | Method::Qmc => {
+        Method::Mc | Method::Qmc | Method::Adaptive => {
             return Err(InputError(format!(
-                "--method {} is invalid: the risk curves come from a chaos surrogate (scm or sparse)",
+                "--method {} is invalid: the risk curves come from a chaos surrogate of a given order (scm or sparse), whose order below estimates its error",
                 method.title()
             ))
             .into());

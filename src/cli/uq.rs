@@ -6,7 +6,9 @@ use super::input::{InputError, check_output_path};
 use crate::output::write_output;
 use crate::studies::inputs::{Preset, RandomInputs};
 use crate::studies::shard::{ShardPart, eval_shard, merge, parse_shard};
-use crate::studies::study::{Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_plan};
+use crate::studies::study::{
+    Method, Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_adaptive, run_plan,
+};
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -25,7 +27,10 @@ use std::path::PathBuf;
     --method mc: Monte Carlo with --samples seeded pseudo-random points.\n\
     --method qmc: quasi-Monte Carlo: --scrambles R (default 8) Owen-scrambled replicates of \
     --samples Sobol points (default 256, a power of two), with standard errors from their spread; \
-    --scrambles 0 takes the plain sequence (the paper's: --scrambles 0 --samples 250).\n\n    For large studies: --checkpoint DIR resumes a killed run; `bifur uq plan`, `bifur uq eval     --shard I/N` and `bifur uq merge` split a study over processes or cluster jobs (README)."
+    --scrambles 0 takes the plain sequence (the paper's: --scrambles 0 --samples 250).\n\
+    --method adaptive: the dimension-adaptive nested sparse grid, grown until its (conservative) \
+    error estimate falls below --tolerance (default 1e-2) or --max-nodes are spent; no plan, \
+    checkpoint or shards.\n\n    For large studies: --checkpoint DIR resumes a killed run; `bifur uq plan`, `bifur uq eval     --shard I/N` and `bifur uq merge` split a study over processes or cluster jobs (README)."
 )]
 pub struct Args {
     #[command(subcommand)]
@@ -93,6 +98,12 @@ pub struct StudyArgs {
     /// power of two unless --scrambles 0).
     #[arg(long)]
     samples: Option<usize>,
+    /// Tolerance of the adaptive grid's error estimate (adaptive).
+    #[arg(long, default_value_t = uq::adaptive::AdaptiveOptions::default().tolerance, allow_negative_numbers = true)]
+    tolerance: f64,
+    /// Node budget of the adaptive grid (adaptive).
+    #[arg(long = "max-nodes", default_value_t = uq::adaptive::AdaptiveOptions::default().max_nodes)]
+    max_nodes: usize,
     /// Uncertain parameters, comma-separated, from k6, k4, D2.
     #[arg(
         long = "uncertain",
@@ -189,6 +200,19 @@ pub fn summary(r: &StudyResult) -> String {
     let mut s = String::new();
     let size = match (r.order, r.samples) {
         (Some(o), _) if r.method == uq::engine::Method::Sparse => format!("level {o}"),
+        _ if r.adaptive.is_some() => {
+            let a = r.adaptive.as_ref().expect("checked");
+            format!(
+                "tolerance {:e}, error estimate {:.1e}{}",
+                a.tolerance,
+                a.error_estimate,
+                if a.converged {
+                    ""
+                } else {
+                    ", NOT converged: the node budget ran out"
+                }
+            )
+        }
         (Some(o), _) => format!("order {o}"),
         (_, Some(m)) => format!("{m} samples"),
         _ => String::new(),
@@ -216,6 +240,18 @@ pub fn summary(r: &StudyResult) -> String {
 impl StudyArgs {
     /// The plan this study evaluates.
     fn plan(&self) -> Result<StudyPlan> {
+        let (inputs, base, opts) = self.study()?;
+        if opts.method == Method::Adaptive {
+            return Err(InputError(
+                "--method adaptive has no plan: it chooses its nodes as it goes (run `bifur uq --method adaptive` in one process)".into(),
+            )
+            .into());
+        }
+        plan_study(&inputs, &base, &opts)
+    }
+
+    /// The inputs, base parameters and checked options of the study.
+    fn study(&self) -> Result<(RandomInputs, crate::model::BogieParams, StudyOptions)> {
         let base = self.params.resolve()?;
         let inputs = resolve_inputs(&self.uncertain, self.preset.into(), self.inputs.as_ref())?;
         let opts = StudyOptions {
@@ -228,13 +264,17 @@ impl StudyArgs {
             scrambles: self.scrambles,
             allow_failures: self.allow_failures,
             warm_start: !self.cold,
+            adaptive: uq::adaptive::AdaptiveOptions {
+                tolerance: self.tolerance,
+                max_nodes: self.max_nodes,
+            },
             ..StudyOptions::default()
         };
         // The domain checks the sizes; its message names the flag here.
         opts.validate(inputs.dim()).map_err(|e| {
             InputError(format!("--{e}").replace("the sparse method", "--method sparse"))
         })?;
-        plan_study(&inputs, &base, &opts)
+        Ok((inputs, base, opts))
     }
 }
 
@@ -303,8 +343,18 @@ pub fn run(args: Args) -> Result<()> {
             if let Some(j) = &json_path {
                 check_output_path("--json", j, "json")?;
             }
-            let plan = args.study.plan()?;
-            let result = run_plan(&plan, args.checkpoint.as_deref())?;
+            let result = if args.study.method == MethodArg::Adaptive {
+                if args.checkpoint.is_some() {
+                    return Err(InputError(
+                        "--checkpoint does not apply to --method adaptive: its nodes are chosen as it goes".into(),
+                    )
+                    .into());
+                }
+                let (inputs, base, opts) = args.study.study()?;
+                run_adaptive(&inputs, &base, &opts)?
+            } else {
+                run_plan(&args.study.plan()?, args.checkpoint.as_deref())?
+            };
             print!("{}", summary(&result));
             if let Some(path) = json_path {
                 write_output(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;

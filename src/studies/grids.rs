@@ -7,6 +7,7 @@
 use super::evaluate::evaluate_points;
 use super::inputs::RandomInputs;
 use super::plan::StudyOptions;
+use super::quantity::{CriticalSpeeds, SpeedPath};
 use crate::model::BogieParams;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
@@ -27,6 +28,17 @@ pub struct SpeedCache<'a> {
     table: NodeTable,
     /// Points computed (not read from the cache).
     pub evaluations: usize,
+}
+
+impl SpeedCache<'_> {
+    /// The speeds and how v_NL was computed at a point already evaluated.
+    pub fn record(&self, z: &[f64]) -> CriticalSpeeds {
+        CriticalSpeeds {
+            v_linear: self.table.get(z, 0),
+            v_nonlinear: self.table.get(z, 1),
+            path: SpeedPath::from_code(self.table.get(z, 2)),
+        }
+    }
 }
 
 impl<'a> SpeedCache<'a> {
@@ -56,7 +68,8 @@ impl<'a> SpeedCache<'a> {
             let v = evaluate_points(self.inputs, self.base, self.options, &missing, label)?;
             self.evaluations += missing.len();
             for (z, s) in missing.iter().zip(v) {
-                self.table.insert(z, vec![s.v_linear, s.v_nonlinear]);
+                self.table
+                    .insert(z, vec![s.v_linear, s.v_nonlinear, s.path.code()]);
             }
         }
         Ok(points

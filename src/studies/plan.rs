@@ -39,6 +39,9 @@ pub struct StudyOptions {
     /// `crate::critical::warm`); false traces every branch from its Hopf point.
     #[serde(default = "yes")]
     pub warm_start: bool,
+    /// The adaptive grid's tolerance and node budget (method adaptive).
+    #[serde(default)]
+    pub adaptive: uq::adaptive::AdaptiveOptions,
 }
 
 fn yes() -> bool {
@@ -58,6 +61,7 @@ impl Default for StudyOptions {
             critical: CriticalOptions::default(),
             retry: RetryPolicy::default(),
             warm_start: true,
+            adaptive: uq::adaptive::AdaptiveOptions::default(),
         }
     }
 }
@@ -92,6 +96,12 @@ pub enum StudyError {
         next = .0.next_power_of_two()
     )]
     NotPowerOfTwo(usize),
+    /// An adaptive tolerance that is not positive.
+    #[error("tolerance {0} is invalid: it must be finite and positive")]
+    Tolerance(f64),
+    /// An adaptive node budget of zero.
+    #[error("max-nodes 0 is invalid: it must be at least 1")]
+    MaxNodes,
 }
 
 impl StudyOptions {
@@ -114,7 +124,15 @@ impl StudyOptions {
     /// Checks the sizes for `dim` uncertain inputs: order (level) 1-12, at most
     /// [`StudyOptions::MAX_TENSOR_NODES`] tensor nodes, 2 to 1e7 samples.
     pub fn validate(&self, dim: usize) -> std::result::Result<(), StudyError> {
-        if self.method.is_spectral() {
+        if self.method == Method::Adaptive {
+            let t = self.adaptive.tolerance;
+            if !(t.is_finite() && t > 0.0) {
+                return Err(StudyError::Tolerance(t));
+            }
+            if self.adaptive.max_nodes == 0 {
+                return Err(StudyError::MaxNodes);
+            }
+        } else if self.method.is_spectral() {
             if self.method == Method::Sparse && !(1..=4).contains(&self.order) {
                 return Err(StudyError::Level(self.order));
             }

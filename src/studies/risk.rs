@@ -164,8 +164,10 @@ fn chaos_of(r: &StudyResult) -> Result<&[Chaos; 2]> {
 /// Runs the risk study.
 pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Result<RiskResult> {
     let start = Instant::now();
-    if !opts.method.is_spectral() {
-        bail!("the risk surrogate needs --method scm or sparse");
+    if !matches!(opts.method, Method::Scm | Method::Sparse) {
+        bail!(
+            "the risk surrogate needs --method scm or sparse (an order whose order below estimates its error)"
+        );
     }
     if opts.order < 2 {
         bail!(

@@ -2,6 +2,7 @@
 //! estimate their moments (and, for the spectral methods, Sobol indices and a surrogate).
 
 use super::evaluate::{NodeFailure, evaluate_subset};
+use super::grids::{SpeedCache, adaptive_estimate};
 use super::inputs::RandomInputs;
 pub use super::plan::{Method, StudyError, StudyOptions, StudyPlan, plan_study};
 use super::quantity::{CriticalSpeeds, SpeedPath};
@@ -12,7 +13,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 use uq::chaos::Chaos;
 use uq::cubature::Cubature;
-use uq::cubature::{Family, isotropic_set};
+use uq::cubature::{Family, isotropic_set, node_key, smolyak};
 use uq::estimators::{net_variance, sample_stats};
 use uq::multi_index::tensor;
 use uq::pseudo_spectral::{NodeTable, pseudo_spectral};
@@ -87,9 +88,25 @@ pub struct StudyResult {
     pub nodes: Vec<NodeRecord>,
     /// Points excluded after failing (only with `allow_failures`).
     pub failures: Vec<NodeFailure>,
-    /// The chaos expansions of v_L and v_NL (SCM, sparse).
+    /// The chaos expansions of v_L and v_NL (SCM, sparse, adaptive).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub chaos: Option<[Chaos; 2]>,
+    /// How the adaptive grid ended (adaptive).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<AdaptiveInfo>,
+}
+
+/// How an adaptive grid ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AdaptiveInfo {
+    /// Its tolerance.
+    pub tolerance: f64,
+    /// Its final error estimate (conservative; see `uq::adaptive`).
+    pub error_estimate: f64,
+    /// Whether it met the tolerance (false: the node budget ran out).
+    pub converged: bool,
+    /// The indices of levels it ended with.
+    pub set_size: usize,
 }
 
 /// Moments and, for independent inputs, Sobol indices by name (`names` None: correlated
@@ -207,6 +224,9 @@ pub fn assemble(
     let nodes = records(inputs, &plan.points, &plan.weights, values);
     let indexed = inputs.correlations.is_empty().then_some(names.as_slice());
     let (v_l, v_nl, chaos, order, samples) = match opts.method {
+        Method::Adaptive => {
+            bail!("an adaptive study has no plan to assemble (studies::study::run_adaptive)")
+        }
         Method::Scm => {
             let rule = Cubature {
                 nodes: plan.points.clone(),
@@ -293,6 +313,58 @@ pub fn assemble(
         nodes,
         failures,
         chaos,
+        adaptive: None,
+    })
+}
+
+/// A study on the dimension-adaptive nested sparse grid: its nodes are chosen from the
+/// values as the grid grows (`uq::adaptive`), so there is no plan, checkpoint or shard.
+/// The weights in the nodes' records are the final grid's Smolyak weights.
+pub fn run_adaptive(
+    inputs: &RandomInputs,
+    base: &BogieParams,
+    opts: &StudyOptions,
+) -> Result<StudyResult> {
+    opts.validate(inputs.dim())?;
+    let start = Instant::now();
+    let mut cache = SpeedCache::new(inputs, base, opts);
+    let (_, r) = adaptive_estimate(&mut cache, &opts.adaptive)?;
+    let rule = smolyak(Family::GenzKeister, &r.set);
+    let weight: std::collections::HashMap<Vec<i64>, f64> = rule
+        .nodes
+        .iter()
+        .zip(&rule.weights)
+        .map(|(z, w)| (node_key(z), *w))
+        .collect();
+    let weights: Vec<f64> = r
+        .nodes
+        .iter()
+        .map(|z| weight.get(&node_key(z)).copied().unwrap_or(0.0))
+        .collect();
+    let values: Vec<Option<CriticalSpeeds>> =
+        r.nodes.iter().map(|z| Some(cache.record(z))).collect();
+    let names = inputs.names();
+    let indexed = inputs.correlations.is_empty().then_some(names.as_slice());
+    let [cl, cn] = [r.chaos[0].clone(), r.chaos[1].clone()];
+    Ok(StudyResult {
+        method: Method::Adaptive,
+        params: names.clone(),
+        inputs: inputs.clone(),
+        order: None,
+        samples: None,
+        evaluations: cache.evaluations,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        v_linear: spectral_moments(&cl, indexed),
+        v_nonlinear: spectral_moments(&cn, indexed),
+        nodes: records(inputs, &r.nodes, &weights, &values),
+        failures: Vec::new(),
+        chaos: Some([cl, cn]),
+        adaptive: Some(AdaptiveInfo {
+            tolerance: opts.adaptive.tolerance,
+            error_estimate: r.error_estimate,
+            converged: r.converged,
+            set_size: r.set.len(),
+        }),
     })
 }
 
@@ -319,5 +391,8 @@ pub fn run_study(
     base: &BogieParams,
     opts: &StudyOptions,
 ) -> Result<StudyResult> {
+    if opts.method == Method::Adaptive {
+        return run_adaptive(inputs, base, opts);
+    }
     run_plan(&plan_study(inputs, base, opts)?, None)
 }

@@ -24,6 +24,9 @@ pub enum Method {
     /// replicates (from the origin; `samples` a power of two), or with `scrambles` = 0
     /// the plain sequence after the origin (any count, the paper's way).
     Qmc,
+    /// The dimension-adaptive nested sparse grid (`crate::adaptive`): it chooses its
+    /// nodes from the values as it goes, so it has no plan of nodes.
+    Adaptive,
 }
 
 impl Method {
@@ -34,13 +37,14 @@ impl Method {
             Method::Sparse => "sparse grid",
             Method::Mc => "MC",
             Method::Qmc => "QMC",
+            Method::Adaptive => "adaptive sparse grid",
         }
     }
 
     /// Whether the method projects onto a chaos (collocation, sparse grid) rather than
     /// sampling.
     pub fn is_spectral(self) -> bool {
-        matches!(self, Method::Scm | Method::Sparse)
+        matches!(self, Method::Scm | Method::Sparse | Method::Adaptive)
     }
 }
 
@@ -74,6 +78,11 @@ pub enum PlanError {
         next = .0.next_power_of_two()
     )]
     NotPowerOfTwo(usize),
+    /// The adaptive grid has no plan.
+    #[error(
+        "the adaptive sparse grid chooses its nodes as it goes: it has no plan to write, shard or checkpoint"
+    )]
+    Adaptive,
 }
 
 /// The nodes of a design.
@@ -93,6 +102,7 @@ pub fn nodes(d: usize, design: &Design) -> Result<Nodes, PlanError> {
         return Err(PlanError::NoInputs);
     }
     Ok(match design.method {
+        Method::Adaptive => return Err(PlanError::Adaptive),
         Method::Scm | Method::Sparse => {
             let rule = if design.method == Method::Scm {
                 tensor_rule(d, design.order + 1)
