@@ -147,7 +147,7 @@ pub fn summary(r: &RiskResult) -> String {
             if r.all_checks_agree {
                 "every check: the surrogate lies inside the direct Monte Carlo interval"
             } else {
-                "WARNING: the surrogate lies outside the direct Monte Carlo interval at some speed"
+                "WARNING: the surrogate lies outside the direct Monte Carlo interval at some speed (each 95 % interval misses by chance 1 time in 20, and the checks share their samples: rerun with more --mc-samples or another --seed; a miss that persists is the surrogate's, try a higher --order)"
             }
         );
     }
