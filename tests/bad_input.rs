@@ -257,6 +257,18 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
             vec!["risk", "--method", "adaptive"],
             "--method adaptive sparse grid",
         ),
+        (
+            vec!["uq", "--uncertain", "m,k7", "--relative-std", "0.05"],
+            "'k7'",
+        ),
+        (
+            vec!["uq", "--uncertain", "m", "--relative-std=-0.05"],
+            "-0.05",
+        ),
+        (
+            vec!["risk", "--inputs", &neg_std, "--relative-std", "0.05"],
+            "exclude each other",
+        ),
         (vec!["frobnicate"], "frobnicate"),
     ];
     assert!(table.len() >= 30);

@@ -47,9 +47,14 @@ pub struct Args {
     /// P(v_NL <= v) is nearest 5, 25, 50, 75 and 95 %).
     #[arg(long = "check-speeds", value_name = "V1,V2,...")]
     check_speeds: Option<String>,
-    /// Uncertain parameters, comma-separated, from k6, k4, D2.
+    /// Uncertain parameters, comma-separated: from k6, k4, D2 with the presets, any with
+    /// --relative-std.
     #[arg(long = "uncertain", default_value = "k6,k4,D2")]
     uncertain: String,
+    /// Make the --uncertain parameters lognormal with this standard deviation relative to
+    /// their values, instead of the presets.
+    #[arg(long = "relative-std", allow_negative_numbers = true)]
+    relative_std: Option<f64>,
     /// How the per-side k4 and D2 enter the equations (docs/model.md, correction 3).
     #[arg(long, value_enum, default_value = "independent-sides")]
     preset: PresetArg,
@@ -230,8 +235,12 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(p) = &args.out {
         check_output_path("--out", p, "svg")?;
     }
-    let inputs =
-        super::uq::resolve_inputs(&args.uncertain, args.preset.into(), args.inputs.as_ref())?;
+    let inputs = super::uq::resolve_inputs_around(
+        &args.uncertain,
+        args.preset.into(),
+        args.inputs.as_ref(),
+        args.relative_std.map(|cv| (cv, &base)),
+    )?;
     let opts = RiskOptions {
         speeds,
         method,

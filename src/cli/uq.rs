@@ -104,7 +104,12 @@ pub struct StudyArgs {
     /// Node budget of the adaptive grid (adaptive).
     #[arg(long = "max-nodes", default_value_t = uq::adaptive::AdaptiveOptions::default().max_nodes)]
     max_nodes: usize,
-    /// Uncertain parameters, comma-separated, from k6, k4, D2.
+    /// Make the --uncertain parameters (any, e.g. m,I,lambda) lognormal with this
+    /// standard deviation relative to their values, instead of the presets.
+    #[arg(long = "relative-std", allow_negative_numbers = true)]
+    relative_std: Option<f64>,
+    /// Uncertain parameters, comma-separated: from k6, k4, D2 with the presets, any with
+    /// --relative-std.
     #[arg(
         long = "uncertain",
         visible_alias = "params-uncertain",
@@ -137,13 +142,31 @@ pub struct StudyArgs {
     params: ParamArgs,
 }
 
-/// Parses the list of uncertain parameters and the distributions.
+/// Parses the list of uncertain parameters and the distributions: the file's, or
+/// lognormal ones with `relative_std` around `base` for any listed parameters, or the
+/// presets (k6, k4, D2).
 pub fn resolve_inputs(
     uncertain: &str,
     preset: Preset,
     file: Option<&PathBuf>,
 ) -> Result<RandomInputs, InputError> {
+    resolve_inputs_around(uncertain, preset, file, None)
+}
+
+/// [`resolve_inputs`] with `--relative-std` (lognormal inputs around the parameters).
+pub fn resolve_inputs_around(
+    uncertain: &str,
+    preset: Preset,
+    file: Option<&PathBuf>,
+    relative: Option<(f64, &crate::model::BogieParams)>,
+) -> Result<RandomInputs, InputError> {
     if let Some(path) = file {
+        if relative.is_some() {
+            return Err(InputError(
+                "--relative-std and --inputs exclude each other: the file gives the distributions"
+                    .into(),
+            ));
+        }
         return read_inputs_file(path);
     }
     let names: Vec<&str> = uncertain
@@ -151,8 +174,15 @@ pub fn resolve_inputs(
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .collect();
-    RandomInputs::preset(&names, preset)
-        .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}")))
+    match relative {
+        Some((cv, base)) => RandomInputs::relative(&names, base, cv).map_err(|e| {
+            InputError(format!(
+                "--uncertain '{uncertain}' --relative-std {cv}: {e}"
+            ))
+        }),
+        None => RandomInputs::preset(&names, preset)
+            .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}"))),
+    }
 }
 
 /// The distributions of a TOML inputs file (`RandomInputs::from_toml`).
@@ -253,7 +283,12 @@ impl StudyArgs {
     /// The inputs, base parameters and checked options of the study.
     fn study(&self) -> Result<(RandomInputs, crate::model::BogieParams, StudyOptions)> {
         let base = self.params.resolve()?;
-        let inputs = resolve_inputs(&self.uncertain, self.preset.into(), self.inputs.as_ref())?;
+        let inputs = resolve_inputs_around(
+            &self.uncertain,
+            self.preset.into(),
+            self.inputs.as_ref(),
+            self.relative_std.map(|cv| (cv, &base)),
+        )?;
         let opts = StudyOptions {
             method: self.method.into(),
             order: self.order,
