@@ -225,14 +225,17 @@ pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Re
     let mut monte_carlo = Vec::new();
     if opts.mc_samples >= 2 {
         let check_speeds = if opts.check_speeds.is_empty() {
-            [0.05, 0.25, 0.5, 0.75, 0.95]
+            let mut v: Vec<f64> = [0.05, 0.25, 0.5, 0.75, 0.95]
                 .iter()
                 .map(|&q| {
                     let v = sn[((q * n as f64) as usize).min(n - 1)];
-                    // on the speed grid's resolution, 0.25 m/s
+                    // to 0.25 m/s, the default speed grid's resolution
                     (v * 4.0).round() / 4.0
                 })
-                .collect()
+                .collect();
+            // a narrow distribution can round two quantiles to one speed
+            v.dedup();
+            v
         } else {
             opts.check_speeds.clone()
         };
