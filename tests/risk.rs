@@ -56,3 +56,39 @@ fn risk_curves_agree_with_direct_monte_carlo() {
     let p = r.p_nonlinear[i - 1] + t * (r.p_nonlinear[i] - r.p_nonlinear[i - 1]);
     assert!((p - 0.01).abs() < 0.003, "P at the 1 % speed: {p}");
 }
+
+/// The tail a speed limit is set from, against 20,000 direct runs of the model (20 s in
+/// release: `cargo test --release --test risk -- --ignored`): at the surrogate's 1e-3
+/// speeds of v_NL and v_L, the direct Monte Carlo P(v_NL <= v) and P(v_L <= v) have 95 %
+/// Wilson intervals that contain the surrogate's 1e-3 (measured: v_NL 0.0008
+/// [0.0005, 0.0013], v_L 0.0006 [0.0003, 0.0010]).
+#[test]
+#[ignore]
+fn risk_speed_tail_against_direct_monte_carlo() {
+    let inputs = RandomInputs::preset(&["k6", "k4", "D2"], Preset::IndependentSides).unwrap();
+    let base = BogieParams::default();
+    let mut opts = RiskOptions {
+        speeds: vec![55.0, 60.0, 65.0, 70.0],
+        method: Method::Scm,
+        order: 4,
+        surrogate_samples: 1_000_000,
+        mc_samples: 0,
+        check_speeds: Vec::new(),
+        risk: Some(1e-3),
+        seed: 7,
+        study: StudyOptions::default(),
+    };
+    let k = risk(&inputs, &base, &opts).unwrap().risk.unwrap();
+    opts.mc_samples = 20_000;
+    opts.check_speeds = vec![k.v_nonlinear, k.v_linear];
+    let r = risk(&inputs, &base, &opts).unwrap();
+    let (n, l) = (&r.monte_carlo[0], &r.monte_carlo[1]);
+    assert!(
+        n.p_nonlinear_band.lower <= 1e-3 && 1e-3 <= n.p_nonlinear_band.upper,
+        "{n:?}"
+    );
+    assert!(
+        l.p_linear_band.lower <= 1e-3 && 1e-3 <= l.p_linear_band.upper,
+        "{l:?}"
+    );
+}
