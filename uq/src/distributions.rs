@@ -497,6 +497,39 @@ mod tests {
         }
     }
 
+    /// The price of the transform for bounded inputs: the Hermite chaos of a uniform
+    /// x = Phi(z) keeps 3/pi = 95.5 % of its variance in the linear term (Cov(Phi(Z), Z) =
+    /// E[phi(Z)] = 1/(2 sqrt(pi)), Var = 1/12), 99.47 % by degree 3, 99.92 % by degree 5,
+    /// 99.986 % by degree 7 (mpmath quadrature of the coefficients); a Legendre chaos would
+    /// hold it all in one term. Bounded inputs therefore want high degrees: the nested
+    /// grids' projections reach degree 25 per direction.
+    #[test]
+    fn hermite_chaos_of_a_uniform_converges_slowly() {
+        let d = Distribution::Uniform {
+            lower: 0.0,
+            upper: 1.0,
+        };
+        let rule = crate::cubature::tensor_rule(1, 40);
+        let values: Vec<f64> = rule
+            .nodes
+            .iter()
+            .map(|z| d.from_standard_normal(z[0]))
+            .collect();
+        let captured = |n: usize| {
+            crate::chaos::Chaos::project(&rule, &values, crate::multi_index::tensor(1, n))
+                .variance()
+                / d.variance()
+        };
+        assert!(
+            (captured(1) - 3.0 / std::f64::consts::PI).abs() < 1e-9,
+            "{}",
+            captured(1)
+        );
+        assert!((captured(3) - 0.99471839).abs() < 1e-7, "{}", captured(3));
+        assert!((captured(5) - 0.99919463).abs() < 1e-7, "{}", captured(5));
+        assert!((captured(7) - 0.99986073).abs() < 1e-7, "{}", captured(7));
+    }
+
     #[test]
     fn invalid_distributions_are_refused() {
         let bad = [
