@@ -241,6 +241,7 @@ pub fn run(args: Args) -> Result<()> {
         args.inputs.as_ref(),
         args.relative_std.map(|cv| (cv, &base)),
     )?;
+    super::uq::note_bounded(&inputs, method);
     let opts = RiskOptions {
         speeds,
         method,

@@ -193,6 +193,17 @@ pub fn read_inputs_file(path: &std::path::Path) -> Result<RandomInputs, InputErr
         .map_err(|e| InputError(format!("inputs file '{}': {e}", path.display())))
 }
 
+/// A note on stderr when a tensor-rule chaos meets bounded inputs.
+pub fn note_bounded(inputs: &RandomInputs, method: Method) {
+    let bounded = inputs.bounded();
+    if method == Method::Scm && !bounded.is_empty() {
+        eprintln!(
+            "note: {} bounded: their Hermite chaos converges slowly in the order (README, \"Any parameter\"); --method sparse or adaptive reach degree 25 per direction",
+            bounded.join(", ")
+        );
+    }
+}
+
 /// A number for people: fixed point from 1e-3 to 1e6, scientific notation outside.
 fn number(x: f64) -> String {
     if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
@@ -309,6 +320,7 @@ impl StudyArgs {
         opts.validate(inputs.dim()).map_err(|e| {
             InputError(format!("--{e}").replace("the sparse method", "--method sparse"))
         })?;
+        note_bounded(&inputs, opts.method);
         Ok((inputs, base, opts))
     }
 }

@@ -261,6 +261,19 @@ impl RandomInputs {
         self.inputs.iter().map(|g| g.name.clone()).collect()
     }
 
+    /// The names of the inputs with bounded distributions (uniform, beta, truncated
+    /// normal), whose Hermite chaos converges slowly in the order (`uq::distributions`).
+    pub fn bounded(&self) -> Vec<String> {
+        self.inputs
+            .iter()
+            .filter(|g| {
+                let (lo, hi) = g.distribution.support();
+                lo.is_finite() && hi.is_finite()
+            })
+            .map(|g| g.name.clone())
+            .collect()
+    }
+
     /// Independent normal inputs as (mean, std) (None if any is not normal or any are
     /// correlated): what the Galerkin system needs.
     pub fn independent_normals(&self) -> Option<Vec<(f64, f64)>> {
