@@ -275,6 +275,13 @@ fn compare(
     (rows, best)
 }
 
+/// Whether a variance is within `accuracy` (relative) of the reference `r`, with an
+/// absolute floor of 1e-20 (a standard deviation of 1e-10 in the output's unit, round-off
+/// for the critical speeds) so that an output that does not vary compares as equal.
+pub fn variance_within(x: f64, r: f64, accuracy: f64) -> bool {
+    (x - r).abs() <= accuracy * r.abs() + 1e-20
+}
+
 /// The nodes of the first step of an adaptive run from which every variance stays
 /// within `accuracy` of the reference (an a-posteriori count, like the isotropic one).
 pub fn first_step_within(
@@ -285,7 +292,7 @@ pub fn first_step_within(
     let within = |v: &[f64]| {
         v.iter()
             .zip(reference)
-            .all(|(x, r)| (x / r - 1.0).abs() <= accuracy)
+            .all(|(x, r)| variance_within(*x, *r, accuracy))
     };
     let mut first = None;
     for step in history.iter().rev() {

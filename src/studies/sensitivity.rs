@@ -8,6 +8,7 @@
 
 use super::grids::{
     GridEstimate, SpeedCache, adaptive_estimate, first_step_within, sparse_estimate,
+    variance_within,
 };
 use super::inputs::RandomInputs;
 use super::plan::StudyOptions;
@@ -179,7 +180,12 @@ fn pick_freeze(fa: &[f64], fb: &[f64], fab: &[Vec<f64>], rows: &[usize]) -> Indi
     let n = rows.len() as f64;
     let pooled: Vec<f64> = rows.iter().flat_map(|&j| [fa[j], fb[j]]).collect();
     let stats = uq::estimators::sample_stats(&pooled);
-    let v = stats.variance;
+    // a constant output has no variance to share: its indices are 0, not NaN
+    let v = if stats.variance > 0.0 {
+        stats.variance
+    } else {
+        f64::INFINITY
+    };
     // f(B) centred: the estimator's spread grows with the mean otherwise (v_NL ~ 64 m/s)
     let first = fab
         .iter()
@@ -323,7 +329,7 @@ pub fn sensitivity(
     let within = |v: &[f64]| {
         v.iter()
             .zip(&reference)
-            .all(|(x, r)| (x / r - 1.0).abs() <= opts.accuracy)
+            .all(|(x, r)| variance_within(*x, *r, opts.accuracy))
     };
     let adaptive_nodes = first_step_within(&r.history, &reference, opts.accuracy);
     let iso = isotropic.iter().find(|g| within(&g.variances));

@@ -86,15 +86,31 @@ impl Chaos {
         self.partial_variance(|_| true)
     }
 
-    /// First-order Sobol index of input i: the share of the variance from terms in Z_i alone.
-    pub fn sobol_first(&self, i: usize) -> f64 {
-        self.partial_variance(|a| a[i] > 0 && a.iter().enumerate().all(|(j, &k)| j == i || k == 0))
-            / self.variance()
+    /// A share of the variance; 0 for a constant (no variance to share, not NaN), where
+    /// a standard deviation below 1e-13 of the mean counts as round-off.
+    fn share(&self, part: f64) -> f64 {
+        let v = self.variance();
+        if v > (1e-13 * self.mean()).powi(2) && v > 0.0 {
+            part / v
+        } else {
+            0.0
+        }
     }
 
-    /// Total Sobol index of input i: the share of the variance from all terms involving Z_i.
+    /// First-order Sobol index of input i: the share of the variance from terms in Z_i
+    /// alone (0 for a constant).
+    pub fn sobol_first(&self, i: usize) -> f64 {
+        self.share(
+            self.partial_variance(|a| {
+                a[i] > 0 && a.iter().enumerate().all(|(j, &k)| j == i || k == 0)
+            }),
+        )
+    }
+
+    /// Total Sobol index of input i: the share of the variance from all terms involving
+    /// Z_i (0 for a constant).
     pub fn sobol_total(&self, i: usize) -> f64 {
-        self.partial_variance(|a| a[i] > 0) / self.variance()
+        self.share(self.partial_variance(|a| a[i] > 0))
     }
 
     /// The surrogate's value at z.
@@ -141,6 +157,14 @@ mod tests {
         let sparse = sparse_grid(2, 2);
         let values: Vec<f64> = sparse.nodes.iter().map(|z| f(z)).collect();
         check(&Chaos::project(&sparse, &values, total_degree(2, 2)));
+    }
+
+    #[test]
+    fn a_constant_has_zero_indices_not_nan() {
+        let rule = tensor_rule(2, 3);
+        let c = Chaos::project(&rule, &vec![4.0; rule.nodes.len()], tensor(2, 2));
+        assert_eq!((c.sobol_first(0), c.sobol_total(1)), (0.0, 0.0));
+        assert!((c.mean() - 4.0).abs() < 1e-14);
     }
 
     /// exp(Z) has the chaos coefficients e^(1/2) / n! and variance e (e - 1): the
