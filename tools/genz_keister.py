@@ -48,14 +48,18 @@ for n,p in seq:
         x = mp.sqrt(mp.re(t)); new += [x, -x]
     nodes = sorted(nodes + new)
     allrules.append(list(nodes))
-for r in allrules:
+def weights(r):
+    """The interpolatory weights of the nodes r: sum w_i x_i^k = E[Z^k] for k < n."""
     n = len(r)
-    # weights: solve sum w_i x_i^k = mom(k), k < n
-    V = mp.matrix(n, n); rhs = mp.matrix(n,1)
+    V = mp.matrix(n, n); rhs = mp.matrix(n, 1)
     for k in range(n):
-        for i,x in enumerate(r): V[k,i] = x**k
+        for i, x in enumerate(r): V[k, i] = x**k
         rhs[k] = mom(k)
-    w = mp.lu_solve(V, rhs)
+    return mp.lu_solve(V, rhs)
+
+rule_weights = [weights(r) for r in allrules]
+for r, w in zip(allrules, rule_weights):
+    n = len(r)
     # degree
     deg = n-1
     while True:
@@ -68,13 +72,7 @@ for r in allrules:
         if x >= 0: print("  ", mp.nstr(x, 20), mp.nstr(wi, 20))
 
 print("=====RUST")
-for r in allrules:
-    n = len(r)
-    V = mp.matrix(n, n); rhs = mp.matrix(n,1)
-    for k in range(n):
-        for i,x in enumerate(r): V[k,i] = x**k
-        rhs[k] = mom(k)
-    w = mp.lu_solve(V, rhs)
+for r, w in zip(allrules, rule_weights):
     pairs = [(x, wi) for x, wi in zip(r, w) if x >= 0]
     print("    &[")
     for x, wi in pairs:

@@ -181,20 +181,32 @@ mod tests {
     use crate::multi_index::total_degree;
 
     /// E[prod Z_i^{k_i}] for independent standard normals.
+    /// E[prod Z_i^{k_i}] for independent standard normals.
     fn moment(k: &[usize]) -> f64 {
         k.iter()
-            .map(|&k| {
-                if k % 2 == 1 {
-                    0.0
-                } else {
-                    (1..k).step_by(2).map(|j| j as f64).product()
-                }
-            })
+            .map(|&k| crate::hermite::normal_moment(k))
             .product()
     }
 
     fn monomial(z: &[f64], k: &[usize]) -> f64 {
         z.iter().zip(k).map(|(x, &e)| x.powi(e as i32)).product()
+    }
+
+    /// The rule integrates every monomial of total degree <= `degree` in d variables
+    /// (relative to max(1, the moment)).
+    fn assert_exact(g: &Cubature, d: usize, degree: usize, tol: f64) {
+        for k in total_degree(d, degree) {
+            let (q, exact) = (g.integrate(|z| monomial(z, &k)), moment(&k));
+            assert!(
+                (q - exact).abs() < tol * exact.max(1.0),
+                "d {d}, degree {degree}, {k:?}: {q} vs {exact}"
+            );
+        }
+    }
+
+    /// The isotropic grid of `family` at `level` in d dimensions.
+    fn isotropic(family: Family, d: usize, level: usize) -> Cubature {
+        smolyak(family, &isotropic_set(family, d, level))
     }
 
     #[test]
@@ -216,14 +228,7 @@ mod tests {
             for level in 0..=4 {
                 let g = sparse_grid(d, level);
                 assert!((g.weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-                for k in total_degree(d, 2 * level + 1) {
-                    let q = g.integrate(|z| monomial(z, &k));
-                    let exact = moment(&k);
-                    assert!(
-                        (q - exact).abs() < 1e-8 * exact.max(1.0),
-                        "d {d} level {level} {k:?}: {q} vs {exact}"
-                    );
-                }
+                assert_exact(&g, d, 2 * level + 1, 1e-8);
             }
         }
         assert_eq!(sparse_grid(2, 0).nodes.len(), 1);
@@ -240,60 +245,27 @@ mod tests {
 
     /// The nested isotropic grid is exact for total degree 2L+1 (the exactness of the
     /// Smolyak construction on rules exact to degree >= 2l+1 at level l), and saves
-    /// nodes over the non-nested one: 3-D level 4: 69 against 165 (hand-checked by the
-    /// count of new nodes per level, 1, 2, 6, 10, 16).
+    /// nodes over the non-nested one at the same guaranteed total degree: 3-D 147
+    /// against 165, 6-D 689 against 1,433 (small counts hand-checked from the new nodes
+    /// per level, 1, 2, 6, 10, 16).
     #[test]
     fn nested_isotropic_grids_are_exact_and_smaller() {
         for d in 1..=4 {
             for level in 0..=4 {
-                let g = smolyak(
-                    Family::GenzKeister,
-                    &isotropic_set(Family::GenzKeister, d, level),
-                );
+                let g = isotropic(Family::GenzKeister, d, level);
                 assert!((g.weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-                for k in total_degree(d, 2 * level + 1) {
-                    let q =
-                        g.integrate(|z| z.iter().zip(&k).map(|(x, &e)| x.powi(e as i32)).product());
-                    assert!(
-                        (q - moment(&k)).abs() < 1e-9 * moment(&k).max(1.0),
-                        "d {d} L {level} {k:?}: {q}"
-                    );
-                }
+                assert_exact(&g, d, 2 * level + 1, 1e-9);
             }
         }
-        let gk = |d, l| {
-            smolyak(
-                Family::GenzKeister,
-                &isotropic_set(Family::GenzKeister, d, l),
-            )
-            .nodes
-            .len()
-        };
-        let gh = |d, l| {
-            smolyak(
-                Family::GaussHermite,
-                &isotropic_set(Family::GaussHermite, d, l),
-            )
-            .nodes
-            .len()
-        };
+        let gk = |d, l| isotropic(Family::GenzKeister, d, l).nodes.len();
+        let gh = |d, l| isotropic(Family::GaussHermite, d, l).nodes.len();
         assert_eq!(gk(1, 4), 35);
         assert_eq!(gk(2, 1), 5);
         // d = 3, L = 2: 1 + 3*2 + 3*6 + 3*2*2 = 37 (new nodes per level 1, 2, 6, 10, 16)
         assert_eq!(gk(3, 2), 37);
         // at the same guaranteed total degree, 9: the nested level 3 against the
         // Gauss-Hermite level 4, in 3 and 6 dimensions
-        let g3 = smolyak(
-            Family::GenzKeister,
-            &isotropic_set(Family::GenzKeister, 3, 3),
-        );
-        for k in total_degree(3, 9) {
-            let q = g3.integrate(|z| z.iter().zip(&k).map(|(x, &e)| x.powi(e as i32)).product());
-            assert!(
-                (q - moment(&k)).abs() < 1e-9 * moment(&k).max(1.0),
-                "{k:?}: {q}"
-            );
-        }
+        assert_exact(&isotropic(Family::GenzKeister, 3, 3), 3, 9, 1e-9);
         assert_eq!((gk(3, 3), gh(3, 4)), (147, 165));
         assert_eq!((gk(6, 3), gh(6, 4)), (689, 1433));
     }

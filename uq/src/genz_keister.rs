@@ -95,14 +95,7 @@ pub fn genz_keister(level: usize) -> Rule1d {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn normal_moment(k: usize) -> f64 {
-        if k % 2 == 1 {
-            0.0
-        } else {
-            (1..k).step_by(2).map(|j| j as f64).product()
-        }
-    }
+    use crate::hermite::normal_moment;
 
     /// Exact for every monomial up to the rule's degree (relative to the sum of the
     /// terms' magnitudes, 1e-13: the table's 17 digits), and not for the next even one.

@@ -38,6 +38,15 @@ pub fn triple_product(a: usize, b: usize, c: usize) -> f64 {
         / (hermite_norm(s - a) * hermite_norm(s - b) * hermite_norm(s - c))
 }
 
+/// E[Z^k] for a standard normal Z: (k - 1)!! for even k, 0 for odd k.
+pub fn normal_moment(k: usize) -> f64 {
+    if k % 2 == 1 {
+        0.0
+    } else {
+        (1..k).step_by(2).map(|j| j as f64).product()
+    }
+}
+
 /// A one-dimensional quadrature rule: nodes and weights summing to 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rule1d {
@@ -87,15 +96,6 @@ pub fn gauss_hermite(n: usize) -> Rule1d {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// E[Z^k] = (k - 1)!! for even k, 0 for odd k.
-    fn normal_moment(k: usize) -> f64 {
-        if k % 2 == 1 {
-            0.0
-        } else {
-            (1..k).step_by(2).map(|j| j as f64).product()
-        }
-    }
 
     #[test]
     fn exact_for_moments_up_to_degree_2n_minus_1() {
