@@ -11,6 +11,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("cannot write '{}'", path.display()))
 }
 
+/// Writes a figure's data as pretty JSON and the figure as SVG (drawn by `draw`), each
+/// where a path is given.
+pub fn write_figure<T: serde::Serialize>(
+    json: Option<&Path>,
+    svg: Option<&Path>,
+    data: &T,
+    draw: impl FnOnce(&T) -> Result<String>,
+) -> Result<()> {
+    if let Some(p) = svg {
+        write_output(p, draw(data)?.as_bytes())?;
+    }
+    if let Some(p) = json {
+        write_output(p, serde_json::to_string_pretty(data)?.as_bytes())?;
+    }
+    Ok(())
+}
+
 /// Writes a result file atomically and says so on stderr ("wrote PATH"), as every
 /// command does for each file it writes.
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {

@@ -1,10 +1,10 @@
 //! `bifur curve`: v_L and v_NL as curves in a second parameter, with the stability chart.
 
 use super::ParamArgs;
-use super::input::{InputError, WindowArgs, check_output_path};
+use super::input::{InputError, WindowArgs, check_figure_paths};
 use crate::curve::{CurveOptions, critical_curve};
 use crate::model::BogieParams;
-use crate::output::write_output;
+use crate::output::write_figure;
 use crate::plot::curve::curve_svg;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -101,12 +101,7 @@ pub fn run(args: Args) -> Result<()> {
             .and_then(|_| p.validate())
             .map_err(|e| InputError(format!("--param {} = {q}: {e}", args.param)))?;
     }
-    if let Some(p) = &args.out {
-        check_output_path("--out", p, "svg")?;
-    }
-    if let Some(p) = &args.json {
-        check_output_path("--json", p, "json")?;
-    }
+    check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
     let opts = CurveOptions {
         points: args.points,
         critical: args.window.options()?,
@@ -164,12 +159,7 @@ pub fn run(args: Args) -> Result<()> {
     for g in &curve.gaps {
         eprintln!("no v_NL fold at {} = {}: {}", args.param, g.value, g.reason);
     }
-    if let Some(p) = &args.out {
-        write_output(p, curve_svg(&curve)?.as_bytes())?;
-    }
-    if let Some(p) = &args.json {
-        write_output(p, serde_json::to_string_pretty(&curve)?.as_bytes())?;
-    }
+    write_figure(args.json.as_deref(), args.out.as_deref(), &curve, curve_svg)?;
     eprintln!(
         "{} points in {:.1} s",
         curve.hopf.len(),

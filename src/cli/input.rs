@@ -132,6 +132,21 @@ pub fn parse_vector<const N: usize>(flag: &str, s: &str) -> Result<[f64; N], Inp
     Ok(out)
 }
 
+/// Checks the optional `--json` (data) and `--out` (SVG figure) paths of a figure
+/// command.
+pub fn check_figure_paths(
+    json: Option<&std::path::Path>,
+    svg: Option<&std::path::Path>,
+) -> Result<(), InputError> {
+    if let Some(p) = json {
+        check_output_path("--json", p, "json")?;
+    }
+    if let Some(p) = svg {
+        check_output_path("--out", p, "svg")?;
+    }
+    Ok(())
+}
+
 /// Checks before any work that an output file can be written: its name ends in `.ext`
 /// (the format the command writes: a .png name for an SVG is refused), its directory
 /// exists and accepts a new file (probed with a temporary file that is removed again).

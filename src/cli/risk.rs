@@ -2,8 +2,8 @@
 
 use super::ParamArgs;
 use super::choices::{MethodArg, PresetArg};
-use super::input::{InputError, check_output_path};
-use crate::output::write_output;
+use super::input::{InputError, check_figure_paths};
+use crate::output::write_figure;
 use crate::plot::risk::risk_svg;
 use crate::studies::risk::{RiskOptions, RiskResult, risk};
 use crate::studies::study::{Method, StudyOptions};
@@ -229,12 +229,7 @@ pub fn run(args: Args) -> Result<()> {
             })
             .collect::<Result<_, _>>()?,
     };
-    if let Some(p) = &args.json {
-        check_output_path("--json", p, "json")?;
-    }
-    if let Some(p) = &args.out {
-        check_output_path("--out", p, "svg")?;
-    }
+    check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
     let inputs = super::uq::resolve_inputs_around(
         &args.uncertain,
         args.preset.into(),
@@ -258,11 +253,6 @@ pub fn run(args: Args) -> Result<()> {
     };
     let r = risk(&inputs, &base, &opts)?;
     print!("{}", summary(&r));
-    if let Some(p) = &args.json {
-        write_output(p, serde_json::to_string_pretty(&r)?.as_bytes())?;
-    }
-    if let Some(p) = &args.out {
-        write_output(p, risk_svg(&r)?.as_bytes())?;
-    }
+    write_figure(args.json.as_deref(), args.out.as_deref(), &r, risk_svg)?;
     Ok(())
 }

@@ -1,8 +1,8 @@
 //! `bifur sensitivity`: Sobol indices of v_L and v_NL under many uncertain parameters.
 
 use super::ParamArgs;
-use super::input::{InputError, check_output_path};
-use crate::output::write_output;
+use super::input::{InputError, check_figure_paths};
+use crate::output::write_figure;
 use crate::plot::sensitivity::sensitivity_svg;
 use crate::studies::inputs::{RandomInputs, SENSITIVITY_NAMES};
 use crate::studies::sensitivity::{SensitivityOptions, SensitivityResult, sensitivity};
@@ -177,12 +177,7 @@ pub fn run(args: Args) -> Result<()> {
         ))
         .into());
     }
-    if let Some(p) = &args.json {
-        check_output_path("--json", p, "json")?;
-    }
-    if let Some(p) = &args.out {
-        check_output_path("--out", p, "svg")?;
-    }
+    check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
     let inputs = match &args.inputs {
         Some(path) => super::uq::read_inputs_file(path)?,
         None => RandomInputs::relative(&SENSITIVITY_NAMES, &base, args.relative_std)
@@ -210,11 +205,11 @@ pub fn run(args: Args) -> Result<()> {
     };
     let r = sensitivity(&inputs, &base, &opts)?;
     print!("{}", summary(&r));
-    if let Some(p) = &args.json {
-        write_output(p, serde_json::to_string_pretty(&r)?.as_bytes())?;
-    }
-    if let Some(p) = &args.out {
-        write_output(p, sensitivity_svg(&r)?.as_bytes())?;
-    }
+    write_figure(
+        args.json.as_deref(),
+        args.out.as_deref(),
+        &r,
+        sensitivity_svg,
+    )?;
     Ok(())
 }
