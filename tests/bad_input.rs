@@ -37,6 +37,10 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         "correlated.toml",
         "[k4]\nmean = 1.8e5\nstd = 9e3\n[D2]\nmean = 2.9e4\nstd = 1.4e3\n[correlation]\n\"k4,D2\" = 0.5\n",
     );
+    let lognormal_k4 = write(
+        "lognormal_k4.toml",
+        "[k4]\ndistribution = \"lognormal\"\nmean = 1.8e5\nstd = 9e3\n",
+    );
     let out = tmp("out.svg").to_string_lossy().into_owned();
     let json = tmp("out.json").to_string_lossy().into_owned();
     let png = tmp("fig2.png").to_string_lossy().into_owned();
@@ -268,6 +272,15 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         (
             vec!["risk", "--inputs", &neg_std, "--relative-std", "0.05"],
             "exclude each other",
+        ),
+        (vec!["uq", "--set", "k6=2e6"], "k6 = 2000000"),
+        (vec!["risk", "--set", "D2=3e4"], "D2 = 30000"),
+        (vec!["gpc", "--set", "k4=1e5"], "k4 = 100000"),
+        (vec!["table1", "--set", "k6=2e6"], "k6 = 2000000"),
+        (vec!["uq-figures", "--set", "D2=1e4"], "D2 = 10000"),
+        (
+            vec!["sensitivity", "--inputs", &lognormal_k4, "--set", "k4=1e5"],
+            "k4 = 100000",
         ),
         (vec!["frobnicate"], "frobnicate"),
     ];

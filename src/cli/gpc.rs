@@ -68,7 +68,7 @@ pub struct Args {
 /// Runs `bifur gpc`.
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
-    let inputs = super::uq::resolve_inputs(&args.uncertain, args.preset.into(), None)?;
+    let inputs = super::uq::resolve_inputs(&args.uncertain, args.preset.into(), None, None, &base)?;
     if !(1..=8).contains(&args.order) {
         return Err(InputError(format!(
             "--order {} is invalid: it must be between 1 and 8",

@@ -230,11 +230,12 @@ pub fn run(args: Args) -> Result<()> {
             .collect::<Result<_, _>>()?,
     };
     check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
-    let inputs = super::uq::resolve_inputs_around(
+    let inputs = super::uq::resolve_inputs(
         &args.uncertain,
         args.preset.into(),
         args.inputs.as_ref(),
-        args.relative_std.map(|cv| (cv, &base)),
+        args.relative_std,
+        &base,
     )?;
     super::uq::note_bounded(&inputs, method);
     let opts = RiskOptions {

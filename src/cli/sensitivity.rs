@@ -179,7 +179,13 @@ pub fn run(args: Args) -> Result<()> {
     }
     check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
     let inputs = match &args.inputs {
-        Some(path) => super::uq::read_inputs_file(path)?,
+        Some(path) => super::uq::resolve_inputs(
+            "",
+            crate::studies::inputs::Preset::IndependentSides,
+            Some(path),
+            None,
+            &base,
+        )?,
         None => RandomInputs::relative(&SENSITIVITY_NAMES, &base, args.relative_std)
             .map_err(InputError)?,
     };

@@ -52,6 +52,7 @@ pub struct Args {
 /// Runs `bifur table1`.
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
+    super::uq::check_not_overridden(&crate::studies::inputs::PRESET_NAMES, &base)?;
     let qmc_samples = args
         .qmc_samples
         .unwrap_or(if args.paper_qmc { 250 } else { 256 });

@@ -144,44 +144,60 @@ pub struct StudyArgs {
 
 /// Parses the list of uncertain parameters and the distributions: the file's, or
 /// lognormal ones with `relative_std` around `base` for any listed parameters, or the
-/// presets (k6, k4, D2).
+/// presets (k6, k4, D2). The file and the presets fix their own means, so a `--set` or
+/// `--params` value of an uncertain parameter would be overridden without a word: that
+/// is refused, naming the parameter (`--relative-std` varies it around the set value).
 pub fn resolve_inputs(
     uncertain: &str,
     preset: Preset,
     file: Option<&PathBuf>,
+    relative_std: Option<f64>,
+    base: &crate::model::BogieParams,
 ) -> Result<RandomInputs, InputError> {
-    resolve_inputs_around(uncertain, preset, file, None)
-}
-
-/// [`resolve_inputs`] with `--relative-std` (lognormal inputs around the parameters).
-pub fn resolve_inputs_around(
-    uncertain: &str,
-    preset: Preset,
-    file: Option<&PathBuf>,
-    relative: Option<(f64, &crate::model::BogieParams)>,
-) -> Result<RandomInputs, InputError> {
-    if let Some(path) = file {
-        if relative.is_some() {
-            return Err(InputError(
-                "--relative-std and --inputs exclude each other: the file gives the distributions"
-                    .into(),
-            ));
-        }
-        return read_inputs_file(path);
-    }
     let names: Vec<&str> = uncertain
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .collect();
-    match relative {
-        Some((cv, base)) => RandomInputs::relative(&names, base, cv).map_err(|e| {
-            InputError(format!(
-                "--uncertain '{uncertain}' --relative-std {cv}: {e}"
-            ))
-        }),
-        None => RandomInputs::preset(&names, preset)
-            .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}"))),
+    let inputs = match (file, relative_std) {
+        (Some(_), Some(_)) => {
+            return Err(InputError(
+                "--relative-std and --inputs exclude each other: the file gives the distributions"
+                    .into(),
+            ));
+        }
+        (None, Some(cv)) => {
+            return RandomInputs::relative(&names, base, cv).map_err(|e| {
+                InputError(format!(
+                    "--uncertain '{uncertain}' --relative-std {cv}: {e}"
+                ))
+            });
+        }
+        (Some(path), None) => read_inputs_file(path)?,
+        (None, None) => RandomInputs::preset(&names, preset)
+            .map_err(|e| InputError(format!("--uncertain '{uncertain}': {e}")))?,
+    };
+    check_not_overridden(&inputs.names(), base)?;
+    Ok(inputs)
+}
+
+/// Refuses a `--set`/`--params` value of a parameter that a preset or an inputs file
+/// makes uncertain with its own mean: the study would override it without a word.
+pub fn check_not_overridden(
+    uncertain: &[impl AsRef<str>],
+    base: &crate::model::BogieParams,
+) -> Result<(), InputError> {
+    let printed = crate::model::BogieParams::default();
+    match uncertain
+        .iter()
+        .map(AsRef::as_ref)
+        .find(|n| base.get(n) != printed.get(n))
+    {
+        Some(name) => Err(InputError(format!(
+            "--set/--params give {name} = {}, but {name} is uncertain with its own distribution, which would override it; vary it around that value with --relative-std, or give its distribution in --inputs",
+            base.get(name).unwrap_or(f64::NAN)
+        ))),
+        None => Ok(()),
     }
 }
 
@@ -294,11 +310,12 @@ impl StudyArgs {
     /// The inputs, base parameters and checked options of the study.
     fn study(&self) -> Result<(RandomInputs, crate::model::BogieParams, StudyOptions)> {
         let base = self.params.resolve()?;
-        let inputs = resolve_inputs_around(
+        let inputs = resolve_inputs(
             &self.uncertain,
             self.preset.into(),
             self.inputs.as_ref(),
-            self.relative_std.map(|cv| (cv, &base)),
+            self.relative_std,
+            &base,
         )?;
         let opts = StudyOptions {
             method: self.method.into(),

@@ -36,6 +36,7 @@ pub struct Args {
 /// Runs `bifur uq-figures`.
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
+    super::uq::check_not_overridden(&crate::studies::inputs::PRESET_NAMES, &base)?;
     if !(1..=8).contains(&args.max_order) {
         return Err(InputError(format!(
             "--max-order {} is invalid: it must be between 1 and 8",
