@@ -11,8 +11,9 @@
 //! gives its own 95 % Wilson interval; the two agree when the surrogate's probability
 //! lies inside it.
 
+use super::grids::{SpeedCache, sparse_estimate, tensor_estimate};
 use super::inputs::RandomInputs;
-use super::study::{Method, StudyOptions, StudyResult, run_study};
+use super::study::{Method, StudyOptions, run_study};
 use crate::model::BogieParams;
 use anyhow::{Result, bail};
 use rayon::prelude::*;
@@ -102,7 +103,8 @@ pub struct SurrogateInfo {
     pub method: Method,
     /// Its order (level).
     pub order: usize,
-    /// Model evaluations of it and of the one an order lower.
+    /// Model evaluations of it and of the one an order lower (a point they share counted
+    /// once).
     pub evaluations: usize,
     /// Samples drawn from it.
     pub samples: usize,
@@ -155,12 +157,6 @@ fn count_le(sorted: &[f64], x: f64) -> usize {
     sorted.partition_point(|&v| v <= x)
 }
 
-fn chaos_of(r: &StudyResult) -> Result<&[Chaos; 2]> {
-    r.chaos
-        .as_ref()
-        .ok_or_else(|| anyhow::anyhow!("the surrogate study has no chaos"))
-}
-
 /// Runs the risk study.
 pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Result<RiskResult> {
     let start = Instant::now();
@@ -177,28 +173,26 @@ pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Re
     if opts.speeds.is_empty() {
         bail!("no speeds");
     }
-    let surrogate_at = |order| {
+    // both surrogates through one cache of computed points: the nested sparse grid of
+    // the lower level is part of the higher one's, and each point is computed once
+    let mut cache = SpeedCache::new(inputs, base, &opts.study);
+    let mut surrogate_at = |order| {
         eprintln!("risk: surrogate of order {order}");
-        run_study(
-            inputs,
-            base,
-            &StudyOptions {
-                method: opts.method,
-                order,
-                ..opts.study.clone()
-            },
-        )
+        if opts.method == Method::Scm {
+            tensor_estimate(&mut cache, order)
+        } else {
+            sparse_estimate(&mut cache, order)
+        }
     };
-    let high = surrogate_at(opts.order)?;
-    let low = surrogate_at(opts.order - 1)?;
+    let (high, [hl, hn]) = surrogate_at(opts.order)?;
+    let (_, [ll, ln]) = surrogate_at(opts.order - 1)?;
+    let evaluations = cache.evaluations;
     let d = inputs.dim();
     let n = opts.surrogate_samples;
     eprintln!("risk: {n} samples of the surrogates");
     let z = monte_carlo(d, n, opts.seed.wrapping_add(1));
-    let [hl, hn] = chaos_of(&high)?;
-    let [ll, ln] = chaos_of(&low)?;
-    let (sl, sn) = (sorted_samples(hl, &z), sorted_samples(hn, &z));
-    let (tl, tn) = (sorted_samples(ll, &z), sorted_samples(ln, &z));
+    let (sl, sn) = (sorted_samples(&hl, &z), sorted_samples(&hn, &z));
+    let (tl, tn) = (sorted_samples(&ll, &z), sorted_samples(&ln, &z));
     drop(z);
     let curve = |s: &[f64], t: &[f64]| -> (Vec<f64>, Vec<Band>) {
         opts.speeds
@@ -328,10 +322,10 @@ pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Re
         surrogate: SurrogateInfo {
             method: opts.method,
             order: opts.order,
-            evaluations: high.evaluations + low.evaluations,
+            evaluations,
             samples: n,
-            v_nonlinear_mean_std: [high.v_nonlinear.mean, high.v_nonlinear.std],
-            v_linear_mean_std: [high.v_linear.mean, high.v_linear.std],
+            v_nonlinear_mean_std: [high.means[1], high.variances[1].sqrt()],
+            v_linear_mean_std: [high.means[0], high.variances[0].sqrt()],
         },
         wall_time_s: start.elapsed().as_secs_f64(),
     })
