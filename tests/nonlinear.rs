@@ -12,8 +12,7 @@ use continuation::periodic::HopfKind;
 
 fn v_nl(segments: usize) -> bifur::critical::NonlinearCritical {
     let p = BogieParams::default();
-    let mut o = BranchOptions::default();
-    o.shooting.segments = segments;
+    let o = BranchOptions::default().with_segments(segments);
     critical_speeds(&p, &CriticalOptions::default(), &o)
         .map(|r| r.1)
         .unwrap()
@@ -57,8 +56,7 @@ fn fold_and_verdicts_do_not_depend_on_the_segments() {
     let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
     let mut folds = Vec::new();
     for m in [1, 2, 4] {
-        let mut o = BranchOptions::default();
-        o.shooting.segments = m;
+        let o = BranchOptions::default().with_segments(m);
         let b = hunting_branch(&p, &lin, &o, 55.0, 75.0, &mut |_, _| {}).unwrap();
         assert_eq!(b.folds.len(), 1, "M = {m}");
         let after = b.fold_after[0];

@@ -203,14 +203,8 @@ enum Outcome {
 }
 
 /// One random bogie: checks whatever it reports and says which outcome it was.
-fn check_random(p: &BogieParams, label: &str) -> Outcome {
-    let out = analyze(
-        p,
-        &CriticalOptions::default(),
-        &BranchOptions::fold_search(),
-        None,
-        &mut |_, _| {},
-    );
+fn check_random(p: &BogieParams, label: &str, opts: &BranchOptions) -> Outcome {
+    let out = analyze(p, &CriticalOptions::default(), opts, None, &mut |_, _| {});
     let (lin, nl, branch) = match out {
         Err(e) => {
             let reason = format!("{e:#}");
@@ -306,25 +300,36 @@ fn random_bogies(seed: u64, count: usize) -> Vec<(String, BogieParams)> {
         .collect()
 }
 
-fn run_box(seed: u64, count: usize) -> std::collections::BTreeMap<Outcome, usize> {
+fn run_box(
+    seed: u64,
+    count: usize,
+    opts: &BranchOptions,
+) -> std::collections::BTreeMap<Outcome, usize> {
     let mut counts = std::collections::BTreeMap::new();
     for (label, p) in random_bogies(seed, count) {
-        *counts.entry(check_random(&p, &label)).or_insert(0) += 1;
+        *counts.entry(check_random(&p, &label, opts)).or_insert(0) += 1;
     }
     counts
 }
 
 #[test]
 fn random_bogies_in_the_wide_box() {
-    let counts = run_box(2026, 4);
+    let counts = run_box(2026, 4, &BranchOptions::fold_search());
     eprintln!("{counts:?}");
     assert_eq!(counts.values().sum::<usize>(), 4);
 }
 
+/// The same box at the options of `bifur critical` (the branch traced at looser
+/// tolerances, the folds refined) and at those of the UQ studies.
 #[test]
-#[ignore = "about a minute in release: cargo test --release --test wide_box -- --ignored --nocapture"]
+#[ignore = "about two minutes in release: cargo test --release --test wide_box -- --ignored --nocapture"]
 fn many_random_bogies_in_the_wide_box() {
-    let counts = run_box(12, 100);
-    eprintln!("outcomes of 100 random bogies: {counts:?}");
-    assert_eq!(counts.values().sum::<usize>(), 100);
+    for (name, opts) in [
+        ("bifur critical", BranchOptions::default()),
+        ("UQ studies", BranchOptions::fold_search()),
+    ] {
+        let counts = run_box(12, 100, &opts);
+        eprintln!("outcomes of 100 random bogies at the options of {name}: {counts:?}");
+        assert_eq!(counts.values().sum::<usize>(), 100);
+    }
 }

@@ -69,8 +69,7 @@ pub fn run(args: Args) -> Result<()> {
     if args.max_orbits == 0 {
         return Err(super::InputError("--max-orbits 0 must be at least 1".into()).into());
     }
-    let mut opts = BranchOptions::default();
-    opts.shooting.segments = segments;
+    let mut opts = BranchOptions::default().with_segments(segments);
     opts.continuation.max_steps = args.max_orbits;
     let analysis = analyze(
         &params,

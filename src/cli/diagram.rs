@@ -65,7 +65,7 @@ pub fn run(args: Args) -> Result<()> {
     // mm and m/s) keep the polyline smooth at the figure's scale (v_NL is the same to
     // 1e-11).
     opts.continuation.ds_max = 0.5;
-    opts.shooting.segments = super::input::segments(args.segments)?;
+    opts = opts.with_segments(super::input::segments(args.segments)?);
     let ramp = args.ramp.then(|| RampOptions {
         v_start: v_max,
         rate: args.ramp_rate,

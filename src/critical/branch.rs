@@ -8,10 +8,11 @@ use super::linear::LinearCritical;
 use super::options::BranchOptions;
 use crate::model::{Bogie, BogieParams};
 use continuation::branch::{
-    ContinuationParams, LocateMethod, SpecialKind, Spectrum, StopReason, continuation,
+    ContinuationParams, ContinuationProblem, FoldBorders, FoldOptions, LocateMethod, SpecialKind,
+    Spectrum, StopReason, continuation, solve_fold,
 };
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem, start_at_hopf};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// One periodic orbit of the hunting branch.
@@ -112,6 +113,13 @@ pub struct HuntingBranch {
     pub other_special_points: Vec<(SpecialKind, f64)>,
     /// Why the continuation stopped.
     pub stop_reason: StopReason,
+    /// The integrator's relative tolerance along the branch (the folds may be refined
+    /// at a tighter one, `BranchOptions::refinement`).
+    #[serde(default)]
+    pub trace_rtol: f64,
+    /// The relative tolerance the folds were refined at, if they were.
+    #[serde(default)]
+    pub refinement_rtol: Option<f64>,
 }
 
 impl HuntingBranch {
@@ -181,6 +189,73 @@ fn hunting_orbit(
         step_size,
         x0: orbit.segment_starts.first().cloned().unwrap_or_default(),
     })
+}
+
+/// Borders from the singular vectors of the smallest singular value of dR/du.
+pub(super) fn svd_borders(a: &DMatrix<f64>) -> Option<FoldBorders> {
+    let svd = a.clone().svd(true, true);
+    let (u, vt) = (svd.u?, svd.v_t?);
+    let k = svd.singular_values.imin();
+    Some(FoldBorders {
+        b: u.column(k).iter().copied().collect(),
+        c: vt.row(k).iter().copied().collect(),
+    })
+}
+
+/// A fold located by the trace is accepted by its refinement only within this relative
+/// distance in speed (a fold solve that lands farther away has found another fold).
+/// Measured: 1e-9 relative on the printed bogie between the trace at
+/// [`super::options::TRACE_TOLERANCES`] and the refinement.
+const REFINEMENT_AGREEMENT: f64 = 1e-5;
+
+/// The fold `sp` of the branch solved for again with `problem` (at the refinement's
+/// tolerances): from its orbit, with borders from the singular vectors of the shooting
+/// Jacobian there. Returns the unknowns, the speed and the multipliers at the refined
+/// fold, or why the refinement failed.
+fn refine_fold(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    sp: &continuation::branch::SpecialPoint,
+    newton_tol: f64,
+    param_scale: f64,
+) -> CriticalResult<(Vec<f64>, f64, Option<Spectrum>)> {
+    let failed = |why: String| {
+        CriticalError::Uncertified(format!(
+            "the fold the branch turns at near v = {} m/s could not be refined: {why}",
+            sp.p
+        ))
+    };
+    let n = problem.dim();
+    let x0 = problem
+        .segment_start(&DVector::from_column_slice(&sp.u), 0)
+        .to_vec();
+    let period = sp.u[n - 1];
+    let u = problem
+        .initial_unknowns(&x0, period, sp.p)
+        .map_err(|e| failed(format!("{e}")))?;
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, n + 1);
+    problem
+        .residual_jacobian(&u, sp.p, &mut r, &mut jac)
+        .map_err(|e| failed(format!("{e}")))?;
+    let borders = svd_borders(&jac.columns(0, n).into_owned())
+        .ok_or_else(|| failed("no singular vectors of the shooting Jacobian".into()))?;
+    let opts = FoldOptions {
+        residual_tol: newton_tol,
+        param_scale,
+        ..FoldOptions::default()
+    };
+    let fold =
+        solve_fold(problem, &u, sp.p, &borders, &opts).map_err(|e| failed(format!("{e}")))?;
+    if (fold.p - sp.p).abs() > REFINEMENT_AGREEMENT * sp.p.abs() {
+        return Err(failed(format!(
+            "the refined fold lies at {} m/s, farther than {REFINEMENT_AGREEMENT:e} relative",
+            fold.p
+        )));
+    }
+    let spectrum = problem
+        .spectrum(&DVector::from_column_slice(&fold.u), fold.p)
+        .map_err(|e| failed(format!("{e}")))?;
+    Ok((fold.u, fold.p, spectrum))
 }
 
 /// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
@@ -274,16 +349,32 @@ pub fn hunting_branch(
             pt.step_size,
         )?);
     }
+    if let Some(tight) = &opts.refinement {
+        problem.set_integrator_options(tight.clone());
+    }
     let mut special_points = Vec::new();
     for sp in &branch.special_points {
-        let orbit = hunting_orbit(&mut problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?;
+        let refined = match (&opts.refinement, sp.kind) {
+            (Some(_), SpecialKind::Fold) => Some(refine_fold(
+                &mut problem,
+                sp,
+                opts.continuation.newton_tol,
+                opts.continuation.param_scale,
+            )?),
+            _ => None,
+        };
+        let (u, v, spectrum, located_by) = match &refined {
+            Some((u, v, s)) => (u, *v, s.as_ref(), LocateMethod::FoldSolver),
+            None => (&sp.u, sp.p, sp.spectrum.as_ref(), sp.located_by),
+        };
+        let orbit = hunting_orbit(&mut problem, u, v, spectrum, 0, 0.0)?;
         let side = |i: usize| orbits.get(i).is_some_and(|o: &HuntingOrbit| o.stable);
         special_points.push(BranchSpecialPoint {
             kind: sp.kind,
             orbit,
             after: sp.after,
             stable_sides: (side(sp.after), side(sp.after + 1)),
-            located_by: sp.located_by,
+            located_by,
         });
     }
     let folds = special_points
@@ -319,5 +410,7 @@ pub fn hunting_branch(
         special_points,
         other_special_points,
         stop_reason: branch.stop_reason,
+        trace_rtol: opts.shooting.integrator.rtol,
+        refinement_rtol: opts.refinement.as_ref().map(|r| r.rtol),
     })
 }

@@ -22,7 +22,7 @@ pub use linear::{LinearCritical, LinearOutcome, NoHopf, linear_critical_speed, l
 pub use nonlinear::{
     FOLD_MULTIPLIER_TOL, FoldReport, NonlinearCase, NonlinearCritical, lowest_stable_speed,
 };
-pub use options::{BranchOptions, CriticalOptions, amplitude_scale};
+pub use options::{BranchOptions, CriticalOptions, TRACE_TRIVIAL_TOL, amplitude_scale};
 
 use crate::model::BogieParams;
 
@@ -45,7 +45,9 @@ pub enum CriticalAnalysis {
 /// v_L and v_NL of `params`: the Hopf point in [v_min, v_max], the whole periodic branch
 /// over [v_min, min(v_max, upper_factor v_L)] (widened to `extra_window` when given, as
 /// the diagram does for its plot range), and the lowest stable speed on it. `observer`
-/// sees each orbit's (index, v).
+/// sees each orbit's (index, v). With two-tier options (`BranchOptions::refinement`)
+/// a trace that fails or strays beyond [`TRACE_TRIVIAL_TOL`] is done again with the
+/// accurate integrator, whose result (or error) is the one returned.
 pub fn analyze(
     params: &BogieParams,
     copts: &CriticalOptions,
@@ -61,8 +63,21 @@ pub fn analyze(
     if let Some([lo, hi]) = extra_window {
         window = [window[0].min(lo), window[1].max(hi)];
     }
-    let branch = hunting_branch(params, &linear, bopts, window[0], window[1], observer)?;
-    let nonlinear = lowest_stable_speed(&linear, &branch)?;
+    let trace = |opts: &BranchOptions, observer: &mut dyn FnMut(usize, f64)| {
+        let branch = hunting_branch(params, &linear, opts, window[0], window[1], observer)?;
+        let nonlinear = lowest_stable_speed(&linear, &branch)?;
+        Ok((nonlinear, branch))
+    };
+    let first = trace(bopts, observer);
+    // Two tiers: a trace that failed, or whose trivial multiplier shows it too
+    // inaccurate, is done again at the refinement's tolerances, and that one counts.
+    let (nonlinear, branch) = match (first, bopts.retrace()) {
+        (Ok((_, b)), Some(accurate)) if b.max_trivial_multiplier_distance() > TRACE_TRIVIAL_TOL => {
+            trace(&accurate, observer)?
+        }
+        (Err(_), Some(accurate)) => trace(&accurate, observer)?,
+        (result, _) => result?,
+    };
     Ok(CriticalAnalysis::Found {
         linear,
         nonlinear,

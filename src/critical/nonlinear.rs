@@ -225,9 +225,10 @@ pub fn lowest_stable_speed(
         }
     };
     let window = format!(
-        "continuation of the periodic orbits from the Hopf point over [{v_lo}, {v_hi:.4}] m/s ({} orbits, {} folds; half-period shooting with the variational equations)",
+        "continuation of the periodic orbits from the Hopf point over [{v_lo}, {v_hi:.4}] m/s ({} orbits, {} folds; half-period shooting with the variational equations, rtol {:e})",
         orbits.len(),
-        folds.len()
+        folds.len(),
+        branch.trace_rtol
     );
     match best {
         Candidate::Hopf => {
@@ -270,9 +271,15 @@ pub fn lowest_stable_speed(
                 format!(
                     "{window}; {}",
                     match sp.located_by {
-                        LocateMethod::FoldSolver =>
-                            "solved for by Newton on the minimally augmented fold system",
-                        LocateMethod::Brent => "located by Brent's method on the branch",
+                        LocateMethod::FoldSolver => match branch.refinement_rtol {
+                            Some(r) => format!(
+                                "solved for by Newton on the minimally augmented fold system at rtol {r:e}"
+                            ),
+                            None => {
+                                "solved for by Newton on the minimally augmented fold system".into()
+                            }
+                        },
+                        LocateMethod::Brent => "located by Brent's method on the branch".into(),
                     }
                 ),
             ))

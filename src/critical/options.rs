@@ -61,7 +61,20 @@ pub struct BranchOptions {
     pub start_amplitude_q1: f64,
     /// Newton options of the first orbits.
     pub newton: NewtonOptions,
+    /// The accurate integrator of a two-tier analysis (None: one tier, the trace's).
+    /// Every fold found on the branch is solved for again with it (the fold system,
+    /// from the fold the trace located), so the branch only has to be accurate enough
+    /// to show where it turns and which orbits are stable, and the fold that is v_NL
+    /// gets the last digits. When the trace fails, or its trivial multiplier strays
+    /// more than [`TRACE_TRIVIAL_TOL`] from 1, the branch is traced again with it
+    /// (see `critical::analyze`).
+    pub refinement: Option<IntegratorOptions>,
 }
+
+/// The largest |mu_trivial - 1| accepted along a branch traced at the trace's
+/// tolerances before it is traced again at the refinement's (the accuracy the issue
+/// asks of the branch).
+pub const TRACE_TRIVIAL_TOL: f64 = 1e-6;
 
 impl Default for BranchOptions {
     fn default() -> Self {
@@ -73,18 +86,9 @@ impl Default for BranchOptions {
                 state_scales: vec![1e-3, 1e-3, 1e-2, 1e-2],
                 period_scale: 1e-2,
                 state_guard: 100.0,
-                // The step size controls the state at these tolerances and the transition
-                // matrix and d/dp at 10 times them: the trivial multiplier stays within
-                // 1e-8 of 1 on the whole branch of the printed bogie (8.6e-9, as with the
-                // matrix at the state's tolerances), v_NL moves by 1.4e-11 m/s, for 20 %
-                // less time. At 100 times, 7 of the wide box's 100 random bogies fail
-                // (none at 10); with the matrix not controlled at all the trivial
-                // multiplier drifts to 2e-4 in flange contact.
-                integrator: IntegratorOptions {
-                    error_components: 4,
-                    tail_tolerance_factor: Some(10.0),
-                    ..IntegratorOptions::with_tolerances(1e-11, 1e-14)
-                },
+                // The trace: see `TRACE_TOLERANCES`; the folds are refined at
+                // `FOLD_TOLERANCES` (`refinement`).
+                integrator: bogie_integrator(TRACE_TOLERANCES),
                 ..ShootingOptions::default()
             },
             continuation: ContinuationParams {
@@ -98,6 +102,11 @@ impl Default for BranchOptions {
                 // Hopf point to 1.5 v_L, the widest parameter sets tried a few hundred.
                 max_steps: 1500,
                 param_scale: 1.0,
+                // At the trace's tolerances a residual can stall near 1e-9 (the velocities
+                // of an orbit in flange contact, 0.1 m/s, carry integration errors of
+                // that size): an update this small (scaled) with max |R| below 1e3 times
+                // newton_tol then counts as converged.
+                newton_step_tol: 1e-9,
                 ..ContinuationParams::default()
             },
             start_amplitude_q1: 2e-5,
@@ -105,27 +114,76 @@ impl Default for BranchOptions {
                 residual_tol: 1e-12,
                 ..NewtonOptions::default()
             },
+            refinement: Some(bogie_integrator(FOLD_TOLERANCES)),
         }
     }
 }
 
+/// (rtol, atol) of the branch trace. Measured on the printed bogie against tracing at
+/// `FOLD_TOLERANCES` throughout: the trivial multiplier stays within 1.5e-7 of 1 on the
+/// whole branch (8.6e-9 at the tight ones; the issue's gate is 1e-6), the fold the trace
+/// locates lies within 1e-9 m/s of the refined one, and `bifur critical` takes 40 %
+/// less time. At 1e-8 / 1e-11 the trivial multiplier reaches 3.4e-6 in flange contact.
+pub const TRACE_TOLERANCES: (f64, f64) = (1e-9, 1e-12);
+
+/// (rtol, atol) at which the folds are refined: v_NL of the printed bogie is
+/// 63.8806624319 m/s here and moves by 1.4e-11 m/s when the transition matrix is
+/// controlled at these tolerances too.
+pub const FOLD_TOLERANCES: (f64, f64) = (1e-11, 1e-14);
+
+/// The bogie's integrator at (rtol, atol): the step size controls the state at these
+/// tolerances and the transition matrix and d/dp at 10 times them (20 % less time than
+/// all components at the state's tolerances, the same v_NL to 1.4e-11 m/s). At 100
+/// times, 7 of the wide box's 100 random bogies fail (none at 10); with the matrix not
+/// controlled at all the trivial multiplier drifts to 2e-4 in flange contact.
+fn bogie_integrator((rtol, atol): (f64, f64)) -> IntegratorOptions {
+    IntegratorOptions {
+        error_components: 4,
+        tail_tolerance_factor: Some(10.0),
+        ..IntegratorOptions::with_tolerances(rtol, atol)
+    }
+}
+
 impl BranchOptions {
-    /// The options for many evaluations (UQ): full error control (state and transition
-    /// matrix alike) at tolerances 1e-10 / 1e-13 instead of 1e-11 / 1e-14. Measured on
-    /// the printed bogie's whole branch (Hopf point to 1.5 v_L): v_NL within 2e-11 m/s of
-    /// the default, the trivial multiplier within 6e-8 of 1. The default's looser
-    /// tolerance on the matrix (10 times the state's) is not used here: at these
-    /// tolerances it let the trivial multiplier reach 1.6e-6 at a 3-sigma point of the
-    /// paper's study (k6, k4, D2 at z = 2.21, 3.00, -0.49; `tests/property.rs` found it),
-    /// past the UQ accuracy gate. Step control on the state alone lets it drift to 2e-4
-    /// in flange contact.
+    /// The options for many evaluations (UQ): the whole branch at full error control
+    /// (state and transition matrix alike) at tolerances 1e-10 / 1e-13, no refinement
+    /// of the folds (one tier). Measured on the printed bogie's whole branch (Hopf point
+    /// to 1.5 v_L): v_NL within 2e-11 m/s of the default, the trivial multiplier within
+    /// 6e-8 of one. The default's looser tolerance on the matrix (10 times the state's)
+    /// is not used here: at these tolerances it let the trivial multiplier reach 1.6e-6 at a
+    /// 3-sigma point of the paper's study (k6, k4, D2 at z = 2.21, 3.00, -0.49;
+    /// `tests/property.rs` found it), past the UQ accuracy gate. Step control on the
+    /// state alone lets it drift to 2e-4 in flange contact.
     pub fn fold_search() -> Self {
         let mut o = Self::default();
         o.shooting.integrator.rtol = 1e-10;
         o.shooting.integrator.atol = 1e-13;
         o.shooting.integrator.error_components = 0;
         o.shooting.integrator.tail_tolerance_factor = None;
+        o.refinement = None;
         o
+    }
+
+    /// The options of the second tier: the branch traced with the refinement's
+    /// integrator (and no further refinement), or None for one-tier options.
+    pub fn retrace(&self) -> Option<Self> {
+        let accurate = self.refinement.clone()?;
+        let mut o = self.clone();
+        o.shooting.integrator = accurate;
+        o.refinement = None;
+        Some(o)
+    }
+
+    /// These options with `m` shooting segments per half period. With m > 1 the branch
+    /// is traced with the refinement's integrator ([`FOLD_TOLERANCES`]): at [`TRACE_TOLERANCES`] the product of the
+    /// segments' transition matrices puts the trivial multiplier of the printed bogie
+    /// 1.3e-6 (m = 2) to 2.3e-5 (m = 3) from 1, past the 1e-6 the branch is held to.
+    pub fn with_segments(mut self, m: usize) -> Self {
+        self.shooting.segments = m;
+        if let (true, Some(accurate)) = (m > 1, &self.refinement) {
+            self.shooting.integrator = accurate.clone();
+        }
+        self
     }
 
     /// These options for the bogie `params`: lengths (state scales, start amplitude,
@@ -139,6 +197,9 @@ impl BranchOptions {
             o.start_amplitude_q1 *= s;
             // Absolute tolerances on the state follow the state's size.
             o.shooting.integrator.atol *= s;
+            if let Some(r) = &mut o.refinement {
+                r.atol *= s;
+            }
             o.continuation.newton_tol *= s;
             o.newton.residual_tol *= s;
         }

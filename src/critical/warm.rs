@@ -26,7 +26,7 @@
 //! the way is harmless: the stable stretch it creates starts at v_L, and v_NL < v_L is
 //! required.
 
-use super::branch::{HuntingBranch, bogie_orbit_problem};
+use super::branch::{HuntingBranch, bogie_orbit_problem, svd_borders};
 use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
 use super::nonlinear::{FOLD_MULTIPLIER_TOL, NonlinearCase, NonlinearCritical};
@@ -164,17 +164,6 @@ fn fold_spectrum(multipliers: &[Complex<f64>]) -> ([f64; 2], usize) {
     let mean = ((m[0] + m[1]) * 0.5 - 1.0).norm();
     let outside = m.iter().skip(2).filter(|x| x.norm() > 1.0).count();
     ([mean, (m[1] - 1.0).norm()], outside)
-}
-
-/// Borders from the singular vectors of the smallest singular value of dR/du.
-fn svd_borders(a: &DMatrix<f64>) -> Option<FoldBorders> {
-    let svd = a.clone().svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let k = svd.singular_values.imin();
-    Some(FoldBorders {
-        b: u.column(k).iter().copied().collect(),
-        c: vt.row(k).iter().copied().collect(),
-    })
 }
 
 /// The solved fold of one seed fold at given parameters.

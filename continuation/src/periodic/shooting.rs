@@ -149,6 +149,14 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         self.opts.segments
     }
 
+    /// Replaces the integrator's tolerances (e.g. tighter ones to refine a point found
+    /// on a branch traced at looser ones); the cached flows are dropped.
+    pub fn set_integrator_options(&mut self, integrator: IntegratorOptions) {
+        self.opts.integrator = integrator.clone();
+        self.integrator = Dop853::new(integrator);
+        self.cache = None;
+    }
+
     /// Number of shooting segments M.
     pub fn segment_count(&self) -> usize {
         self.opts.segments
