@@ -132,7 +132,7 @@ fn flange_law_matches_reference_table() {
 
 /// Regime of a state, so the test can show it covers each one.
 fn regimes(bogie: &Bogie, x: &[f64], v: f64) -> (bool, bool, bool) {
-    let p = &bogie.params;
+    let p = bogie.params();
     let ha = p.h * p.a;
     let args = [x[0] + ha * x[1], x[0] - ha * x[1]];
     let c = bogie.contact(x, v);
@@ -149,7 +149,7 @@ fn regimes(bogie: &Bogie, x: &[f64], v: f64) -> (bool, bool, bool) {
 #[test]
 fn analytic_jacobian_matches_central_differences_in_all_regimes() {
     let bogie = Bogie::new(BogieParams::default());
-    let p = &bogie.params;
+    let p = bogie.params();
     let scale = [1e-3, 1e-3, 1e-2, 1e-2, 1.0];
     let mut seed: u64 = 0x2545F4914F6CDD1D;
     let mut rnd = || {

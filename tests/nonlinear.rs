@@ -197,3 +197,63 @@ fn fold_search_settings_agree_with_the_default() {
     );
     assert!(fast.max_trivial_multiplier_distance < 1e-6);
 }
+
+/// The two tiers of the default options (the branch traced at rtol 1e-9, the folds
+/// refined at 1e-11) give the fold of one tier at 1e-11 throughout to 1e-10 m/s (the
+/// refinement's own tolerance; measured 3e-13), and the branch says which tolerances
+/// it was traced and refined at.
+#[test]
+fn two_tiers_give_the_fold_of_one_accurate_tier() {
+    let p = BogieParams::default();
+    let copts = CriticalOptions::default();
+    let two = BranchOptions::default();
+    let one = two.retrace().expect("the default has two tiers");
+    assert!(one.refinement.is_none());
+    let lin = linear_critical_speed(&p, &copts).unwrap();
+    let top = copts.branch_top(lin.v_linear);
+    let branch = hunting_branch(&p, &lin, &two, copts.v_min, top, &mut |_, _| {}).unwrap();
+    assert_eq!(branch.trace_rtol, 1e-9);
+    assert_eq!(branch.refinement_rtol, Some(1e-11));
+    let (_, fast) = critical_speeds(&p, &copts, &two).unwrap();
+    let (_, slow) = critical_speeds(&p, &copts, &one).unwrap();
+    assert!(
+        (fast.v_nonlinear - slow.v_nonlinear).abs() < 1e-10,
+        "{} vs {}",
+        fast.v_nonlinear,
+        slow.v_nonlinear
+    );
+    assert!((fast.fold_period - slow.fold_period).abs() < 1e-10);
+    assert!(fast.method.contains("rtol 1e-9") && fast.method.contains("at rtol 1e-11"));
+}
+
+/// A trace too coarse to trust (rtol 1e-6: its trivial multiplier strays past
+/// TRACE_TRIVIAL_TOL, or it fails) is done again at the refinement's tolerances, and that
+/// branch is the one reported, with the same v_NL as the default.
+#[test]
+fn a_trace_too_coarse_is_done_again_accurately() {
+    let p = BogieParams::default();
+    let copts = CriticalOptions::default();
+    let mut coarse = BranchOptions::default();
+    coarse.shooting.integrator.rtol = 1e-6;
+    coarse.shooting.integrator.atol = 1e-9;
+    let lin = linear_critical_speed(&p, &copts).unwrap();
+    let top = copts.branch_top(lin.v_linear);
+    let first = hunting_branch(&p, &lin, &coarse, copts.v_min, top, &mut |_, _| {});
+    assert!(
+        first.is_err()
+            || first.unwrap().max_trivial_multiplier_distance()
+                > bifur::critical::TRACE_TRIVIAL_TOL,
+        "the coarse trace should not pass the gate"
+    );
+    match bifur::critical::analyze(&p, &copts, &coarse, None, &mut |_, _| {}).unwrap() {
+        bifur::critical::CriticalAnalysis::Found {
+            nonlinear, branch, ..
+        } => {
+            assert_eq!(branch.trace_rtol, 1e-11);
+            assert!(nonlinear.max_trivial_multiplier_distance < 1e-6);
+            let (_, reference) = critical_speeds(&p, &copts, &BranchOptions::default()).unwrap();
+            assert!((nonlinear.v_nonlinear - reference.v_nonlinear).abs() < 1e-10);
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -5,7 +5,7 @@
 
 use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
-use super::options::BranchOptions;
+use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
 use crate::model::{Bogie, BogieParams};
 use continuation::branch::{
     ContinuationParams, ContinuationProblem, FoldBorders, FoldOptions, LocateMethod, SpecialKind,
@@ -258,6 +258,33 @@ fn refine_fold(
     Ok((fold.u, fold.p, spectrum))
 }
 
+/// The orbit `o` of the branch solved for again at its speed with `problem` (at the
+/// refinement's tolerances), when the trace's transition matrix there was inaccurate (an
+/// isolated orbit whose flange displacement just grazes the clearance b, where the
+/// flange law's curvature jumps: measured 3.8e-6 from 1 at 75.9 m/s on the printed
+/// bogie, 2e-8 at its neighbours). Returned only when it is accurate now and keeps its
+/// stability verdict (the trace's special points rest on that verdict); otherwise the
+/// branch keeps the inaccurate orbit and `analyze` traces the whole branch again.
+fn resolve_orbit(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    o: &HuntingOrbit,
+    newton: &continuation::NewtonOptions,
+) -> Option<HuntingOrbit> {
+    let mut u = problem.initial_unknowns(&o.x0, o.period, o.v).ok()?;
+    problem.solve(&mut u, o.v, newton).ok()?;
+    let better = hunting_orbit(
+        problem,
+        u.as_slice(),
+        o.v,
+        None,
+        o.newton_iterations,
+        o.step_size,
+    )
+    .ok()?;
+    (better.trivial_multiplier_distance <= TRACE_TRIVIAL_TOL && better.stable == o.stable)
+        .then_some(better)
+}
+
 /// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
 /// orbits next to it, as the branch start measures it, without the branch.
 pub fn hopf_kind(
@@ -351,6 +378,14 @@ pub fn hunting_branch(
     }
     if let Some(tight) = &opts.refinement {
         problem.set_integrator_options(tight.clone());
+        for orbit in orbits
+            .iter_mut()
+            .filter(|o| o.trivial_multiplier_distance > TRACE_TRIVIAL_TOL)
+        {
+            if let Some(better) = resolve_orbit(&mut problem, orbit, &opts.newton) {
+                *orbit = better;
+            }
+        }
     }
     let mut special_points = Vec::new();
     for sp in &branch.special_points {

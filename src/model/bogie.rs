@@ -11,7 +11,7 @@
 //! analytic: one pass computes the forces and their gradients with respect to
 //! z = (q1, q2, q1', q2', v) by the chain rule through the creepages.
 
-use super::creep::{CreepForce, creep_force};
+use super::creep::{CreepForce, CreepLaw};
 use super::flange::flange_force;
 use super::params::BogieParams;
 use continuation::VectorField;
@@ -23,8 +23,15 @@ type Grad = [f64; 5];
 /// The bogie model at given parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bogie {
-    /// The parameters.
-    pub params: BogieParams,
+    params: BogieParams,
+    /// h a, lambda / r0, 1 / m, 1 / I: what the equations multiply by, computed once
+    /// (an evaluation then multiplies where the printed equations divide; divisions
+    /// were much of the time of `evaluate`, the hottest function of a branch).
+    ha: f64,
+    lr: f64,
+    inv_m: f64,
+    inv_i: f64,
+    creep: CreepLaw,
 }
 
 /// The contact quantities at one state, for inspection and tests.
@@ -64,7 +71,19 @@ pub struct AffineParts {
 impl Bogie {
     /// The model with the given parameters.
     pub fn new(params: BogieParams) -> Self {
-        Self { params }
+        Self {
+            ha: params.h * params.a,
+            lr: params.lambda / params.r0,
+            inv_m: 1.0 / params.m,
+            inv_i: 1.0 / params.inertia,
+            creep: CreepLaw::new(&params),
+            params,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &BogieParams {
+        &self.params
     }
 
     /// The affine parts of f at these parameters (m and I enter A_q as 1/m, 1/I).
@@ -91,22 +110,24 @@ impl Bogie {
 
     /// Creepages with their gradients.
     fn creepages(&self, x: &[f64], v: f64) -> ([f64; 4], [Grad; 4]) {
-        let p = &self.params;
+        let a = self.params.a;
         let (q1, q2, q1d, q2d) = (x[0], x[1], x[2], x[3]);
-        let ha = p.h * p.a;
-        let lr = p.lambda / p.r0;
-        let vv = v * v;
+        let (ha, lr) = (self.ha, self.lr);
+        let iv = 1.0 / v;
+        let iv2 = iv * iv;
+        let (front, rear) = (q1d + ha * q2d, q1d - ha * q2d);
+        let yaw = a * q2d * iv;
         let xi = [
-            q1d / v + ha * q2d / v - q2,
-            p.a * q2d / v + lr * (q1 + ha * q2),
-            q1d / v - ha * q2d / v - q2,
-            p.a * q2d / v + lr * (q1 - ha * q2),
+            front * iv - q2,
+            yaw + lr * (q1 + ha * q2),
+            rear * iv - q2,
+            yaw + lr * (q1 - ha * q2),
         ];
         let grad = [
-            [0.0, -1.0, 1.0 / v, ha / v, -(q1d + ha * q2d) / vv],
-            [lr, lr * ha, 0.0, p.a / v, -p.a * q2d / vv],
-            [0.0, -1.0, 1.0 / v, -ha / v, -(q1d - ha * q2d) / vv],
-            [lr, -lr * ha, 0.0, p.a / v, -p.a * q2d / vv],
+            [0.0, -1.0, iv, ha * iv, -front * iv2],
+            [lr, lr * ha, 0.0, a * iv, -yaw * iv],
+            [0.0, -1.0, iv, -ha * iv, -rear * iv2],
+            [lr, -lr * ha, 0.0, a * iv, -yaw * iv],
         ];
         (xi, grad)
     }
@@ -114,12 +135,12 @@ impl Bogie {
     /// Creepages, creep and flange forces at state x and speed v.
     pub fn contact(&self, x: &[f64], v: f64) -> Contact {
         let p = &self.params;
-        let ha = p.h * p.a;
+        let ha = self.ha;
         let (xi, _) = self.creepages(x, v);
         Contact {
             creepages: xi,
-            creep1: creep_force(xi[0], xi[1], p),
-            creep2: creep_force(xi[2], xi[3], p),
+            creep1: self.creep.force(xi[0], xi[1]),
+            creep2: self.creep.force(xi[2], xi[3]),
             flange_front: flange_force(x[0] + ha * x[1], p),
             flange_rear: flange_force(x[0] - ha * x[1], p),
         }
@@ -128,21 +149,21 @@ impl Bogie {
     /// f(x, v) and, if `grad` is given, its rows' gradients with respect to z.
     fn evaluate(&self, x: &[f64], v: f64, f: &mut [f64], grad: Option<&mut [Grad; 4]>) {
         let p = &self.params;
-        let ha = p.h * p.a;
+        let (ha, inv_m, inv_i) = (self.ha, self.inv_m, self.inv_i);
         let (q1, q2, q1d, q2d) = (x[0], x[1], x[2], x[3]);
         let (xi, dxi) = self.creepages(x, v);
-        let c1 = creep_force(xi[0], xi[1], p);
-        let c2 = creep_force(xi[2], xi[3], p);
+        let c1 = self.creep.force(xi[0], xi[1]);
+        let c2 = self.creep.force(xi[2], xi[3]);
         let (ft1, dft1) = flange_force(q1 + ha * q2, p);
         let (ft2, dft2) = flange_force(q1 - ha * q2, p);
         f[0] = q1d;
         f[1] = q2d;
-        f[2] = (-2.0 * p.d2 * q1d - 2.0 * p.k4 * q1 - 2.0 * (c1.fx + c2.fx) - ft1 - ft2) / p.m;
+        f[2] = (-2.0 * p.d2 * q1d - 2.0 * p.k4 * q1 - 2.0 * (c1.fx + c2.fx) - ft1 - ft2) * inv_m;
         f[3] = (-p.k6 * q2
             - 2.0 * ha * (c1.fx - c2.fx)
             - 2.0 * p.a * (c1.fy + c2.fy)
             - ha * (ft1 - ft2))
-            / p.inertia;
+            * inv_i;
         let Some(g) = grad else { return };
         let chain = |d: [f64; 2], gx: &Grad, gy: &Grad| -> Grad {
             std::array::from_fn(|k| d[0] * gx[k] + d[1] * gy[k])
@@ -165,12 +186,12 @@ impl Bogie {
             let damper = if k == 2 { 2.0 * p.d2 } else { 0.0 };
             let spring_q2 = if k == 1 { p.k6 } else { 0.0 };
             let (ft1k, ft2k) = (dft1 * darg1[k], dft2 * darg2[k]);
-            g[2][k] = (-damper - spring_q1 - 2.0 * (dfx1[k] + dfx2[k]) - ft1k - ft2k) / p.m;
+            g[2][k] = (-damper - spring_q1 - 2.0 * (dfx1[k] + dfx2[k]) - ft1k - ft2k) * inv_m;
             g[3][k] = (-spring_q2
                 - 2.0 * ha * (dfx1[k] - dfx2[k])
                 - 2.0 * p.a * (dfy1[k] + dfy2[k])
                 - ha * (ft1k - ft2k))
-                / p.inertia;
+                * inv_i;
         }
     }
 }

@@ -28,35 +28,66 @@ pub struct CreepForce {
 
 /// The creep forces for creepages (xi_x, xi_y).
 pub fn creep_force(xi_x: f64, xi_y: f64, p: &BogieParams) -> CreepForce {
-    let (sx, sy) = (xi_x / p.phi, xi_y / p.psi);
-    // sqrt of the sum of squares rather than hypot: the creepages are far from overflow
-    // and underflow (|s| < 1e150), and libm's hypot took a seventh of the time of a
-    // whole `bifur critical` (perf).
-    let s = (sx * sx + sy * sy).sqrt();
-    let c = p.g_pi_ab / p.mu_n;
-    let u = c * s;
-    // g = F_R / xi_R and its derivative with respect to xi_R.
-    let (g, dg) = if u < 3.0 {
-        (
-            p.g_pi_ab * (1.0 - u / 3.0 + u * u / 27.0),
-            p.g_pi_ab * (-c / 3.0 + 2.0 * c * c * s / 27.0),
-        )
-    } else {
-        (p.mu_n / s, -p.mu_n / (s * s))
-    };
-    // dxi_R/dxi_x = sx / (phi xi_R): the terms dg * s_i s_j / xi_R vanish as xi_R -> 0
-    // (|s_i s_j| <= xi_R^2), which is the limit the forces' C1 derivative takes there.
-    let (wx, wy) = if s > 0.0 {
-        (dg * sx / s, dg * sy / s)
-    } else {
-        (0.0, 0.0)
-    };
-    CreepForce {
-        fx: sx * g,
-        fy: sy * g,
-        dfx: [g / p.phi + wx * sx / p.phi, wx * sy / p.psi],
-        dfy: [wy * sx / p.phi, g / p.psi + wy * sy / p.psi],
-        u,
+    CreepLaw::new(p).force(xi_x, xi_y)
+}
+
+/// The creep law with the constants it divides by inverted once (the bogie's vector
+/// field evaluates it twice per call, and divisions were much of that call's time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CreepLaw {
+    inv_phi: f64,
+    inv_psi: f64,
+    g_pi_ab: f64,
+    mu_n: f64,
+    /// G pi a b / (mu N): u = c xi_R.
+    c: f64,
+}
+
+impl CreepLaw {
+    pub(crate) fn new(p: &BogieParams) -> Self {
+        Self {
+            inv_phi: 1.0 / p.phi,
+            inv_psi: 1.0 / p.psi,
+            g_pi_ab: p.g_pi_ab,
+            mu_n: p.mu_n,
+            c: p.g_pi_ab / p.mu_n,
+        }
+    }
+
+    /// The creep forces for creepages (xi_x, xi_y).
+    pub(crate) fn force(&self, xi_x: f64, xi_y: f64) -> CreepForce {
+        let (sx, sy) = (xi_x * self.inv_phi, xi_y * self.inv_psi);
+        // sqrt of the sum of squares rather than hypot: the creepages are far from
+        // overflow and underflow (|s| < 1e150), and libm's hypot took a seventh of the
+        // time of a whole `bifur critical` (perf).
+        let s = (sx * sx + sy * sy).sqrt();
+        let u = self.c * s;
+        // g = F_R / xi_R and its derivative with respect to xi_R.
+        let (g, dg) = if u < 3.0 {
+            (
+                self.g_pi_ab * (1.0 - u * (1.0 / 3.0) + u * u * (1.0 / 27.0)),
+                self.g_pi_ab * self.c * (u * (2.0 / 27.0) - 1.0 / 3.0),
+            )
+        } else {
+            let inv_s = 1.0 / s;
+            (self.mu_n * inv_s, -self.mu_n * inv_s * inv_s)
+        };
+        // dxi_R/dxi_x = sx / (phi xi_R): the terms dg * s_i s_j / xi_R vanish as
+        // xi_R -> 0 (|s_i s_j| <= xi_R^2), which is the limit the forces' C1 derivative
+        // takes there.
+        let (wx, wy) = if s > 0.0 {
+            let k = dg / s;
+            (k * sx, k * sy)
+        } else {
+            (0.0, 0.0)
+        };
+        CreepForce {
+            fx: sx * g,
+            fy: sy * g,
+            dfx: [(g + wx * sx) * self.inv_phi, wx * sy * self.inv_psi],
+            dfy: [wy * sx * self.inv_phi, (g + wy * sy) * self.inv_psi],
+            u,
+        }
     }
 }
 

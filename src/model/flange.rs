@@ -16,9 +16,12 @@ use super::params::BogieParams;
 pub fn flange_force(x: f64, p: &BogieParams) -> (f64, f64) {
     let ax = x.abs();
     let (f, df) = if ax < p.b {
-        let d = ax - p.x_f;
-        let e = (-p.alpha / d).exp();
-        (e - p.beta - p.kappa * ax, e * p.alpha / (d * d) - p.kappa)
+        let inv_d = 1.0 / (ax - p.x_f);
+        let e = (-p.alpha * inv_d).exp();
+        (
+            e - p.beta - p.kappa * ax,
+            e * p.alpha * inv_d * inv_d - p.kappa,
+        )
     } else {
         (p.k0 * (ax - p.delta), p.k0)
     };
