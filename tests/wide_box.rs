@@ -202,6 +202,9 @@ enum Outcome {
     Failure,
 }
 
+/// How many branches of two-tier options were traced again at the accurate tier.
+static RETRACED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
 /// One random bogie: checks whatever it reports and says which outcome it was.
 fn check_random(p: &BogieParams, label: &str, opts: &BranchOptions) -> Outcome {
     let out = analyze(p, &CriticalOptions::default(), opts, None, &mut |_, _| {});
@@ -222,6 +225,9 @@ fn check_random(p: &BogieParams, label: &str, opts: &BranchOptions) -> Outcome {
             branch,
         }) => (linear, nonlinear, *branch),
     };
+    if opts.refinement.is_some() && branch.trace_rtol != opts.shooting.integrator.rtol {
+        RETRACED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
     // No stable orbit of the branch lies below v_NL.
     for o in branch.orbits.iter().filter(|o| o.stable) {
         assert!(
@@ -328,8 +334,14 @@ fn many_random_bogies_in_the_wide_box() {
         ("bifur critical", BranchOptions::default()),
         ("UQ studies", BranchOptions::fold_search()),
     ] {
+        RETRACED.store(0, std::sync::atomic::Ordering::Relaxed);
+        let started = std::time::Instant::now();
         let counts = run_box(12, 100, &opts);
-        eprintln!("outcomes of 100 random bogies at the options of {name}: {counts:?}");
+        eprintln!(
+            "outcomes of 100 random bogies at the options of {name}: {counts:?} ({:.1} s, {} branches traced again at the accurate tier)",
+            started.elapsed().as_secs_f64(),
+            RETRACED.load(std::sync::atomic::Ordering::Relaxed)
+        );
         assert_eq!(counts.values().sum::<usize>(), 100);
     }
 }

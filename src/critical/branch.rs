@@ -376,8 +376,8 @@ pub fn hunting_branch(
             pt.step_size,
         )?);
     }
-    if let Some(tight) = &opts.refinement {
-        problem.set_integrator_options(tight.clone());
+    if let Some(accurate) = &opts.refinement {
+        problem.set_integrator_options(accurate.integrator.clone());
         for orbit in orbits
             .iter_mut()
             .filter(|o| o.trivial_multiplier_distance > TRACE_TRIVIAL_TOL)
@@ -390,10 +390,10 @@ pub fn hunting_branch(
     let mut special_points = Vec::new();
     for sp in &branch.special_points {
         let refined = match (&opts.refinement, sp.kind) {
-            (Some(_), SpecialKind::Fold) => Some(refine_fold(
+            (Some(accurate), SpecialKind::Fold) => Some(refine_fold(
                 &mut problem,
                 sp,
-                opts.continuation.newton_tol,
+                accurate.newton_tol,
                 opts.continuation.param_scale,
             )?),
             _ => None,
@@ -446,6 +446,6 @@ pub fn hunting_branch(
         other_special_points,
         stop_reason: branch.stop_reason,
         trace_rtol: opts.shooting.integrator.rtol,
-        refinement_rtol: opts.refinement.as_ref().map(|r| r.rtol),
+        refinement_rtol: opts.refinement.as_ref().map(|r| r.integrator.rtol),
     })
 }

@@ -22,7 +22,7 @@ pub use linear::{LinearCritical, LinearOutcome, NoHopf, linear_critical_speed, l
 pub use nonlinear::{
     FOLD_MULTIPLIER_TOL, FoldReport, NonlinearCase, NonlinearCritical, lowest_stable_speed,
 };
-pub use options::{BranchOptions, CriticalOptions, TRACE_TRIVIAL_TOL, amplitude_scale};
+pub use options::{BranchOptions, CriticalOptions, Refinement, TRACE_TRIVIAL_TOL, amplitude_scale};
 
 use crate::model::BogieParams;
 

@@ -61,14 +61,27 @@ pub struct BranchOptions {
     pub start_amplitude_q1: f64,
     /// Newton options of the first orbits.
     pub newton: NewtonOptions,
-    /// The accurate integrator of a two-tier analysis (None: one tier, the trace's).
-    /// Every fold found on the branch is solved for again with it (the fold system,
-    /// from the fold the trace located), so the branch only has to be accurate enough
-    /// to show where it turns and which orbits are stable, and the fold that is v_NL
-    /// gets the last digits. When the trace fails, or its trivial multiplier strays
-    /// more than [`TRACE_TRIVIAL_TOL`] from 1, the branch is traced again with it
-    /// (see `critical::analyze`).
-    pub refinement: Option<IntegratorOptions>,
+    /// The accurate tier of a two-tier analysis (None: one tier, the trace's). Every
+    /// fold found on the branch is solved for again at it (the fold system, from the
+    /// fold the trace located), so the branch only has to be accurate enough to show
+    /// where it turns and which orbits are stable, and the fold that is v_NL gets the
+    /// last digits. An orbit whose trivial multiplier strays more than
+    /// [`TRACE_TRIVIAL_TOL`] from 1 is solved again at it; when the trace fails, or
+    /// such an orbit stays inaccurate, the whole branch is traced again at it (see
+    /// `critical::analyze`).
+    pub refinement: Option<Refinement>,
+}
+
+/// The accurate tier of a two-tier analysis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Refinement {
+    /// The integrator.
+    pub integrator: IntegratorOptions,
+    /// max |R| at which its folds have converged, and the branch's corrector when the
+    /// whole branch is traced again (the trace's own `ContinuationParams::newton_tol`
+    /// suits the trace's noise). An orbit solved again converges to the Newton options
+    /// of the first orbits, `BranchOptions::newton`.
+    pub newton_tol: f64,
 }
 
 /// The largest |mu_trivial - 1| accepted along a branch traced at the trace's
@@ -102,10 +115,14 @@ impl Default for BranchOptions {
                 // Hopf point to 1.5 v_L, the widest parameter sets tried a few hundred.
                 max_steps: 1500,
                 param_scale: 1.0,
-                // At the trace's tolerances a residual can stall near 1e-9 (the velocities
-                // of an orbit in flange contact, 0.1 m/s, carry integration errors of
-                // that size): an update this small (scaled) with max |R| below 1e3 times
-                // newton_tol then counts as converged.
+                // Near the trace's integration noise (the velocities of an orbit in flange
+                // contact, 0.1 m/s, carry errors of 1e-10 at rtol 1e-9): 13 % less time
+                // than 1e-10 for the same v_NL (the folds are refined at 1e-10), the
+                // trivial multiplier within 7.9e-7 of 1 instead of 4.3e-7, and 5 of the
+                // wide box's 100 branches traced again instead of 9. A residual that
+                // stalls at the noise counts as converged when the update is this small
+                // (scaled) and max |R| below 1e3 times newton_tol.
+                newton_tol: 1e-9,
                 newton_step_tol: 1e-9,
                 ..ContinuationParams::default()
             },
@@ -114,16 +131,20 @@ impl Default for BranchOptions {
                 residual_tol: 1e-12,
                 ..NewtonOptions::default()
             },
-            refinement: Some(bogie_integrator(FOLD_TOLERANCES)),
+            refinement: Some(Refinement {
+                integrator: bogie_integrator(FOLD_TOLERANCES),
+                newton_tol: 1e-10,
+            }),
         }
     }
 }
 
 /// (rtol, atol) of the branch trace. Measured on the printed bogie against tracing at
-/// `FOLD_TOLERANCES` throughout: the trivial multiplier stays within 1.5e-7 of 1 on the
-/// whole branch (8.6e-9 at the tight ones; the gate is 1e-6), the fold the trace
-/// locates lies within 1e-9 m/s of the refined one, and `bifur critical` takes 40 %
-/// less time. At 1e-8 / 1e-11 the trivial multiplier reaches 3.4e-6 in flange contact.
+/// `FOLD_TOLERANCES` throughout: the trivial multiplier stays within 7.9e-7 of 1 on the
+/// whole branch (8.6e-9 at the tight ones; the gate is [`TRACE_TRIVIAL_TOL`]; one orbit
+/// grazing the flange clearance is solved again), the fold the trace locates lies
+/// within 1e-9 m/s of the refined one, and `bifur critical` takes 40 % less time. At
+/// 1e-8 / 1e-11 the trivial multiplier reaches 3.4e-6 in flange contact.
 pub const TRACE_TOLERANCES: (f64, f64) = (1e-9, 1e-12);
 
 /// (rtol, atol) at which the folds are refined: v_NL of the printed bogie is
@@ -160,6 +181,8 @@ impl BranchOptions {
         o.shooting.integrator.atol = 1e-13;
         o.shooting.integrator.error_components = 0;
         o.shooting.integrator.tail_tolerance_factor = None;
+        o.continuation.newton_tol = 1e-10;
+        o.continuation.newton_step_tol = ContinuationParams::default().newton_step_tol;
         o.refinement = None;
         o
     }
@@ -169,21 +192,24 @@ impl BranchOptions {
     pub fn retrace(&self) -> Option<Self> {
         let accurate = self.refinement.clone()?;
         let mut o = self.clone();
-        o.shooting.integrator = accurate;
+        o.shooting.integrator = accurate.integrator;
+        o.continuation.newton_tol = accurate.newton_tol;
+        o.continuation.newton_step_tol = ContinuationParams::default().newton_step_tol;
         o.refinement = None;
         Some(o)
     }
 
-    /// These options with `m` shooting segments per half period. With m > 1 the branch
-    /// is traced with the refinement's integrator ([`FOLD_TOLERANCES`]): at [`TRACE_TOLERANCES`] the product of the
-    /// segments' transition matrices puts the trivial multiplier of the printed bogie
-    /// 1.3e-6 (m = 2) to 2.3e-5 (m = 3) from 1, past the 1e-6 the branch is held to.
+    /// These options with `m` shooting segments per half period. With m > 1 they are
+    /// one tier, the accurate one ([`BranchOptions::retrace`]): at [`TRACE_TOLERANCES`]
+    /// the product of the segments' transition matrices puts the trivial multiplier of
+    /// the printed bogie 1.3e-6 (m = 2) to 2.3e-5 (m = 3) from 1, past the 1e-6 the
+    /// branch is held to.
     pub fn with_segments(mut self, m: usize) -> Self {
         self.shooting.segments = m;
-        if let (true, Some(accurate)) = (m > 1, &self.refinement) {
-            self.shooting.integrator = accurate.clone();
+        match (m > 1, self.retrace()) {
+            (true, Some(accurate)) => accurate,
+            _ => self,
         }
-        self
     }
 
     /// These options for the bogie `params`: lengths (state scales, start amplitude,
@@ -198,7 +224,8 @@ impl BranchOptions {
             // Absolute tolerances on the state follow the state's size.
             o.shooting.integrator.atol *= s;
             if let Some(r) = &mut o.refinement {
-                r.atol *= s;
+                r.integrator.atol *= s;
+                r.newton_tol *= s;
             }
             o.continuation.newton_tol *= s;
             o.newton.residual_tol *= s;
