@@ -204,8 +204,8 @@ pub(super) fn svd_borders(a: &DMatrix<f64>) -> Option<FoldBorders> {
 
 /// A fold located by the trace is accepted by its refinement only within this relative
 /// distance in speed (a fold solve that lands farther away has found another fold).
-/// Measured: 1e-9 relative on the printed bogie between the trace at
-/// [`super::options::TRACE_TOLERANCES`] and the refinement.
+/// Measured on the printed bogie: 7e-10 m/s (1e-11 relative) between the fold of the
+/// trace at [`super::options::TRACE_TOLERANCES`] and the refined one.
 const REFINEMENT_AGREEMENT: f64 = 1e-5;
 
 /// The fold `sp` of the branch solved for again with `problem` (at the refinement's
