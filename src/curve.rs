@@ -355,6 +355,14 @@ fn cold_point(
     }
 }
 
+/// Near a generalized Hopf point the Hopf point's kind is the sign of a tiny offset of
+/// the branch's first orbits from v_L, which carries the orbits' noise: the located
+/// conicity moves by 3e-8 (2e-7 relative) with the bracket the bisection starts from and
+/// with rounding-level changes of the model. The bisection stops at this relative
+/// bracket, and the uncertainty it reports is half its last bracket plus this much
+/// (relative), which covers that noise five times.
+const KIND_NOISE: f64 = 1e-6;
+
 /// Bisection in q on the Hopf point's kind between q_a (kind `a`) and q_b.
 fn locate_kind_change(
     base: &BogieParams,
@@ -364,7 +372,8 @@ fn locate_kind_change(
     a: HopfKind,
     opts: &CurveOptions,
 ) -> Result<Codim2Point> {
-    let tol = 1e-6 * (qb - qa).abs().max(f64::MIN_POSITIVE);
+    let noise = KIND_NOISE * qa.abs().max(qb.abs());
+    let tol = (1e-6 * (qb - qa).abs()).max(noise).max(f64::MIN_POSITIVE);
     while (qb - qa).abs() > tol {
         let mid = 0.5 * (qa + qb);
         let mut p = base.clone();
@@ -387,6 +396,6 @@ fn locate_kind_change(
     Ok(Codim2Point {
         kind: "generalized_hopf".into(),
         value: 0.5 * (qa + qb),
-        uncertainty: 0.5 * (qb - qa).abs(),
+        uncertainty: 0.5 * (qb - qa).abs() + noise,
     })
 }

@@ -68,6 +68,19 @@ fn a_generalized_hopf_point_in_the_conicity() {
     let g = &c.codim2[0];
     assert_eq!(g.kind, "generalized_hopf");
     assert!(g.value > 0.13 && g.value < 0.16, "{}", g.value);
+    // The uncertainty covers the kind test's noise: from another bracket the bisection
+    // lands elsewhere, but within the two uncertainties.
+    let other = critical_curve(&base, "lambda", 0.13, 0.17, &[], &opts, &mut |_, _| {}).unwrap();
+    let h = &other.codim2[0];
+    assert!(g.uncertainty >= 1e-7, "{}", g.uncertainty);
+    assert!(
+        (g.value - h.value).abs() <= g.uncertainty + h.uncertainty,
+        "{} +- {} against {} +- {}",
+        g.value,
+        g.uncertainty,
+        h.value,
+        h.uncertainty
+    );
     for (q, kind) in [
         (g.value - 1e-3, HopfKind::Subcritical),
         (g.value + 1e-3, HopfKind::Supercritical),
