@@ -4,33 +4,12 @@
 
 mod common;
 
+use bifur::critical::BranchOptions;
 use bifur::critical::warm::{WarmOptions, seed_from_branch, warm_nonlinear};
-use bifur::critical::{
-    BranchOptions, CriticalAnalysis, CriticalOptions, HuntingBranch, LinearCritical,
-    NonlinearCritical, analyze,
-};
 use bifur::model::BogieParams;
 use bifur::studies::inputs::{Preset, RandomInputs};
 use bifur::studies::quantity::SpeedPath;
 use bifur::studies::study::{Method, StudyOptions, run_study};
-
-fn cold(p: &BogieParams) -> (LinearCritical, NonlinearCritical, HuntingBranch) {
-    let a = analyze(
-        p,
-        &CriticalOptions::default(),
-        &BranchOptions::fold_search(),
-        None,
-        &mut |_, _| {},
-    );
-    match a.unwrap() {
-        CriticalAnalysis::Found {
-            linear,
-            nonlinear,
-            branch,
-        } => (linear, nonlinear, *branch),
-        CriticalAnalysis::NoHopf(n) => panic!("no Hopf point: {}", n.reason),
-    }
-}
 
 fn scaled(base: &BogieParams, name: &str, factor: f64) -> BogieParams {
     let mut p = base.clone();
@@ -44,7 +23,7 @@ fn scaled(base: &BogieParams, name: &str, factor: f64) -> BogieParams {
 fn warm_equals_cold_away_in_k6() {
     let base = BogieParams::default();
     let opts = BranchOptions::fold_search();
-    let (_, nl0, br0) = cold(&base);
+    let (_, nl0, br0) = common::found_at_uq_options(&base);
     let seed = seed_from_branch(&base, &opts, &br0, &nl0).expect("a fold seed");
     assert_eq!(seed.folds.len(), 1);
     assert!(
@@ -53,7 +32,7 @@ fn warm_equals_cold_away_in_k6() {
     );
     for factor in [1.05, 0.8] {
         let target = scaled(&base, "k6", factor);
-        let (lin1, nl1, _) = cold(&target);
+        let (lin1, nl1, _) = common::found_at_uq_options(&target);
         let path = |s: f64| Ok(scaled(&base, "k6", 1.0 + (factor - 1.0) * s));
         let (v, next, report) =
             warm_nonlinear(&seed, &path, &lin1, &opts, &WarmOptions::default()).unwrap();
@@ -86,12 +65,12 @@ fn a_lower_fold_than_the_neighbours_is_caught() {
         p.set(n, v).unwrap();
     }
     let opts = BranchOptions::fold_search();
-    let (_, nl, br) = cold(&p);
+    let (_, nl, br) = common::found_at_uq_options(&p);
     let seed = seed_from_branch(&p, &opts, &br, &nl).expect("a fold seed");
     assert_eq!(seed.folds.len(), 3);
     assert_eq!(seed.v_nl_fold, 2);
     let near = scaled(&p, "k6", 1.01);
-    let (lin_near, nl_near, _) = cold(&near);
+    let (lin_near, nl_near, _) = common::found_at_uq_options(&near);
     let path = |s: f64| Ok(scaled(&p, "k6", 1.0 + 0.01 * s));
     let (v, _, _) =
         warm_nonlinear(&seed, &path, &lin_near, &opts, &WarmOptions::default()).unwrap();

@@ -14,8 +14,8 @@ mod common;
 
 use bifur::critical::verify::verify;
 use bifur::critical::{
-    BranchOptions, CriticalAnalysis, CriticalOptions, FOLD_MULTIPLIER_TOL, HuntingBranch,
-    LinearCritical, NonlinearCase, NonlinearCritical, analyze,
+    BranchOptions, CriticalAnalysis, CriticalOptions, FOLD_MULTIPLIER_TOL, NonlinearCase,
+    NonlinearCritical, analyze,
 };
 use bifur::model::BogieParams;
 use continuation::periodic::HopfKind;
@@ -31,25 +31,6 @@ fn with(sets: &[(&str, f64)]) -> BogieParams {
     p
 }
 
-fn found(p: &BogieParams) -> (LinearCritical, NonlinearCritical, HuntingBranch) {
-    match analyze(
-        p,
-        &CriticalOptions::default(),
-        &BranchOptions::fold_search(),
-        None,
-        &mut |_, _| {},
-    )
-    .unwrap()
-    {
-        CriticalAnalysis::Found {
-            linear,
-            nonlinear,
-            branch,
-        } => (linear, nonlinear, *branch),
-        CriticalAnalysis::NoHopf(n) => panic!("no Hopf point: {}", n.reason),
-    }
-}
-
 /// Case 0 of the issue: a subcritical Hopf point at 69.390 m/s whose branch folds at
 /// 67.303 (stable), 78.637 (unstable) and 61.188 m/s (stable, flange contact). v_NL is the
 /// third fold, 61.188 m/s (AUTO-07p followed through three folds; a ramp keeps hunting
@@ -59,7 +40,7 @@ fn found(p: &BogieParams) -> (LinearCritical, NonlinearCritical, HuntingBranch) 
 #[test]
 fn the_lowest_fold_not_the_first() {
     let p = with(&common::CASE_ZERO);
-    let (lin, nl, branch) = found(&p);
+    let (lin, nl, branch) = common::found_at_uq_options(&p);
     assert_eq!(nl.hopf_kind, HopfKind::Subcritical);
     assert_eq!(nl.case, NonlinearCase::Fold);
     // AUTO-07p's value is given to 1e-3 m/s.
@@ -110,7 +91,7 @@ fn a_supercritical_branch_that_folds_back_below_v_l() {
         ("lambda", 0.1626),
         ("a", 0.2564),
     ]);
-    let (lin, nl, branch) = found(&p);
+    let (lin, nl, branch) = common::found_at_uq_options(&p);
     assert_eq!(nl.hopf_kind, HopfKind::Supercritical);
     assert_eq!(nl.case, NonlinearCase::Fold);
     assert!(
@@ -135,7 +116,7 @@ fn a_supercritical_branch_that_folds_back_below_v_l() {
 fn mu_n_scaling_keeps_v_nl_and_the_verdict() {
     let mut v = Vec::new();
     for mu in [1.0, 10.0, 100.0] {
-        let (_, nl, _) = found(&with(&[("muN", mu)]));
+        let (_, nl, _) = common::found_at_uq_options(&with(&[("muN", mu)]));
         assert_eq!(nl.hopf_kind, HopfKind::Subcritical, "muN = {mu}");
         assert_eq!(nl.case, NonlinearCase::Fold, "muN = {mu}");
         v.push((mu, nl));
@@ -161,7 +142,7 @@ fn mu_n_scaling_keeps_v_nl_and_the_verdict() {
             "muN = {mu}: coefficient * muN {c}"
         );
     }
-    let (_, big, _) = found(&with(&[("muN", 1e5)]));
+    let (_, big, _) = common::found_at_uq_options(&with(&[("muN", 1e5)]));
     assert_eq!(big.hopf_kind, HopfKind::Subcritical);
     assert!(big.lyapunov_coefficient > 0.0);
 }

@@ -1,4 +1,30 @@
-//! Parameter sets shared by several test files.
+//! Parameter sets and helpers shared by several test files.
+
+use bifur::critical::{
+    BranchOptions, CriticalAnalysis, CriticalOptions, HuntingBranch, LinearCritical,
+    NonlinearCritical, analyze,
+};
+use bifur::model::BogieParams;
+
+/// v_L, v_NL and the branch of `p` at the UQ options (`BranchOptions::fold_search`, one
+/// tier) and the default window; panics when the window holds no Hopf point.
+pub fn found_at_uq_options(p: &BogieParams) -> (LinearCritical, NonlinearCritical, HuntingBranch) {
+    let a = analyze(
+        p,
+        &CriticalOptions::default(),
+        &BranchOptions::fold_search(),
+        None,
+        &mut |_, _| {},
+    );
+    match a.unwrap() {
+        CriticalAnalysis::Found {
+            linear,
+            nonlinear,
+            branch,
+        } => (linear, nonlinear, *branch),
+        CriticalAnalysis::NoHopf(n) => panic!("no Hopf point: {}", n.reason),
+    }
+}
 
 /// Case 0 of the wide box: a subcritical Hopf point at 69.390 m/s whose branch folds at
 /// 67.303 (stable side), 78.637 and 61.188 m/s; v_NL is the third fold (AUTO-07p: 61.188).
