@@ -12,7 +12,20 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
     {
         let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("drawing: {e}"))?;
-        let (top, bottom) = root.split_vertically(320);
+        let x0 = ts.x.first().copied().unwrap_or_default();
+        let title = format!(
+            "Cooperrider bogie at v = {} m/s from q1 = {} mm, q2 = {} mrad, q1' = {} m/s, q2' = {} rad/s",
+            ts.v,
+            super::tick_label(x0[0] * 1e3),
+            super::tick_label(x0[1] * 1e3),
+            super::tick_label(x0[2]),
+            super::tick_label(x0[3])
+        );
+        // The title above both panels on its own strip, clear of the top panel's frame.
+        let root = root
+            .titled(&title, ("sans-serif", TITLE_FONT))
+            .map_err(|e| anyhow!("drawing: {e}"))?;
+        let (top, bottom) = root.split_vertically(300);
         let t_end = ts.t.last().copied().unwrap_or(1.0).max(1e-9);
         let panels = [
             (top, 0usize, 1e3, "lateral displacement q1 [mm]", "mm"),
@@ -21,22 +34,8 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
         for (i, (area, comp, scale, label, _unit)) in panels.into_iter().enumerate() {
             let ys: Vec<f64> = ts.x.iter().map(|x| x[comp] * scale).collect();
             let ymax = ys.iter().fold(0.0f64, |m, y| m.max(y.abs())).max(1e-6) * 1.1;
-            let caption = if i == 0 {
-                let x0 = ts.x.first().copied().unwrap_or_default();
-                format!(
-                    "Cooperrider bogie at v = {} m/s from q1 = {} mm, q2 = {} mrad, q1' = {} m/s, q2' = {} rad/s",
-                    ts.v,
-                    super::tick_label(x0[0] * 1e3),
-                    super::tick_label(x0[1] * 1e3),
-                    super::tick_label(x0[2]),
-                    super::tick_label(x0[3])
-                )
-            } else {
-                String::new()
-            };
             let mut chart = ChartBuilder::on(&area)
                 .margin(12)
-                .caption(caption, ("sans-serif", TITLE_FONT))
                 .x_label_area_size(46)
                 .y_label_area_size(80)
                 .build_cartesian_2d(0.0..t_end, -ymax..ymax)
