@@ -43,6 +43,7 @@ fn fold_is_a_true_fold_below_the_hopf_point() {
         .count();
     assert_eq!(near_one, 2, "{:?}", nl.fold_multipliers);
     assert!(nl.max_trivial_multiplier_distance < 1e-6);
+    assert!(nl.max_trivial_defect < 1e-6, "{}", nl.max_trivial_defect);
     assert!(nl.fold_amplitude_q1 > 0.008 && nl.fold_amplitude_q1 < BogieParams::default().b);
 }
 
@@ -226,7 +227,7 @@ fn two_tiers_give_the_fold_of_one_accurate_tier() {
     assert!(fast.method.contains("rtol 1e-9") && fast.method.contains("at rtol 1e-11"));
 }
 
-/// A trace too coarse to trust (rtol 1e-6: its trivial multiplier strays past
+/// A trace too coarse to trust (rtol 1e-6: its trivial eigenpair defect strays past
 /// TRACE_TRIVIAL_TOL, or it fails) is done again at the refinement's tolerances, and that
 /// branch is the one reported, with the same v_NL as the default.
 #[test]
@@ -240,9 +241,7 @@ fn a_trace_too_coarse_is_done_again_accurately() {
     let top = copts.branch_top(lin.v_linear);
     let first = hunting_branch(&p, &lin, &coarse, copts.v_min, top, &mut |_, _| {});
     assert!(
-        first.is_err()
-            || first.unwrap().max_trivial_multiplier_distance()
-                > bifur::critical::TRACE_TRIVIAL_TOL,
+        first.is_err() || first.unwrap().max_trivial_defect() > bifur::critical::TRACE_TRIVIAL_TOL,
         "the coarse trace should not pass the gate"
     );
     match bifur::critical::analyze(&p, &copts, &coarse, None, &mut |_, _| {}).unwrap() {
@@ -251,6 +250,7 @@ fn a_trace_too_coarse_is_done_again_accurately() {
         } => {
             assert_eq!(branch.trace_rtol, 1e-11);
             assert!(nonlinear.max_trivial_multiplier_distance < 1e-6);
+            assert!(nonlinear.max_trivial_defect < 1e-6);
             let (_, reference) = critical_speeds(&p, &copts, &BranchOptions::default()).unwrap();
             assert!((nonlinear.v_nonlinear - reference.v_nonlinear).abs() < 1e-10);
         }

@@ -45,9 +45,14 @@ fn warm_equals_cold_away_in_k6() {
             "warm {v} cold {}",
             nl1.v_nonlinear
         );
-        // the certified fold: two multipliers at +1, their mean at +1 to 1e-6
+        // the certified fold: two multipliers at +1 (the pair's mean at +1 to 1e-6), the
+        // trivial eigenpair accurate to 1e-6
         let [mean, second] = next.folds[0].unit_distances;
-        assert!(mean < 1e-6 && second < 1e-3, "{mean:e} {second:e}");
+        let defect = next.folds[0].trivial_defect;
+        assert!(
+            mean < 1e-6 && second < 1e-3 && defect < 1e-6,
+            "{mean:e} {second:e} {defect:e}"
+        );
         if factor == 1.05 {
             assert_eq!(report.path_steps, 1);
         }

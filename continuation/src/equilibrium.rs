@@ -104,6 +104,7 @@ impl<F: VectorField> ContinuationProblem for EquilibriumProblem<F> {
         Ok(Some(Spectrum {
             kind: SpectrumKind::Eigenvalues,
             values: eigenvalues(&j)?,
+            trivial_defect: None,
         }))
     }
 }

@@ -96,6 +96,7 @@ impl ContinuationProblem for Prescribed {
         Ok(Some(Spectrum {
             kind: self.0,
             values,
+            trivial_defect: None,
         }))
     }
 }

@@ -385,3 +385,54 @@ fn fold_solver_converges_quadratically_on_the_normal_form() {
         );
     }
 }
+
+/// The trivial eigenpair's defect |M f - f| / |f|: at the normal form's fold of cycles
+/// and on an orbit of the branch it is at the integration error (below 1e-9) for single,
+/// double and symmetric shooting; off the orbit it reads the closure error. There, x_0
+/// pushed out by delta = 1e-3 from the circle r = 0.3 grows by the radial multiplier
+/// G = exp(tau (2 r^2 - 4 r^4)) over the shot interval tau, so the velocity changes by
+/// omega delta (G - 1) against |f| = omega (r + delta): a defect of delta (G - 1) / (r +
+/// delta), 2.0e-3 over a period, 8.7e-4 over half of one (checked to 2 %). (The
+/// normal form's period does not depend on r, so its fold has no Jordan block at +1 and
+/// its closest multiplier is accurate too; `tests/property.rs` has a bogie fold where it
+/// is not.)
+#[test]
+fn trivial_defect_measures_the_orbit() {
+    use continuation::branch::{FoldOptions, initial_borders, solve_fold};
+    use nalgebra::DVector;
+    for (segments, symmetric) in [(1, false), (2, false), (1, true)] {
+        let mut prob = problem(segments, symmetric);
+        let r0: f64 = 0.6;
+        let p_start = SYS.p0 - (SYS.c3 * r0 * r0 + SYS.c5 * r0.powi(4));
+        let u = prob
+            .initial_unknowns(&[r0, 0.0], std::f64::consts::PI, p_start)
+            .unwrap();
+        let mut c = vec![0.0; u.len()];
+        c[0] = 1.0;
+        let borders = initial_borders(&mut prob, &u, p_start, &c).unwrap();
+        let s = solve_fold(&mut prob, &u, p_start, &borders, &FoldOptions::default()).unwrap();
+        let fold = prob.orbit(&DVector::from_vec(s.u.clone()), s.p).unwrap();
+        assert!(fold.trivial_defect < 1e-9, "{}", fold.trivial_defect);
+        let r1: f64 = 0.3;
+        let p1 = SYS.p0 - (SYS.c3 * r1 * r1 + SYS.c5 * r1.powi(4));
+        let mut u1 = prob
+            .initial_unknowns(&[r1, 0.0], std::f64::consts::PI, p1)
+            .unwrap();
+        prob.solve(&mut u1, p1, &NewtonOptions::default()).unwrap();
+        let o = prob.orbit(&u1, p1).unwrap();
+        assert!(o.trivial_defect < 1e-9, "{}", o.trivial_defect);
+        let x0 = prob.segment_start(&u1, 0).to_vec();
+        let pushed: Vec<f64> = x0.iter().map(|x| x * (r1 + 1e-3) / r1).collect();
+        let off = prob.initial_unknowns(&pushed, o.period, p1).unwrap();
+        let d = prob.trivial_defect(&off, p1).unwrap();
+        // linearized: the push grows by G = exp(tau lambda) over the shot interval tau
+        // (T, or T/2 with the symmetry), lambda = d(r')/dr = 2 r^2 - 4 r^4
+        let tau = o.period / prob.shots_per_period();
+        let growth = (tau * (2.0 * r1 * r1 - 4.0 * r1.powi(4))).exp();
+        let expected = 1e-3 * (growth - 1.0) / (r1 + 1e-3);
+        assert!(
+            (d / expected - 1.0).abs() < 0.02,
+            "off-orbit defect {d} vs {expected}"
+        );
+    }
+}

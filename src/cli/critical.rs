@@ -128,6 +128,7 @@ pub fn run(args: Args) -> Result<()> {
             "branch_start": branch.start,
             "branch_window": branch.window,
             "max_trivial_multiplier_distance": nl.max_trivial_multiplier_distance,
+            "max_trivial_defect": nl.max_trivial_defect,
             "orbits_computed": nl.orbits_computed,
             "method": nl.method,
             "verification": verification,
@@ -172,8 +173,8 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
         println!(
-            "  {} (trivial multiplier within {:.1e} of 1)",
-            nl.method, nl.max_trivial_multiplier_distance
+            "  {} (trivial eigenpair defect at most {:.1e}; multiplier closest to 1 within {:.1e} of it)",
+            nl.method, nl.max_trivial_defect, nl.max_trivial_multiplier_distance
         );
         if let Some(v) = &verification {
             println!(

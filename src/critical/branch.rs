@@ -30,8 +30,14 @@ pub struct HuntingOrbit {
     pub stable: bool,
     /// Floquet multipliers (re, im), the trivial one included.
     pub multipliers: Vec<[f64; 2]>,
-    /// |mu_trivial - 1|, an accuracy diagnostic.
+    /// |mu_trivial - 1| of the multiplier closest to 1 (ill-conditioned where a second
+    /// multiplier is near +1: at a fold and next to the Hopf point).
     pub trivial_multiplier_distance: f64,
+    /// The backward error of the trivial eigenpair, |D (M f(x0) - f(x0))| / |D f(x0)|
+    /// (`continuation::periodic::PeriodicOrbitProblem::trivial_defect`): the accuracy
+    /// diagnostic of the orbit and its monodromy matrix, well conditioned at folds.
+    #[serde(default)]
+    pub trivial_defect: f64,
     /// Newton iterations of the corrector.
     pub newton_iterations: usize,
     /// Arclength step that reached the orbit.
@@ -150,6 +156,15 @@ impl HuntingBranch {
             .map(|o| o.trivial_multiplier_distance)
             .fold(0.0, f64::max)
     }
+
+    /// The largest backward error of the trivial eigenpair along the branch (the
+    /// accuracy gate of `critical::analyze`).
+    pub fn max_trivial_defect(&self) -> f64 {
+        self.orbits
+            .iter()
+            .map(|o| o.trivial_defect)
+            .fold(0.0, f64::max)
+    }
 }
 
 /// The shooting problem of the bogie: half-period shooting with the symmetry S = -I
@@ -185,6 +200,7 @@ fn hunting_orbit(
         stable: orbit.stable,
         multipliers: orbit.multipliers.iter().map(|m| [m.re, m.im]).collect(),
         trivial_multiplier_distance: orbit.trivial_multiplier_distance,
+        trivial_defect: orbit.trivial_defect,
         newton_iterations,
         step_size,
         x0: orbit.segment_starts.first().cloned().unwrap_or_default(),
@@ -281,8 +297,7 @@ fn resolve_orbit(
         o.step_size,
     )
     .ok()?;
-    (better.trivial_multiplier_distance <= TRACE_TRIVIAL_TOL && better.stable == o.stable)
-        .then_some(better)
+    (better.trivial_defect <= TRACE_TRIVIAL_TOL && better.stable == o.stable).then_some(better)
 }
 
 /// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
@@ -380,7 +395,7 @@ pub fn hunting_branch(
         problem.set_integrator_options(accurate.integrator.clone());
         for orbit in orbits
             .iter_mut()
-            .filter(|o| o.trivial_multiplier_distance > TRACE_TRIVIAL_TOL)
+            .filter(|o| o.trivial_defect > TRACE_TRIVIAL_TOL)
         {
             if let Some(better) = resolve_orbit(&mut problem, orbit, &opts.newton) {
                 *orbit = better;

@@ -76,12 +76,12 @@ pub enum CriticalError {
     },
     /// The branch is not accurate enough (the trivial multiplier drifted from 1).
     #[error(
-        "the trivial Floquet multiplier drifted {distance:.1e} from 1 {where_} (tolerance {tolerance:e})"
+        "the trivial Floquet eigenpair (1, f(x0)) has a defect |M f - f| / |f| of {distance:.1e} {where_} (tolerance {tolerance:e})"
     )]
     Inaccurate {
         /// Where on the branch.
         where_: &'static str,
-        /// |mu_trivial - 1|.
+        /// The largest backward error of the trivial eigenpair there.
         distance: f64,
         /// The tolerance.
         tolerance: f64,

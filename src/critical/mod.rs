@@ -27,6 +27,9 @@ pub use options::{BranchOptions, CriticalOptions, Refinement, TRACE_TRIVIAL_TOL,
 use crate::model::BogieParams;
 
 /// Both critical speeds of one bogie, with the branch behind v_NL.
+// One value per analysis, moved out at once: boxing the large variant (the branch is
+// boxed already) would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum CriticalAnalysis {
     /// No Hopf point in the window: no v_L, no hunting branch, and the reason.
@@ -72,7 +75,7 @@ pub fn analyze(
     // Two tiers: a trace that failed, or whose trivial multiplier shows it too
     // inaccurate, is done again at the refinement's tolerances, and that one counts.
     let (nonlinear, branch) = match (first, bopts.retrace()) {
-        (Ok((_, b)), Some(accurate)) if b.max_trivial_multiplier_distance() > TRACE_TRIVIAL_TOL => {
+        (Ok((_, b)), Some(accurate)) if b.max_trivial_defect() > TRACE_TRIVIAL_TOL => {
             trace(&accurate, observer)?
         }
         (Err(_), Some(accurate)) => trace(&accurate, observer)?,

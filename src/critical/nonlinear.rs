@@ -108,12 +108,21 @@ pub struct NonlinearCritical {
     pub lyapunov_coefficient: f64,
     /// Its measured order.
     pub amplitude_order: f64,
-    /// The largest |mu_trivial - 1| along the computed branch.
+    /// The largest |mu_trivial - 1| along the computed branch (the multiplier closest
+    /// to 1; ill-conditioned next to the Hopf point and at folds, see `max_trivial_defect`).
     pub max_trivial_multiplier_distance: f64,
     /// The largest |mu_trivial - 1| on the part of the branch from the Hopf point to the
-    /// orbit that defines v_NL (the accuracy of the number itself; beyond it, in hard
-    /// flange contact at high speed, only the stability verdicts and the turns matter).
+    /// orbit that defines v_NL.
     pub trivial_multiplier_distance_to_v_nl: f64,
+    /// The largest backward error of the trivial eigenpair (`HuntingOrbit::trivial_defect`)
+    /// along the computed branch: the accuracy diagnostic the gates use.
+    #[serde(default)]
+    pub max_trivial_defect: f64,
+    /// The same from the Hopf point to the orbit that defines v_NL (the accuracy of the
+    /// number itself; beyond it, in hard flange contact at high speed, only the stability
+    /// verdicts and the turns matter).
+    #[serde(default)]
+    pub trivial_defect_to_v_nl: f64,
     /// How v_NL was found, in words.
     pub method: String,
     /// Orbits computed on the way.
@@ -201,14 +210,15 @@ pub fn lowest_stable_speed(
         Candidate::Special(k) => branch.special_points[k].after + 1,
         Candidate::Orbit(i) => i,
     };
-    let to_v_nl = orbits
-        .iter()
-        .take(upto + 1)
-        .map(|o| o.trivial_multiplier_distance)
-        .fold(0.0, f64::max);
+    let upto_v_nl =
+        |d: fn(&HuntingOrbit) -> f64| orbits.iter().take(upto + 1).map(d).fold(0.0, f64::max);
+    let to_v_nl = upto_v_nl(|o| o.trivial_multiplier_distance);
+    let defect_to_v_nl = upto_v_nl(|o| o.trivial_defect);
     let common = |v: f64, case: NonlinearCase, orbit: Option<&HuntingOrbit>, method: String| {
         NonlinearCritical {
             trivial_multiplier_distance_to_v_nl: to_v_nl,
+            trivial_defect_to_v_nl: defect_to_v_nl,
+            max_trivial_defect: branch.max_trivial_defect(),
             v_nonlinear: v,
             case,
             fold_period: orbit.map_or(lin.hopf_period, |o| o.period),

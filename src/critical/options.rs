@@ -65,8 +65,8 @@ pub struct BranchOptions {
     /// fold found on the branch is solved for again at it (the fold system, from the
     /// fold the trace located), so the branch only has to be accurate enough to show
     /// where it turns and which orbits are stable, and the fold that is v_NL gets the
-    /// last digits. An orbit whose trivial multiplier strays more than
-    /// [`TRACE_TRIVIAL_TOL`] from 1 is solved again at it; when the trace fails, or
+    /// last digits. An orbit whose trivial eigenpair defect (`HuntingOrbit::trivial_defect`)
+    /// exceeds [`TRACE_TRIVIAL_TOL`] is solved again at it; when the trace fails, or
     /// such an orbit stays inaccurate, the whole branch is traced again at it (see
     /// `critical::analyze`).
     pub refinement: Option<Refinement>,
@@ -84,9 +84,11 @@ pub struct Refinement {
     pub newton_tol: f64,
 }
 
-/// The largest |mu_trivial - 1| accepted along a branch traced at the trace's
-/// tolerances before it is traced again at the refinement's (the accuracy the issue
-/// asks of the branch).
+/// The largest backward error of the trivial eigenpair (`HuntingOrbit::trivial_defect`)
+/// accepted along a branch traced at the trace's tolerances before it is traced again
+/// at the refinement's (the accuracy the issue asks of the branch, "the trivial
+/// multiplier within 1e-6 of 1", measured where it is well conditioned: the distance of
+/// the multiplier closest to 1 reads the square root of the error at a fold).
 pub const TRACE_TRIVIAL_TOL: f64 = 1e-6;
 
 impl Default for BranchOptions {

@@ -9,8 +9,10 @@
 //! branch from the Hopf point ([`super::analyze`]):
 //! - every fold of the neighbour converged, with max |R| and the fold function small;
 //! - at each, the two multipliers closest to +1 lie within [`FOLD_MULTIPLIER_TOL`] of it
-//!   and their mean within `trivial_tol` (a fold of cycles: the trivial multiplier and
-//!   the fold's form a Jordan block at +1, which rounding splits into 1 +- delta);
+//!   (a fold of cycles: the trivial multiplier and the fold's form a Jordan block at +1,
+//!   which rounding splits into 1 +- delta, delta ~ sqrt(error)) and the trivial
+//!   eigenpair's defect |M f - f| / |f| is within `trivial_tol` (the accuracy of the
+//!   monodromy matrix, which the split pair cannot show);
 //! - each fold still turns the same way (the curvature p'' of the branch keeps its sign
 //!   and does not collapse: the branch turns there) and keeps its number of multipliers
 //!   outside the unit circle, so the stable stretches the folds bound are the same;
@@ -101,6 +103,10 @@ pub struct SeedFold {
     /// For the two multipliers closest to +1 (the trivial one and the fold's): |their
     /// mean - 1| and the larger of their distances from +1.
     pub unit_distances: [f64; 2],
+    /// The backward error of the trivial eigenpair there
+    /// (`PeriodicOrbitProblem::trivial_defect`).
+    #[serde(default)]
+    pub trivial_defect: f64,
 }
 
 /// What a solved point hands to its neighbour: every fold of its branch, in order along
@@ -130,7 +136,7 @@ pub struct WarmOptions {
     pub fold: FoldOptions,
     /// Largest number of halvings of the path step before giving up.
     pub max_halvings: usize,
-    /// Largest |mu_trivial - 1| accepted at a fold.
+    /// Largest backward error of the trivial eigenpair accepted at a fold.
     pub trivial_tol: f64,
 }
 
@@ -182,7 +188,8 @@ fn solve_one(
     let u = problem.initial_unknowns(&seed.x0, seed.period, seed.v)?;
     let s = solve_fold(problem, &u, seed.v, &seed.borders, opts)?;
     let solved_u = DVector::from_column_slice(&s.u);
-    let (unit_distances, unstable) = fold_spectrum(&problem.multipliers(&solved_u, s.p)?);
+    let spectrum = problem.multiplier_spectrum(&solved_u, s.p)?;
+    let (unit_distances, unstable) = fold_spectrum(&spectrum.values);
     Ok(Solved {
         iterations: s.iterations(),
         fold: SeedFold {
@@ -193,6 +200,7 @@ fn solve_one(
             curvature: s.curvature,
             unstable,
             unit_distances,
+            trivial_defect: spectrum.trivial_defect.unwrap_or(f64::NAN),
         },
     })
 }
@@ -239,6 +247,7 @@ pub fn seed_from_branch(
                 curvature: f64::NAN,
                 unstable: 0,
                 unit_distances: [f64::NAN; 2],
+                trivial_defect: f64::NAN,
             },
             &fold_options(&WarmOptions::default(), params),
         )
@@ -335,10 +344,11 @@ fn certify(
     wopts: &WarmOptions,
 ) -> CriticalResult<(f64, FoldSeed)> {
     for (old, new) in seed.folds.iter().zip(&folds) {
-        let [mean, second] = new.unit_distances;
-        if !(mean <= wopts.trivial_tol && second <= FOLD_MULTIPLIER_TOL) {
+        let second = new.unit_distances[1];
+        let defect = new.trivial_defect;
+        if !(defect <= wopts.trivial_tol && second <= FOLD_MULTIPLIER_TOL) {
             return Err(refused(format!(
-                "the fold near v = {:.6} m/s has its two multipliers closest to +1 at {second:.2e} from it, their mean {mean:.2e} from +1 (tolerances {FOLD_MULTIPLIER_TOL:e}, {:e})",
+                "the fold near v = {:.6} m/s has its two multipliers closest to +1 at {second:.2e} from it and a trivial eigenpair defect of {defect:.2e} (tolerances {FOLD_MULTIPLIER_TOL:e}, {:e})",
                 new.v, wopts.trivial_tol
             )));
         }

@@ -23,6 +23,12 @@ pub struct Spectrum {
     pub kind: SpectrumKind,
     /// The values (for multipliers: including the trivial one).
     pub values: Vec<Complex<f64>>,
+    /// For the multipliers of a periodic orbit, the backward error of the trivial
+    /// eigenpair (1, f(x_0)): |D (M v - v)| / |D v| for the orbit's velocity v = f(x_0),
+    /// its monodromy matrix M and the problem's state scales D (see
+    /// `periodic::PeriodicOrbitProblem::trivial_defect`). None where it does not apply.
+    #[serde(default)]
+    pub trivial_defect: Option<f64>,
 }
 
 impl Spectrum {

@@ -71,8 +71,16 @@ pub struct PeriodicOrbit {
     pub segment_starts: Vec<Vec<f64>>,
     /// Floquet multipliers of the full orbit (the trivial one included).
     pub multipliers: Vec<Complex<f64>>,
-    /// |mu_trivial - 1|: an accuracy diagnostic (0 for an exact orbit).
+    /// |mu_trivial - 1| of the multiplier closest to 1 (0 for an exact orbit). Where a
+    /// second multiplier joins the trivial one at +1 (at a fold, and next to a Hopf point)
+    /// the pair is ill-conditioned and this grows like the square root of the
+    /// integration error; [`PeriodicOrbit::trivial_defect`] does not.
     pub trivial_multiplier_distance: f64,
+    /// The backward error of the trivial eigenpair (1, f(x_0)), |D (M v - v)| / |D v|
+    /// (see [`PeriodicOrbitProblem::trivial_defect`]): the accuracy diagnostic that stays
+    /// well conditioned at folds.
+    #[serde(default)]
+    pub trivial_defect: f64,
     /// Whether all non-trivial multipliers lie inside the unit circle.
     pub stable: bool,
     /// max over the orbit of |x_c|, per component.
@@ -281,6 +289,44 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             .collect())
     }
 
+    /// The backward error of the trivial eigenpair at a solution (u, p): |D (M v - v)| /
+    /// |D v|, where v = f(x_0) is the velocity at the first segment start, M v the
+    /// segments' transition matrices applied to it in turn (and S, with the symmetry) and
+    /// D = diag(1 / state_scales). Every periodic orbit has M f(x_0) = f(x_0) exactly, so
+    /// this measures how well the integrated orbit and its transition matrices honour that
+    /// (closure and matrix error along the flow alike). Unlike the distance of the
+    /// closest multiplier from 1, it stays well conditioned where a second multiplier
+    /// reaches +1: at a fold of cycles the pair splits like the square root of the matrix
+    /// error (5.8e-6 for a defect of 3e-11 on a bogie at a UQ node), which is not an
+    /// inaccuracy of the orbit.
+    pub fn trivial_defect(&mut self, u: &DVector<f64>, p: f64) -> Result<f64> {
+        let flows = self.segment_flows(u, p)?;
+        let v0 = DVector::from_vec(self.field.eval_vec(self.segment_start(u, 0), p));
+        let mut w = v0.clone();
+        for f in &flows {
+            w = &f.phi * w;
+        }
+        if let Some(s) = &self.symmetry {
+            w = s * w;
+        }
+        let scale = |i: usize| self.opts.state_scales.get(i).copied().unwrap_or(1.0);
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..self.n {
+            num += ((w[i] - v0[i]) / scale(i)).powi(2);
+            den += (v0[i] / scale(i)).powi(2);
+        }
+        Ok((num / den).sqrt())
+    }
+
+    /// The multipliers at a solution (u, p) with the trivial eigenpair's defect.
+    pub fn multiplier_spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Spectrum> {
+        Ok(Spectrum {
+            kind: SpectrumKind::Multipliers,
+            values: self.multipliers(u, p)?,
+            trivial_defect: Some(self.trivial_defect(u, p)?),
+        })
+    }
+
     /// Floquet multipliers of the full orbit at a solution (u, p), from the segments'
     /// transition matrices without forming their product (see [`super::floquet`]).
     pub fn multipliers(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<Complex<f64>>> {
@@ -323,8 +369,8 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
 
     /// The orbit at a solution (u, p) as plain data.
     pub fn orbit(&mut self, u: &DVector<f64>, p: f64) -> Result<PeriodicOrbit> {
-        let multipliers = self.multipliers(u, p)?;
-        self.orbit_with_multipliers(u, p, multipliers)
+        let spectrum = self.multiplier_spectrum(u, p)?;
+        self.orbit_with_spectrum(u, p, spectrum)
     }
 
     /// The orbit of a branch point as plain data (period, segment starts, multipliers,
@@ -334,7 +380,8 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     }
 
     /// The orbit of unknowns `u` at `p` as plain data, reusing `spectrum` (the
-    /// multipliers of a branch point or special point) when there is one.
+    /// multipliers of a branch point or special point, with their defect) when there is
+    /// one.
     pub fn orbit_from(
         &mut self,
         u: &[f64],
@@ -343,24 +390,22 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     ) -> Result<PeriodicOrbit> {
         let u = DVector::from_column_slice(u);
         match spectrum {
-            Some(s) => self.orbit_with_multipliers(&u, p, s.values.clone()),
-            None => self.orbit(&u, p),
+            Some(s) if s.kind == SpectrumKind::Multipliers && s.trivial_defect.is_some() => {
+                self.orbit_with_spectrum(&u, p, s.clone())
+            }
+            _ => self.orbit(&u, p),
         }
     }
 
-    /// The orbit as plain data, from multipliers already computed (e.g. the spectrum of a
-    /// branch point), which saves integrating the variational equations again.
-    pub fn orbit_with_multipliers(
+    /// The orbit as plain data, from its multiplier spectrum already computed (e.g. at
+    /// a branch point), which saves integrating the variational equations again.
+    fn orbit_with_spectrum(
         &mut self,
         u: &DVector<f64>,
         p: f64,
-        multipliers: Vec<Complex<f64>>,
+        spectrum: Spectrum,
     ) -> Result<PeriodicOrbit> {
-        let spectrum = Spectrum {
-            kind: SpectrumKind::Multipliers,
-            values: multipliers.clone(),
-        };
-        let trivial = trivial_multiplier(&multipliers)
+        let trivial = trivial_multiplier(&spectrum.values)
             .map(|(_, m)| (m - 1.0).norm())
             .unwrap_or(f64::NAN);
         Ok(PeriodicOrbit {
@@ -370,8 +415,9 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
                 .map(|i| self.segment_start(u, i).to_vec())
                 .collect(),
             stable: spectrum.is_stable(),
-            multipliers,
             trivial_multiplier_distance: trivial,
+            trivial_defect: spectrum.trivial_defect.unwrap_or(f64::NAN),
+            multipliers: spectrum.values,
             max_abs: self.max_abs(u, p)?,
         })
     }
@@ -520,9 +566,6 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
     }
 
     fn spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Option<Spectrum>> {
-        Ok(Some(Spectrum {
-            kind: SpectrumKind::Multipliers,
-            values: self.multipliers(u, p)?,
-        }))
+        Ok(Some(self.multiplier_spectrum(u, p)?))
     }
 }
