@@ -227,16 +227,19 @@ fn two_tiers_give_the_fold_of_one_accurate_tier() {
     assert!(fast.method.contains("rtol 1e-9") && fast.method.contains("at rtol 1e-11"));
 }
 
-/// A trace too coarse to trust (rtol 1e-6: its trivial eigenpair defect strays past
-/// TRACE_TRIVIAL_TOL, or it fails) is done again at the refinement's tolerances, and that
+/// A trace too coarse to trust (rtol 1e-5: it fails, or its trivial eigenpair defect
+/// strays past TRACE_TRIVIAL_TOL; at rtol 1e-6 the defect still stays below it, 9.7e-7 on
+/// this bogie, because an explicit Runge-Kutta flow keeps M f = f to high order: the
+/// defect measures the closure and the flow direction of the transition matrix, and the
+/// multiplier closest to 1, which read 1.5e-5 there, only its ill-conditioning at the fold) is done again at the refinement's tolerances, and that
 /// branch is the one reported, with the same v_NL as the default.
 #[test]
 fn a_trace_too_coarse_is_done_again_accurately() {
     let p = BogieParams::default();
     let copts = CriticalOptions::default();
     let mut coarse = BranchOptions::default();
-    coarse.shooting.integrator.rtol = 1e-6;
-    coarse.shooting.integrator.atol = 1e-9;
+    coarse.shooting.integrator.rtol = 1e-5;
+    coarse.shooting.integrator.atol = 1e-8;
     let lin = linear_critical_speed(&p, &copts).unwrap();
     let top = copts.branch_top(lin.v_linear);
     let first = hunting_branch(&p, &lin, &coarse, copts.v_min, top, &mut |_, _| {});

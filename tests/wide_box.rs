@@ -326,3 +326,45 @@ fn many_random_bogies_in_the_wide_box() {
         assert_eq!(counts.values().sum::<usize>(), 100);
     }
 }
+
+/// Bogie 58 of the seed-14 box: its branch turns at 32.523 m/s (the fold that is v_NL)
+/// with another fold 0.1 m/s above it in a tight S. Traced with larger steps (max_turn
+/// 0.6, param_scale 3, ds_max 6) the turn is bracketed by orbits at 32.609 and 33.230
+/// m/s, and the fold solver started there converged to the neighbouring fold at 32.631
+/// m/s, above the bracket's lower end: a wrong v_NL by 0.108 m/s with no error. A fold
+/// between two orbits where the speed turns from falling to rising lies below both, so
+/// such a solve is now refused and Brent's method on the tangent, which stays on the
+/// bracket, locates the turn: the same v_NL as with the default steps.
+#[test]
+fn a_fold_solve_that_lands_on_a_neighbouring_fold_is_refused() {
+    let p = with(&[
+        ("m", 1.881444261311446e3),
+        ("I", 2.0346592321588378e4),
+        ("k4", 1.3525413244346972e5),
+        ("k6", 2.386728277149672e6),
+        ("D2", 2.8952285528284032e4),
+        ("muN", 1.181962717458261e4),
+        ("Gpiab", 5.441422174008142e6),
+        ("lambda", 2.610288487291056e-2),
+        ("a", 2.159615827972348e-1),
+    ]);
+    let v_nl = |opts: &BranchOptions| match analyze(
+        &p,
+        &CriticalOptions::default(),
+        opts,
+        None,
+        &mut |_, _| {},
+    )
+    .unwrap()
+    {
+        CriticalAnalysis::Found { nonlinear, .. } => nonlinear.v_nonlinear,
+        other => panic!("{other:?}"),
+    };
+    let mut coarse = BranchOptions::default();
+    coarse.continuation.max_turn = 0.6;
+    coarse.continuation.param_scale = 3.0;
+    coarse.continuation.ds_max = 6.0;
+    let (fine, coarse) = (v_nl(&BranchOptions::default()), v_nl(&coarse));
+    assert!((fine - 32.522987788).abs() < 1e-8, "{fine}");
+    assert!((coarse - fine).abs() < 1e-8, "{coarse} vs {fine}");
+}

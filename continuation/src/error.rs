@@ -106,7 +106,8 @@ pub enum ContinuationError {
     /// A step was rejected by the problem's guard.
     #[error("iterate rejected at p = {p}: {rejection}")]
     IterateRejected { p: f64, rejection: IterateRejection },
-    /// The tangent turned by more than `max_turn` in one step.
+    /// The tangent turned by more than `max_turn` in one step (or would, judged by the
+    /// secant of the corrector's first update).
     #[error("the tangent turned by {turn:.3} rad > max_turn {max_turn} (p = {p}, ds = {ds:e})")]
     TangentTurned {
         p: f64,

@@ -159,6 +159,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         base: &DVector<f64>,
         t_base: &DVector<f64>,
         s: f64,
+        max_turn: Option<f64>,
     ) -> Result<(DVector<f64>, DMatrix<f64>, usize)> {
         let n = self.n;
         let mut y = guess;
@@ -207,6 +208,25 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 residual: res,
             })?;
             y -= &dy;
+            if let (0, Some(max_turn)) = (it, max_turn) {
+                // The first update already shows how far the branch turns over this step:
+                // the secant from the base to the corrected point makes half the tangent's
+                // turn with the base tangent (exactly so on a circle). A step that turns
+                // too far is cut now, one integration in, not after the corrector has
+                // converged (or failed, far off the branch) and the tangent is known.
+                let secant = &y - base;
+                let len = self.dot(&secant, &secant).sqrt();
+                let turn = 2.0 * (self.dot(&secant, t_base) / len).clamp(-1.0, 1.0).acos();
+                if len > 0.0 && turn > max_turn {
+                    return Err(ContinuationError::TangentTurned {
+                        p: y[n],
+                        ds: s,
+                        turn,
+                        max_turn,
+                    }
+                    .into());
+                }
+            }
             if self.dot(&dy, &dy).sqrt() <= self.params.newton_step_tol
                 && r.amax() <= 1e3 * self.params.newton_tol
             {
@@ -306,12 +326,12 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         // The first point: corrected at fixed p (the hyperplane orthogonal to e_p).
         let mut e_p = DVector::zeros(n + 1);
         e_p[n] = self.params.param_scale * self.params.param_scale;
-        let (y, jac, iterations) = self.correct(y0.clone(), &y0, &e_p, 0.0).map_err(|e| {
-            ContinuationError::InitialPoint {
+        let (y, jac, iterations) = self
+            .correct(y0.clone(), &y0, &e_p, 0.0, None)
+            .map_err(|e| ContinuationError::InitialPoint {
                 p: p0,
                 source: Box::new(e),
-            }
-        })?;
+            })?;
         let t = self.tangent(&jac, &t_guess)?;
         let mut cur = State { y, t, iterations };
         self.accept(&mut cur)?;
@@ -404,7 +424,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let step = self.step;
         let guess = &cur.y + &cur.t * ds;
         let attempt = self
-            .correct(guess, &cur.y, &cur.t, ds)
+            .correct(guess, &cur.y, &cur.t, ds, Some(self.params.max_turn))
             .and_then(|(y, jac, it)| {
                 let t = self.tangent(&jac, &cur.t)?;
                 let turn = self.dot(&t, &cur.t).clamp(-1.0, 1.0).acos();
@@ -426,7 +446,16 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let mut next = match attempt {
             Ok(next) => next,
             Err(e) => {
-                self.ds *= self.params.shrink;
+                // A turn too large is cut by about the factor it exceeds max_turn by
+                // (the turn grows like the step), between shrink and shrink^2; any other
+                // failure by shrink.
+                self.ds *= match &e {
+                    Error::Continuation(ContinuationError::TangentTurned { turn, .. }) => {
+                        (self.params.max_turn / turn)
+                            .clamp(self.params.shrink.powi(2), self.params.shrink)
+                    }
+                    _ => self.params.shrink,
+                };
                 if self.ds < self.params.ds_min {
                     self.fail(
                         ContinuationError::StepBelowMinimum {
@@ -617,6 +646,22 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         if self.dot(&(&y - &mid), &(&y - &mid)).sqrt() > self.dot(&chord, &chord).sqrt() {
             return None;
         }
+        // ... and be the extreme of p on that stretch: where p turns from falling to
+        // rising, the fold lies below both ends, and above both where it turns from
+        // rising to falling. A solve that lands on another fold of the branch nearby (a
+        // tight S of the branch next to the turn that was bracketed, 0.02 m/s away on a
+        // random bogie) breaks this, and the caller's Brent's method, which stays on the
+        // stretch, locates the bracketed turn instead.
+        let (pa, pb) = (a.y[n], b.y[n]);
+        let slack = 1e-9 * pa.abs().max(pb.abs()).max(self.params.param_scale);
+        let extreme = if a.t[n] < 0.0 {
+            fold.p <= pa.min(pb) + slack
+        } else {
+            fold.p >= pa.max(pb) - slack
+        };
+        if !extreme {
+            return None;
+        }
         let u = DVector::from_column_slice(&fold.u);
         let spectrum = self.problem.spectrum(&u, fold.p).ok()?;
         Some(SpecialPoint {
@@ -648,7 +693,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let mut history: Vec<f64> = Vec::new();
         let s_star = brent(
             |s| {
-                let (y, jac, _) = self.correct(&a.y + &a.t * s, &a.y, &a.t, s)?;
+                let (y, jac, _) = self.correct(&a.y + &a.t * s, &a.y, &a.t, s, None)?;
                 let t = self.tangent(&jac, &a.t)?;
                 let spectrum = if needs_spectrum {
                     let (u, p) = self.split(&y);
@@ -673,7 +718,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             source: Box::new(e),
         })?;
         // Make sure the returned data belong to s_star (Brent's last evaluation may not).
-        let (y, jac, _) = self.correct(&a.y + &a.t * s_star, &a.y, &a.t, s_star)?;
+        let (y, jac, _) = self.correct(&a.y + &a.t * s_star, &a.y, &a.t, s_star, None)?;
         let (u, p) = self.split(&y);
         let spectrum = self.problem.spectrum(&u, p)?;
         let t = self.tangent(&jac, &a.t)?;
