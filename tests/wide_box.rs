@@ -209,10 +209,11 @@ fn check_random(p: &BogieParams, label: &str, opts: &BranchOptions) -> Outcome {
     if opts.refinement.is_some() && branch.trace_rtol != opts.shooting.integrator.rtol {
         RETRACED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
-    // No stable orbit of the branch lies below v_NL.
+    // No stable orbit of the branch lies below v_NL (but for the integration noise of an
+    // orbit at the fold itself, AT_SPECIAL_POINT).
     for o in branch.orbits.iter().filter(|o| o.stable) {
         assert!(
-            o.v >= nl.v_nonlinear - 1e-9,
+            o.v >= nl.v_nonlinear * (1.0 - bifur::critical::nonlinear::AT_SPECIAL_POINT) - 1e-9,
             "{label}: stable orbit at {} < v_NL {}",
             o.v,
             nl.v_nonlinear
@@ -367,4 +368,78 @@ fn a_fold_solve_that_lands_on_a_neighbouring_fold_is_refused() {
     let (fine, coarse) = (v_nl(&BranchOptions::default()), v_nl(&coarse));
     assert!((fine - 32.522987788).abs() < 1e-8, "{fine}");
     assert!((coarse - fine).abs() < 1e-8, "{coarse} vs {fine}");
+}
+
+/// Bogie 35 of the seed-15 box: below the branch's fold at 27.2215 m/s (stable after it)
+/// the branch turns twice more within 2e-3 m/s and 0.06 mm of amplitude, at 27.2228
+/// (unstable after) and 27.2208 m/s (stable after): the true v_NL is 27.2208, and the
+/// coarse steps, which stepped over that S in one step of 0.42, reported 27.2215. The
+/// fold's neighbourhood is now traced again at short steps (`FOLD_NEIGHBOURHOOD_DS`); a
+/// trace at a third of the turn and a twentieth of the steps throughout (max_turn 0.1,
+/// ds_max 0.2) gives the same
+/// five folds and v_NL to 1e-11.
+#[test]
+fn a_tight_s_next_to_the_lowest_fold_is_resolved() {
+    let p = with(&[
+        ("m", 5.198678876896281e3),
+        ("I", 8.397674667220745e3),
+        ("k4", 4.2896617410966125e5),
+        ("k6", 2.957600443821089e6),
+        ("D2", 1.490374634591559e4),
+        ("muN", 1.7633032443950073e4),
+        ("Gpiab", 8.848813598997764e6),
+        ("lambda", 8.299145831057765e-2),
+        ("a", 2.4159929479367545e-1),
+    ]);
+    let nl = match analyze(
+        &p,
+        &CriticalOptions::default(),
+        &BranchOptions::default(),
+        None,
+        &mut |_, _| {},
+    )
+    .unwrap()
+    {
+        CriticalAnalysis::Found { nonlinear, .. } => nonlinear,
+        other => panic!("{other:?}"),
+    };
+    let v: Vec<f64> = nl.folds.iter().map(|f| f.v).collect();
+    assert_eq!(v.len(), 5, "{v:?}");
+    assert!(
+        (v[2] - 27.2215).abs() < 1e-4 && (v[3] - 27.2228).abs() < 1e-4,
+        "{v:?}"
+    );
+    assert!(
+        (nl.v_nonlinear - 27.2208084926).abs() < 1e-8,
+        "{}",
+        nl.v_nonlinear
+    );
+}
+
+/// Bogie 90 of the seed-12 box at the UQ options: the fine trace next to its fold
+/// (`FOLD_NEIGHBOURHOOD_DS`) puts a stable orbit 3e-9 m/s below the fold's located speed
+/// (the trace's integration noise), which the definition took for a stable orbit below
+/// every bifurcation and refused to certify. An orbit next to a special point and within
+/// `AT_SPECIAL_POINT` of its speed now counts as that point: v_NL is the fold, as the
+/// coarse trace found it (43.042685053975 m/s) to 1e-9.
+#[test]
+fn an_orbit_at_the_fold_within_the_noise_is_the_fold() {
+    let p = with(&[
+        ("m", 1.317234244390172e4),
+        ("I", 2.180707110103398e3),
+        ("k4", 2.355334145803797e5),
+        ("k6", 1.51766501947891e6),
+        ("D2", 7.085106632026895e4),
+        ("muN", 3.2323775039353983e4),
+        ("Gpiab", 8.585537181540085e6),
+        ("lambda", 6.36835034448012e-2),
+        ("a", 3.4567398931730475e-1),
+    ]);
+    let (_, nl, _) = common::found_at_uq_options(&p);
+    assert_eq!(nl.case, NonlinearCase::Fold);
+    assert!(
+        (nl.v_nonlinear - 43.042685053975).abs() < 1e-9,
+        "{}",
+        nl.v_nonlinear
+    );
 }

@@ -436,3 +436,66 @@ fn trivial_defect_measures_the_orbit() {
         );
     }
 }
+
+/// A stretch of the normal form's branch around its fold traced again at a tenth of the
+/// step and spliced in: the points stay in order along the branch (the radius grows
+/// monotonically along it) and on the closed-form circles, the stretch gains points, the
+/// fold is the one special point, sits between its two neighbours, and is the closed
+/// form's p0 + c3^2 / (4 c5).
+#[test]
+fn a_stretch_traced_again_is_spliced_in_order() {
+    use continuation::branch::retrace_stretch;
+    let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
+    let mut prob = problem(1, false);
+    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
+    let start = orbit_near_hopf(&mut prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    let params = ContinuationParams {
+        ds: 0.02,
+        ds_max: 0.1,
+        p_min: 0.3,
+        p_max: 1.2,
+        max_steps: 200,
+        ..Default::default()
+    };
+    let mut branch = continuation(
+        &mut prob,
+        &start.u,
+        start.p,
+        Some(&start.direction),
+        params.clone(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let before = branch.points.len();
+    let after = branch.special_points[0].after;
+    let (from, to) = (after - 1, after + 2);
+    let fine = ContinuationParams {
+        ds: 0.005,
+        ds_max: 0.01,
+        ..params
+    };
+    let kept = retrace_stretch(&mut prob, &mut branch, from, to, fine).unwrap();
+    assert!(kept > 3 * (to - from - 1), "{kept} fine points");
+    assert_eq!(branch.points.len(), before - (to - from - 1) + kept);
+    let radius = |u: &[f64]| (u[0] * u[0] + u[1] * u[1]).sqrt();
+    let r: Vec<f64> = branch.points.iter().map(|pt| radius(&pt.u)).collect();
+    assert!(
+        r.windows(2).all(|w| w[1] > w[0]),
+        "radii out of order: {r:?}"
+    );
+    for (pt, r) in branch.points.iter().zip(&r) {
+        let mu = pt.p - SYS.p0;
+        assert!((mu + SYS.c3 * r * r + SYS.c5 * r.powi(4)).abs() < 1e-9);
+    }
+    assert_eq!(
+        branch.special_points.len(),
+        1,
+        "{:?}",
+        branch.special_points
+    );
+    let sp = &branch.special_points[0];
+    let (a, b) = (&branch.points[sp.after], &branch.points[sp.after + 1]);
+    assert!(radius(&a.u) < radius(&sp.u) && radius(&sp.u) < radius(&b.u));
+    let exact = SYS.p0 + SYS.c3 * SYS.c3 / (4.0 * SYS.c5);
+    assert!((sp.p - exact).abs() < 1e-10, "fold at {} vs {exact}", sp.p);
+}

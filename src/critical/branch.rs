@@ -300,6 +300,75 @@ fn resolve_orbit(
     (better.trivial_defect <= TRACE_TRIVIAL_TOL && better.stable == o.stable).then_some(better)
 }
 
+/// The largest step [scaled units: 1 mm of q1, 1 m/s of v at the printed bogie's
+/// scales] of the branch next to its lowest fold; see [`retrace_lowest_fold`].
+pub const FOLD_NEIGHBOURHOOD_DS: f64 = 0.05;
+
+/// Steps next to the lowest fold are traced again only where they come within this
+/// speed [m/s] of it (a hidden fold farther above cannot be the lowest).
+pub const FOLD_NEIGHBOURHOOD_DV: f64 = 0.05;
+
+/// The stretch of the branch around its lowest fold with a stable side (the fold's step,
+/// the one before and the two after it) traced again with steps of at most
+/// [`FOLD_NEIGHBOURHOOD_DS`] and half the turn per step
+/// ([`continuation::branch::retrace_stretch`]), where a step there was longer and came
+/// within [`FOLD_NEIGHBOURHOOD_DV`] of the fold's speed. A tight S of
+/// the branch next to the fold can hide inside one coarse step: on bogie 35 of the
+/// seed-15 wide box two more folds lie within 2e-3 m/s and 0.06 mm of it, behind a step
+/// of 0.42, and the lower one is the true v_NL (27.2208 m/s, not the 27.2215 the coarse
+/// steps gave). Where the coarse steps were that short already (the printed bogie's sharp
+/// turn) nothing is traced again.
+fn retrace_lowest_fold(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    branch: &mut continuation::branch::Branch,
+    cp: &ContinuationParams,
+) -> continuation::Result<()> {
+    let pts = &branch.points;
+    let stable = |i: usize| pts.get(i).and_then(|p| p.stable) == Some(true);
+    let Some(after) = branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold && (stable(s.after) || stable(s.after + 1)))
+        .min_by(|a, b| a.p.total_cmp(&b.p))
+        .map(|s| s.after)
+    else {
+        return Ok(());
+    };
+    let v_fold = branch
+        .special_points
+        .iter()
+        .find(|s| s.after == after && s.kind == SpecialKind::Fold)
+        .map_or(f64::NAN, |s| s.p);
+    // The steps j (from point j - 1 to j) next to the fold's step that are long and come
+    // within FOLD_NEIGHBOURHOOD_DV of its speed.
+    let last = pts.len() - 1;
+    let long = |j: usize| {
+        pts[j].step_size > FOLD_NEIGHBOURHOOD_DS
+            && pts[j - 1].p.min(pts[j].p) < v_fold + FOLD_NEIGHBOURHOOD_DV
+    };
+    let steps: Vec<usize> = (after.max(1)..=(after + 2).min(last))
+        .filter(|&j| long(j))
+        .collect();
+    let (Some(&first), Some(&end)) = (steps.first(), steps.last()) else {
+        return Ok(());
+    };
+    let from = first - 1;
+    let mut to = end;
+    while to < last && branch.special_points.iter().any(|s| s.after == to) {
+        to += 1;
+    }
+    let fine = ContinuationParams {
+        max_turn: 0.5 * cp.max_turn,
+        ds: FOLD_NEIGHBOURHOOD_DS
+            .min(pts[from + 1].step_size)
+            .max(cp.ds_min),
+        ds_max: FOLD_NEIGHBOURHOOD_DS,
+        ..cp.clone()
+    };
+    continuation::branch::retrace_stretch(problem, branch, from, to, fine)?;
+    Ok(())
+}
+
 /// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
 /// orbits next to it, as the branch start measures it, without the branch.
 pub fn hopf_kind(
@@ -351,7 +420,7 @@ pub fn hunting_branch(
         &start.u,
         start.p,
         Some(&start.direction),
-        cp,
+        cp.clone(),
         &mut |pt| {
             observer(step, pt.p);
             step += 1;
@@ -361,6 +430,17 @@ pub fn hunting_branch(
         v_linear: lin.v_linear,
         source,
     })?;
+    let mut branch = branch;
+    if branch.stop_reason != StopReason::Failed {
+        retrace_lowest_fold(&mut problem, &mut branch, &cp).map_err(|source| {
+            CriticalError::Branch {
+                v_linear: lin.v_linear,
+                orbits: branch.points.len(),
+                last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
+                source,
+            }
+        })?;
+    }
     let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
     if branch.stop_reason == StopReason::Failed {
         return Err(CriticalError::Branch {

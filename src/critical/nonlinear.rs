@@ -31,6 +31,10 @@ use serde::{Deserialize, Serialize};
 /// the branch (a multiplier far from +1).
 pub const FOLD_MULTIPLIER_TOL: f64 = 1e-3;
 
+/// An orbit of the branch within this relative distance in speed of a neighbouring
+/// special point counts as that point (see `lowest_stable_speed`).
+pub const AT_SPECIAL_POINT: f64 = 1e-8;
+
 /// Which case of the definition gave v_NL.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -176,7 +180,17 @@ pub fn lowest_stable_speed(
         if i == 0 {
             consider(Candidate::Hopf);
         }
-        run.for_each(|k| consider(Candidate::Orbit(k)));
+        // An orbit next to a special point and at its speed to within the integration
+        // noise is that point (a fine trace puts orbits 3e-9 m/s from a fold, on either
+        // side of the fold's located speed): the special point stands for it.
+        let at_special = |k: usize| {
+            branch.special_points.iter().any(|sp| {
+                (sp.after == k || sp.after + 1 == k)
+                    && (orbits[k].v - sp.orbit.v).abs() <= AT_SPECIAL_POINT * sp.orbit.v.abs()
+            })
+        };
+        run.filter(|&k| !at_special(k))
+            .for_each(|k| consider(Candidate::Orbit(k)));
         for (k, sp) in branch.special_points.iter().enumerate() {
             if sp.after + 1 >= i && sp.after <= j {
                 consider(Candidate::Special(k));

@@ -6,6 +6,18 @@ use super::data::SpecialKind;
 use super::problem::{Spectrum, SpectrumKind};
 use crate::eigen::is_real;
 
+/// Complex multipliers closer than this to +1 are not watched by the Neimark-Sacker
+/// test: they are the two multipliers of a fold of cycles, a Jordan block at +1 that the
+/// integration error e splits into 1 +- sqrt(e) i (1e-5 at e = 1e-10), not a torus
+/// bifurcation (whose angle would make the period ratio thousands). Measured: a point of a
+/// fine trace 1.6e-7 m/s from a fold of a random bogie showed such a pair just outside
+/// the unit circle and was located as a Neimark-Sacker point.
+pub const JORDAN_PAIR_RADIUS: f64 = 1e-3;
+
+fn torus_candidate(m: &nalgebra::Complex<f64>) -> bool {
+    !is_real(m) && (m - 1.0).norm() >= JORDAN_PAIR_RADIUS
+}
+
 /// A spectral test function.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpectralTest {
@@ -45,7 +57,7 @@ impl SpectralTest {
             }
             SpectralTest::NeimarkSacker => values
                 .iter()
-                .filter(|m| !is_real(m) && m.norm() > 1.0)
+                .filter(|m| torus_candidate(m) && m.norm() > 1.0)
                 .count(),
         }
     }
@@ -69,9 +81,45 @@ impl SpectralTest {
             SpectralTest::NeimarkSacker => pick(
                 &mut values
                     .iter()
-                    .filter(|m| !is_real(m))
+                    .filter(|m| torus_candidate(m))
                     .map(|m| m.norm() - 1.0),
             ),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Complex;
+
+    fn multipliers(values: Vec<Complex<f64>>) -> Spectrum {
+        Spectrum {
+            kind: SpectrumKind::Multipliers,
+            values,
+            trivial_defect: None,
+        }
+    }
+
+    /// At a fold of cycles rounding splits the double multiplier at +1 into a complex
+    /// pair, here just outside the unit circle: not a Neimark-Sacker candidate. A pair at
+    /// angle 0.5 outside the circle is.
+    #[test]
+    fn a_split_fold_pair_is_no_torus_bifurcation() {
+        let split = multipliers(vec![
+            Complex::new(1.0 + 1e-7, 1e-5),
+            Complex::new(1.0 + 1e-7, -1e-5),
+            Complex::new(0.3, 0.0),
+            Complex::from_polar(0.9, 0.5),
+            Complex::from_polar(0.9, -0.5),
+        ]);
+        assert_eq!(SpectralTest::NeimarkSacker.count(&split), 0);
+        assert!((SpectralTest::NeimarkSacker.value(&split) + 0.1).abs() < 1e-12);
+        let torus = multipliers(vec![
+            Complex::new(1.0, 0.0),
+            Complex::from_polar(1.01, 0.5),
+            Complex::from_polar(1.01, -0.5),
+        ]);
+        assert_eq!(SpectralTest::NeimarkSacker.count(&torus), 2);
     }
 }

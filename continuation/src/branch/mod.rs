@@ -7,6 +7,7 @@ mod detect;
 mod fold;
 mod params;
 mod problem;
+mod retrace;
 mod solver;
 
 pub use data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
@@ -16,4 +17,5 @@ pub use fold::{
 };
 pub use params::ContinuationParams;
 pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};
+pub use retrace::retrace_stretch;
 pub use solver::{Continuation, Event, TestFunction, continuation};

@@ -140,6 +140,11 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         })
     }
 
+    /// The continuation's scaled inner product of two (u, p) vectors.
+    pub(crate) fn scaled_dot(&self, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+        self.dot(a, b)
+    }
+
     fn dot(&self, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
         a.iter()
             .zip(b.iter())

@@ -1,0 +1,121 @@
+//! A stretch of a computed branch traced again with finer steps and spliced in.
+//!
+//! Pseudo-arclength steps see a branch only at their ends: a tight S (two folds close
+//! together) inside one step leaves both ends with the same direction of the parameter,
+//! and its folds go unseen. Where a branch's folds decide a result (the lowest fold of a
+//! branch of periodic orbits is a critical speed), the stretch around them can be traced
+//! again at steps small enough to resolve such structure, and the finer points and special
+//! points replace the coarse ones there.
+
+use super::data::Branch;
+use super::params::ContinuationParams;
+use super::problem::ContinuationProblem;
+use super::solver::{Continuation, Event};
+use crate::error::{Error, Result};
+use nalgebra::DVector;
+
+/// Traces `branch` again from its point `from` with `params` until it passes its point
+/// `to` (the first fine point beyond the hyperplane through `to` orthogonal to its
+/// tangent, in the continuation's scaled norm), and replaces the points strictly between
+/// them, and the special points located there, by the fine ones. Special points after
+/// `to` move with their points. Returns the number of fine points now between `from` and
+/// `to`.
+///
+/// `to` should not be followed by a special point (`after == to`): such a point could
+/// be met again by the fine trace's last step. A fine trace that fails, or that ends
+/// before it passes `to` (the parameter bounds of `params`, its step budget), is an
+/// error and leaves `branch` as it was.
+pub fn retrace_stretch<P: ContinuationProblem>(
+    problem: &mut P,
+    branch: &mut Branch,
+    from: usize,
+    to: usize,
+    params: ContinuationParams,
+) -> Result<usize> {
+    if !(from < to && to < branch.points.len()) {
+        return Err(Error::InvalidArgument(format!(
+            "the stretch from point {from} to point {to} is not on a branch of {} points",
+            branch.points.len()
+        )));
+    }
+    let start = &branch.points[from];
+    let target = &branch.points[to];
+    let (u0, p0) = (DVector::from_column_slice(&start.u), start.p);
+    let direction = DVector::from_column_slice(&start.tangent);
+    let y_to = DVector::from_iterator(
+        target.u.len() + 1,
+        target.u.iter().copied().chain([target.p]),
+    );
+    let t_to = DVector::from_column_slice(&target.tangent);
+    // The start is a solution of the problem as it stood when it was accepted: tell the
+    // problem again (for periodic orbits this moves the phase reference back to it).
+    problem.accept(&u0, p0)?;
+    let mut cont = Continuation::new(problem, params)?;
+    cont.start(&u0, p0, Some(&direction))?;
+    let mut passed = None;
+    loop {
+        match cont.step() {
+            Event::Accepted(i) => {
+                let pt = &cont.points()[i];
+                let y = DVector::from_iterator(pt.u.len() + 1, pt.u.iter().copied().chain([pt.p]));
+                if cont.scaled_dot(&(y - &y_to), &t_to) > 0.0 {
+                    passed = Some(i);
+                    cont.stop();
+                }
+            }
+            Event::Finished(_) => break,
+            Event::Special(_) | Event::Rejected { .. } => {}
+        }
+    }
+    let fine = cont.into_branch();
+    if let Some(e) = fine.failure {
+        return Err(e);
+    }
+    let Some(beyond) = passed else {
+        return Err(Error::InvalidArgument(format!(
+            "the fine trace from p = {p0} stopped ({:?}) after {} points, before it passed the point at p = {}",
+            fine.stop_reason,
+            fine.points.len(),
+            target.p
+        )));
+    };
+    // Fine points 1..beyond lie between `from` and `to`; the fine start is `from` again.
+    let kept = beyond - 1;
+    let shift = |i: usize| i + from + kept + 1 - to;
+    let mut points = branch.points[..=from].to_vec();
+    points.extend(fine.points[1..beyond].iter().cloned());
+    points.extend(branch.points[to..].iter().cloned());
+    let mut special = Vec::new();
+    special.extend(
+        branch
+            .special_points
+            .iter()
+            .filter(|s| s.after < from)
+            .cloned(),
+    );
+    // A fine special point in the step that passed `to` is placed just before `to`.
+    special.extend(
+        fine.special_points
+            .iter()
+            .filter(|s| s.after < beyond)
+            .map(|s| {
+                let mut s = s.clone();
+                s.after += from;
+                s
+            }),
+    );
+    special.extend(
+        branch
+            .special_points
+            .iter()
+            .filter(|s| s.after >= to)
+            .map(|s| {
+                let mut s = s.clone();
+                s.after = shift(s.after);
+                s
+            }),
+    );
+    branch.points = points;
+    branch.special_points = special;
+    Ok(kept)
+}
