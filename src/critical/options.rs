@@ -116,7 +116,15 @@ impl Default for BranchOptions {
                 // The orbit budget: the printed bogie needs about 120 orbits from the
                 // Hopf point to 1.5 v_L, the widest parameter sets tried a few hundred.
                 max_steps: 1500,
-                param_scale: 1.0,
+                // Speed in units of 3 m/s and up to 0.6 rad of turn per step: 16 % fewer
+                // integrations on the printed bogie than 1 m/s and 0.3 rad (119k against
+                // 141k right-hand sides), 15-29 % fewer on five wide boxes of 100 random
+                // bogies, every v_NL the same to 1e-8 (one a correction, see
+                // `retrace_lowest_fold`). The lowest fold's neighbourhood is traced again at
+                // short steps whatever these are. The UQ options keep 1 m/s and 0.3 rad
+                // (`fold_search`).
+                param_scale: 3.0,
+                max_turn: 0.6,
                 // Near the trace's integration noise (the velocities of an orbit in flange
                 // contact, 0.1 m/s, carry errors of 1e-10 at rtol 1e-9): 13 % less time
                 // than 1e-10 for the same v_NL (the folds are refined at 1e-10), the
@@ -185,6 +193,10 @@ impl BranchOptions {
         o.shooting.integrator.tail_tolerance_factor = None;
         o.continuation.newton_tol = 1e-10;
         o.continuation.newton_step_tol = ContinuationParams::default().newton_step_tol;
+        // The steps of Table 1 as computed (at the default's larger steps one random
+        // bogie's v_NL moves by 1.4e-8 m/s, a part in 1e10, at these tolerances).
+        o.continuation.param_scale = 1.0;
+        o.continuation.max_turn = ContinuationParams::default().max_turn;
         o.refinement = None;
         o
     }
