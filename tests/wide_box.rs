@@ -22,6 +22,14 @@ use continuation::periodic::HopfKind;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
+/// v_NL and its data at `opts`, for a bogie with a Hopf point.
+fn nonlinear_at(p: &BogieParams, opts: &BranchOptions) -> NonlinearCritical {
+    match analyze(p, &CriticalOptions::default(), opts, None, &mut |_, _| {}).unwrap() {
+        CriticalAnalysis::Found { nonlinear, .. } => nonlinear,
+        other => panic!("{other:?}"),
+    }
+}
+
 fn with(sets: &[(&str, f64)]) -> BogieParams {
     let mut p = BogieParams::default();
     for (n, v) in sets {
@@ -335,7 +343,10 @@ fn many_random_bogies_in_the_wide_box() {
 /// m/s, above the bracket's lower end: a wrong v_NL by 0.108 m/s with no error. A fold
 /// between two orbits where the speed turns from falling to rising lies below both, so
 /// such a solve is now refused and Brent's method on the tangent, which stays on the
-/// bracket, locates the turn: the same v_NL as with the default steps.
+/// bracket, locates the turn: the same v_NL as with the default steps. (Since the lowest
+/// fold's neighbourhood is traced again at short steps, that trace alone also gets it
+/// right; this test failed without the check before the fine trace existed, commit
+/// 1b93483, and now guards both.)
 #[test]
 fn a_fold_solve_that_lands_on_a_neighbouring_fold_is_refused() {
     let p = with(&[
@@ -349,18 +360,7 @@ fn a_fold_solve_that_lands_on_a_neighbouring_fold_is_refused() {
         ("lambda", 2.610288487291056e-2),
         ("a", 2.159615827972348e-1),
     ]);
-    let v_nl = |opts: &BranchOptions| match analyze(
-        &p,
-        &CriticalOptions::default(),
-        opts,
-        None,
-        &mut |_, _| {},
-    )
-    .unwrap()
-    {
-        CriticalAnalysis::Found { nonlinear, .. } => nonlinear.v_nonlinear,
-        other => panic!("{other:?}"),
-    };
+    let v_nl = |opts: &BranchOptions| nonlinear_at(&p, opts).v_nonlinear;
     let mut coarse = BranchOptions::default();
     coarse.continuation.max_turn = 0.6;
     coarse.continuation.param_scale = 3.0;
@@ -376,8 +376,7 @@ fn a_fold_solve_that_lands_on_a_neighbouring_fold_is_refused() {
 /// coarse steps, which stepped over that S in one step of 0.42, reported 27.2215. The
 /// fold's neighbourhood is now traced again at short steps (`FOLD_NEIGHBOURHOOD_DS`); a
 /// trace at a third of the turn and a twentieth of the steps throughout (max_turn 0.1,
-/// ds_max 0.2) gives the same
-/// five folds and v_NL to 1e-11.
+/// ds_max 0.2) gives the same five folds and v_NL to 1e-11.
 #[test]
 fn a_tight_s_next_to_the_lowest_fold_is_resolved() {
     let p = with(&[
@@ -391,18 +390,7 @@ fn a_tight_s_next_to_the_lowest_fold_is_resolved() {
         ("lambda", 8.299145831057765e-2),
         ("a", 2.4159929479367545e-1),
     ]);
-    let nl = match analyze(
-        &p,
-        &CriticalOptions::default(),
-        &BranchOptions::default(),
-        None,
-        &mut |_, _| {},
-    )
-    .unwrap()
-    {
-        CriticalAnalysis::Found { nonlinear, .. } => nonlinear,
-        other => panic!("{other:?}"),
-    };
+    let nl = nonlinear_at(&p, &BranchOptions::default());
     let v: Vec<f64> = nl.folds.iter().map(|f| f.v).collect();
     assert_eq!(v.len(), 5, "{v:?}");
     assert!(

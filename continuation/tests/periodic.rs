@@ -39,6 +39,18 @@ struct Outcome {
     max_trivial: f64,
 }
 
+/// The continuation parameters of the normal form's branch from the Hopf point.
+fn branch_params() -> ContinuationParams {
+    ContinuationParams {
+        ds: 0.02,
+        ds_max: 0.1,
+        p_min: 0.3,
+        p_max: 1.2,
+        max_steps: 200,
+        ..Default::default()
+    }
+}
+
 fn run(segments: usize, symmetric: bool) -> Outcome {
     let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
     let mut prob = problem(segments, symmetric);
@@ -59,20 +71,12 @@ fn run(segments: usize, symmetric: bool) -> Outcome {
         "l1 {}",
         start.lyapunov_coefficient
     );
-    let params = ContinuationParams {
-        ds: 0.02,
-        ds_max: 0.1,
-        p_min: 0.3,
-        p_max: 1.2,
-        max_steps: 200,
-        ..Default::default()
-    };
     let branch = continuation(
         &mut prob,
         &start.u,
         start.p,
         Some(&start.direction),
-        params,
+        branch_params(),
         &mut |_| {},
     )
     .unwrap();
@@ -334,6 +338,23 @@ fn adaptive_start_gives_up_with_the_numbers() {
     assert!(msg.contains("relative offset"), "{msg}");
 }
 
+/// The fold of cycles solved for from the circle r = 0.6 at its own p (the fold is at
+/// r^2 = 1/2), with the radial direction as the first border.
+fn fold_from_circle(
+    prob: &mut PeriodicOrbitProblem<HopfNormalForm>,
+) -> continuation::branch::FoldSolution {
+    use continuation::branch::{FoldOptions, initial_borders, solve_fold};
+    let r0: f64 = 0.6;
+    let p_start = SYS.p0 - (SYS.c3 * r0 * r0 + SYS.c5 * r0.powi(4));
+    let u = prob
+        .initial_unknowns(&[r0, 0.0], std::f64::consts::PI, p_start)
+        .unwrap();
+    let mut c = vec![0.0; u.len()];
+    c[0] = 1.0;
+    let borders = initial_borders(prob, &u, p_start, &c).unwrap();
+    solve_fold(prob, &u, p_start, &borders, &FoldOptions::default()).unwrap()
+}
+
 /// The fold of cycles solved for directly (minimally augmented system): from the circle
 /// r = 0.6 at its own p (the fold is at r^2 = 1/2), Newton lands on
 /// p0 + c3^2 / (4 c5) to 1e-10 with quadratic convergence: each update (the largest of
@@ -343,19 +364,10 @@ fn adaptive_start_gives_up_with_the_numbers() {
 /// at +1.
 #[test]
 fn fold_solver_converges_quadratically_on_the_normal_form() {
-    use continuation::branch::{FoldOptions, initial_borders, solve_fold};
     let exact = SYS.p0 + SYS.c3 * SYS.c3 / (4.0 * SYS.c5);
     for (segments, symmetric) in [(1, false), (2, false), (1, true)] {
         let mut prob = problem(segments, symmetric);
-        let r0: f64 = 0.6;
-        let p_start = SYS.p0 - (SYS.c3 * r0 * r0 + SYS.c5 * r0.powi(4));
-        let u = prob
-            .initial_unknowns(&[r0, 0.0], std::f64::consts::PI, p_start)
-            .unwrap();
-        let mut c = vec![0.0; u.len()];
-        c[0] = 1.0;
-        let borders = initial_borders(&mut prob, &u, p_start, &c).unwrap();
-        let s = solve_fold(&mut prob, &u, p_start, &borders, &FoldOptions::default()).unwrap();
+        let s = fold_from_circle(&mut prob);
         let steps: Vec<f64> = s.history.iter().map(|h| h.dp.max(h.du)).collect();
         eprintln!(
             "M = {segments}, symmetric {symmetric}: p = {:.15}, max(|dp|, |du|/scale) per iteration {steps:?}",
@@ -398,19 +410,10 @@ fn fold_solver_converges_quadratically_on_the_normal_form() {
 /// is not.)
 #[test]
 fn trivial_defect_measures_the_orbit() {
-    use continuation::branch::{FoldOptions, initial_borders, solve_fold};
     use nalgebra::DVector;
     for (segments, symmetric) in [(1, false), (2, false), (1, true)] {
         let mut prob = problem(segments, symmetric);
-        let r0: f64 = 0.6;
-        let p_start = SYS.p0 - (SYS.c3 * r0 * r0 + SYS.c5 * r0.powi(4));
-        let u = prob
-            .initial_unknowns(&[r0, 0.0], std::f64::consts::PI, p_start)
-            .unwrap();
-        let mut c = vec![0.0; u.len()];
-        c[0] = 1.0;
-        let borders = initial_borders(&mut prob, &u, p_start, &c).unwrap();
-        let s = solve_fold(&mut prob, &u, p_start, &borders, &FoldOptions::default()).unwrap();
+        let s = fold_from_circle(&mut prob);
         let fold = prob.orbit(&DVector::from_vec(s.u.clone()), s.p).unwrap();
         assert!(fold.trivial_defect < 1e-9, "{}", fold.trivial_defect);
         let r1: f64 = 0.3;
@@ -449,14 +452,7 @@ fn a_stretch_traced_again_is_spliced_in_order() {
     let mut prob = problem(1, false);
     let amplitude = std::f64::consts::SQRT_2 * 1e-3;
     let start = orbit_near_hopf(&mut prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
-    let params = ContinuationParams {
-        ds: 0.02,
-        ds_max: 0.1,
-        p_min: 0.3,
-        p_max: 1.2,
-        max_steps: 200,
-        ..Default::default()
-    };
+    let params = branch_params();
     let mut branch = continuation(
         &mut prob,
         &start.u,
