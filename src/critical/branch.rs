@@ -309,7 +309,7 @@ pub const FOLD_NEIGHBOURHOOD_DS: f64 = 0.05;
 pub const FOLD_NEIGHBOURHOOD_DV: f64 = 0.05;
 
 /// The stretch of the branch around its lowest fold with a stable side (the fold's step,
-/// the one before and the two after it) traced again with steps of at most
+/// the one before and the one after it) traced again with steps of at most
 /// [`FOLD_NEIGHBOURHOOD_DS`] and half the turn per step
 /// ([`continuation::branch::retrace_stretch`]), where a step there was longer and came
 /// within [`FOLD_NEIGHBOURHOOD_DV`] of the fold's speed. A tight S of
