@@ -346,7 +346,9 @@ fn retrace_lowest_fold(
         pts[j].step_size > FOLD_NEIGHBOURHOOD_DS
             && pts[j - 1].p.min(pts[j].p) < v_fold + FOLD_NEIGHBOURHOOD_DV
     };
-    let steps: Vec<usize> = (after.max(1)..=(after + 2).min(last))
+    // The branch's last point lies past the window's end, where a fine trace would stop
+    // before it: the stretch ends before it.
+    let steps: Vec<usize> = (after.max(1)..=(after + 2).min(last.saturating_sub(1)))
         .filter(|&j| long(j))
         .collect();
     let (Some(&first), Some(&end)) = (steps.first(), steps.last()) else {
@@ -354,8 +356,12 @@ fn retrace_lowest_fold(
     };
     let from = first - 1;
     let mut to = end;
-    while to < last && branch.special_points.iter().any(|s| s.after == to) {
+    while branch.special_points.iter().any(|s| s.after == to) {
         to += 1;
+        if to >= last {
+            // Special points right up to the window's end: nothing to splice safely.
+            return Ok(());
+        }
     }
     let fine = ContinuationParams {
         max_turn: 0.5 * cp.max_turn,
