@@ -300,8 +300,9 @@ fn resolve_orbit(
     (better.trivial_defect <= TRACE_TRIVIAL_TOL && better.stable == o.stable).then_some(better)
 }
 
-/// The largest step [scaled units: 1 mm of q1, 1 m/s of v at the printed bogie's
-/// scales] of the branch next to its lowest fold; see [`retrace_lowest_fold`].
+/// The largest step of the branch next to its lowest fold, in the continuation's scaled
+/// units (1 mm of q1 at the printed bogie's state scales, `param_scale` m/s of v: 3 for
+/// `critical`, 1 for the UQ studies); see [`retrace_lowest_fold`].
 pub const FOLD_NEIGHBOURHOOD_DS: f64 = 0.05;
 
 /// Steps next to the lowest fold are traced again only where they come within this
