@@ -277,8 +277,8 @@ fn refine_fold(
 /// The orbit `o` of the branch solved for again at its speed with `problem` (at the
 /// refinement's tolerances), when the trace's transition matrix there was inaccurate (an
 /// isolated orbit whose flange displacement just grazes the clearance b, where the
-/// flange law's curvature jumps: measured 3.8e-6 from 1 at 75.9 m/s on the printed
-/// bogie, 2e-8 at its neighbours). Returned only when it is accurate now and keeps its
+/// flange law's curvature jumps: its trivial multiplier measured 3.8e-6 from 1 at 75.9
+/// m/s on the printed bogie at the steps of that time, 2e-8 at its neighbours). Returned only when it is accurate now and keeps its
 /// stability verdict (the trace's special points rest on that verdict); otherwise the
 /// branch keeps the inaccurate orbit and `analyze` traces the whole branch again.
 fn resolve_orbit(
@@ -326,20 +326,15 @@ fn retrace_lowest_fold(
 ) -> continuation::Result<()> {
     let pts = &branch.points;
     let stable = |i: usize| pts.get(i).and_then(|p| p.stable) == Some(true);
-    let Some(after) = branch
+    let Some((after, v_fold)) = branch
         .special_points
         .iter()
         .filter(|s| s.kind == SpecialKind::Fold && (stable(s.after) || stable(s.after + 1)))
         .min_by(|a, b| a.p.total_cmp(&b.p))
-        .map(|s| s.after)
+        .map(|s| (s.after, s.p))
     else {
         return Ok(());
     };
-    let v_fold = branch
-        .special_points
-        .iter()
-        .find(|s| s.after == after && s.kind == SpecialKind::Fold)
-        .map_or(f64::NAN, |s| s.p);
     // The steps j (from point j - 1 to j) next to the fold's step that are long and come
     // within FOLD_NEIGHBOURHOOD_DV of its speed.
     let last = pts.len() - 1;
@@ -422,7 +417,7 @@ pub fn hunting_branch(
         ..opts.continuation.clone()
     };
     let mut step = 0;
-    let branch = continuation(
+    let mut branch = continuation(
         &mut problem,
         &start.u,
         start.p,
@@ -437,7 +432,6 @@ pub fn hunting_branch(
         v_linear: lin.v_linear,
         source,
     })?;
-    let mut branch = branch;
     if branch.stop_reason != StopReason::Failed {
         retrace_lowest_fold(&mut problem, &mut branch, &cp).map_err(|source| {
             CriticalError::Branch {

@@ -72,7 +72,7 @@ pub fn analyze(
         Ok((nonlinear, branch))
     };
     let first = trace(bopts, observer);
-    // Two tiers: a trace that failed, or whose trivial multiplier shows it too
+    // Two tiers: a trace that failed, or whose trivial eigenpair defect shows it too
     // inaccurate, is done again at the refinement's tolerances, and that one counts.
     let (nonlinear, branch) = match (first, bopts.retrace()) {
         (Ok((_, b)), Some(accurate)) if b.max_trivial_defect() > TRACE_TRIVIAL_TOL => {

@@ -129,7 +129,8 @@ impl Default for BranchOptions {
                 // contact, 0.1 m/s, carry errors of 1e-10 at rtol 1e-9): 13 % less time
                 // than 1e-10 for the same v_NL (the folds are refined at 1e-10), the
                 // trivial multiplier within 7.9e-7 of 1 instead of 4.3e-7, and 5 of the
-                // wide box's 100 branches traced again instead of 9. A residual that
+                // wide box's 100 branches traced again instead of 9 (measured at 1 m/s
+                // and 0.3 rad, with the multiplier as the gate; now 2 are). A residual that
                 // stalls at the noise counts as converged when the update is this small
                 // (scaled) and max |R| below 1e3 times newton_tol.
                 newton_tol: 1e-9,
@@ -150,9 +151,9 @@ impl Default for BranchOptions {
 }
 
 /// (rtol, atol) of the branch trace. Measured on the printed bogie against tracing at
-/// `FOLD_TOLERANCES` throughout: the trivial multiplier stays within 7.9e-7 of 1 on the
-/// whole branch (8.6e-9 at the tight ones; the gate is [`TRACE_TRIVIAL_TOL`]; one orbit
-/// grazing the flange clearance is solved again), the fold the trace locates lies
+/// `FOLD_TOLERANCES` throughout: the trivial eigenpair's defect stays within 2.9e-7 and
+/// the trivial multiplier within 3.9e-7 of 1 on the whole branch (8.6e-9 at the tight
+/// ones; the gate is [`TRACE_TRIVIAL_TOL`]), the fold the trace locates lies
 /// within 1e-9 m/s of the refined one, and `bifur critical` takes 40 % less time. At
 /// 1e-8 / 1e-11 the trivial multiplier reaches 3.4e-6 in flange contact.
 pub const TRACE_TOLERANCES: (f64, f64) = (1e-9, 1e-12);
