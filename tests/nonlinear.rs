@@ -260,3 +260,43 @@ fn a_trace_too_coarse_is_done_again_accurately() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The extent of an orbit (max |q1|, max |q2|), found from the step ends of the integration
+/// that solved for it, agrees with a second method: dense samples of a separate
+/// simulation of the fold orbit over half a period (the other half is its mirror image),
+/// the largest refined by the parabola through it and its neighbours. With samples
+/// 2e-5 s apart the parabola's error is of order (w dt)^4 for the fastest motion near
+/// the peak (w < 500 rad/s in flange contact): below 1e-8 relative, and so is the
+/// simulation's; we allow 1e-8.
+#[test]
+fn the_extent_agrees_with_dense_samples_of_the_orbit() {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let b = hunting_branch(
+        &p,
+        &lin,
+        &BranchOptions::default(),
+        60.0,
+        70.0,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    for orbit in [&b.folds[0], b.orbits.last().unwrap()] {
+        let x0 = [orbit.x0[0], orbit.x0[1], orbit.x0[2], orbit.x0[3]];
+        let dt = 2e-5;
+        let ts = simulate(&p, orbit.v, x0, 0.5 * orbit.period + 4.0 * dt, dt).unwrap();
+        for (c, extent) in [(0, orbit.amplitude_q1), (1, orbit.amplitude_q2)] {
+            let v: Vec<f64> = ts.x.iter().map(|x| x[c].abs()).collect();
+            let j = (1..v.len() - 1)
+                .max_by(|&a, &b| v[a].total_cmp(&v[b]))
+                .unwrap();
+            let (a, m, z) = (v[j - 1], v[j], v[j + 1]);
+            let peak = m - 0.125 * (a - z).powi(2) / (a - 2.0 * m + z);
+            assert!(
+                (peak - extent).abs() < 1e-8 * extent,
+                "v = {}: component {c}: extent {extent:e}, samples {peak:e}",
+                orbit.v
+            );
+        }
+    }
+}

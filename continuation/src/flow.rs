@@ -9,7 +9,7 @@
 //! matrix are built on this.
 
 use crate::error::Result;
-use crate::ode::{Dop853, Ode, Stats};
+use crate::ode::{Dop853, Ode, Stats, StepEnds};
 use crate::system::VectorField;
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, DVectorView, DVectorViewMut};
 use serde::{Deserialize, Serialize};
@@ -129,6 +129,45 @@ pub struct FlowDerivatives {
     pub stats: Stats,
 }
 
+/// The state at the ends of the accepted steps of one integration from t = 0, with its
+/// velocity there: what a cubic Hermite interpolant between step ends needs (see
+/// [`crate::periodic::extents`]). Recorded alongside an integration at no extra
+/// evaluation.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StateTrace {
+    /// State dimension n.
+    pub dim: usize,
+    /// Times of the step ends, from the start.
+    pub times: Vec<f64>,
+    /// The states there, n per time.
+    pub states: Vec<f64>,
+    /// Their velocities f(x), n per time.
+    pub rates: Vec<f64>,
+}
+
+impl StateTrace {
+    fn starting_at(n: usize) -> Self {
+        Self {
+            dim: n,
+            ..Self::default()
+        }
+    }
+
+    /// Appends a step's ends (its start only when the trace is empty); of y and y' the
+    /// first `dim` components are the state.
+    fn push(&mut self, step: &StepEnds<'_>) {
+        let n = self.dim;
+        if self.times.is_empty() {
+            self.times.push(step.t0);
+            self.states.extend_from_slice(&step.y0[..n]);
+            self.rates.extend_from_slice(&step.f0[..n]);
+        }
+        self.times.push(step.t1);
+        self.states.extend_from_slice(&step.y1[..n]);
+        self.rates.extend_from_slice(&step.f1[..n]);
+    }
+}
+
 /// x(t) from x(0) = x0 at parameter p.
 pub fn flow<F: VectorField>(
     field: &F,
@@ -139,6 +178,20 @@ pub fn flow<F: VectorField>(
 ) -> Result<Vec<f64>> {
     let mut ode = FieldOde { field, p };
     integrator.integrate(&mut ode, 0.0, x0, t)
+}
+
+/// x(t) from x(0) = x0 at parameter p, with the state at every step end.
+pub fn flow_traced<F: VectorField>(
+    field: &F,
+    x0: &[f64],
+    p: f64,
+    t: f64,
+    integrator: &mut Dop853,
+) -> Result<(Vec<f64>, StateTrace)> {
+    let mut ode = FieldOde { field, p };
+    let mut trace = StateTrace::starting_at(field.dim());
+    let x = integrator.integrate_observed(&mut ode, 0.0, x0, t, &mut |s| trace.push(&s))?;
+    Ok((x, trace))
 }
 
 /// x(t), dx(t)/dx(0) and dx(t)/dp from x(0) = x0 at parameter p. The integrator's
@@ -156,12 +209,33 @@ pub fn flow_with_derivatives<F: VectorField>(
     let mut ode = VariationalOde::new(field, p);
     let y0 = ode.initial_value(x0);
     let y = integrator.integrate(&mut ode, 0.0, &y0, t)?;
-    Ok(FlowDerivatives {
+    Ok(derivatives(n, &y, integrator))
+}
+
+/// [`flow_with_derivatives`] with the state at every step end.
+pub fn flow_with_derivatives_traced<F: VectorField>(
+    field: &F,
+    x0: &[f64],
+    p: f64,
+    t: f64,
+    integrator: &mut Dop853,
+) -> Result<(FlowDerivatives, StateTrace)> {
+    let n = field.dim();
+    let mut ode = VariationalOde::new(field, p);
+    let y0 = ode.initial_value(x0);
+    let mut trace = StateTrace::starting_at(n);
+    let y = integrator.integrate_observed(&mut ode, 0.0, &y0, t, &mut |s| trace.push(&s))?;
+    Ok((derivatives(n, &y, integrator), trace))
+}
+
+/// The flow's derivatives from the augmented state y = [x | Phi | dx/dp].
+fn derivatives(n: usize, y: &[f64], integrator: &Dop853) -> FlowDerivatives {
+    FlowDerivatives {
         x: DVector::from_column_slice(&y[..n]),
         phi: DMatrix::from_column_slice(n, n, &y[n..n + n * n]),
         dxdp: DVector::from_column_slice(&y[n + n * n..]),
         stats: integrator.stats(),
-    })
+    }
 }
 
 #[cfg(test)]

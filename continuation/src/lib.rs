@@ -60,8 +60,11 @@ pub mod test_problems;
 
 pub use equilibrium::{Equilibrium, EquilibriumProblem, solve_equilibrium};
 pub use error::{Error, Result};
-pub use flow::{FlowDerivatives, flow, flow_with_derivatives};
+pub use flow::{
+    FlowDerivatives, StateTrace, flow, flow_traced, flow_with_derivatives,
+    flow_with_derivatives_traced,
+};
 pub use hopf::{HopfOptions, HopfPoint, locate_hopf};
 pub use newton::{NewtonOptions, NewtonReport, newton};
-pub use ode::{Crossing, Dop853, EventHit, IntegratorOptions, Ode, Stats};
+pub use ode::{Crossing, Dop853, EventHit, IntegratorOptions, Ode, Stats, StepEnds};
 pub use system::{FiniteDifferences, VectorField};

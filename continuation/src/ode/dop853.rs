@@ -91,6 +91,23 @@ pub struct Stats {
     pub evaluations: usize,
 }
 
+/// The ends of one accepted step: times, states and the states' derivatives.
+#[derive(Debug, Clone, Copy)]
+pub struct StepEnds<'a> {
+    /// Start time.
+    pub t0: f64,
+    /// End time.
+    pub t1: f64,
+    /// y(t0).
+    pub y0: &'a [f64],
+    /// y(t1).
+    pub y1: &'a [f64],
+    /// y'(t0).
+    pub f0: &'a [f64],
+    /// y'(t1).
+    pub f1: &'a [f64],
+}
+
 /// An adaptive Dormand-Prince 8(5,3) integrator. It owns all its work arrays, so a step
 /// allocates nothing. Use [`Dop853::start`] and then [`Dop853::step`] for full control
 /// (dense output of the last step via [`Dop853::dense`]), or the one-call helpers
@@ -504,6 +521,35 @@ impl Dop853 {
         self.start(ode, t0, y0, t_end)?;
         while self.t != t_end {
             self.step(ode, t_end)?;
+        }
+        Ok(self.y.clone())
+    }
+
+    /// Integrates like [`Dop853::integrate`] and calls `on_step` with the ends of every
+    /// accepted step (states and their derivatives, which the integrator holds anyway:
+    /// observing costs no evaluation).
+    pub fn integrate_observed<O: Ode + ?Sized>(
+        &mut self,
+        ode: &mut O,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        on_step: &mut dyn FnMut(StepEnds<'_>),
+    ) -> Result<Vec<f64>> {
+        self.start(ode, t0, y0, t_end)?;
+        while self.t != t_end {
+            let before = self.stats.steps;
+            self.step(ode, t_end)?;
+            if self.stats.steps > before {
+                on_step(StepEnds {
+                    t0: self.t_old,
+                    t1: self.t,
+                    y0: &self.y_old,
+                    y1: &self.y,
+                    f0: &self.k[0],
+                    f1: &self.f,
+                });
+            }
         }
         Ok(self.y.clone())
     }

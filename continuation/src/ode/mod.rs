@@ -14,7 +14,7 @@ mod dop853;
 mod dop853_tableau;
 mod events;
 
-pub use dop853::{Dop853, IntegratorOptions, Stats};
+pub use dop853::{Dop853, IntegratorOptions, Stats, StepEnds};
 pub use events::{Crossing, EventHit};
 
 /// A first-order system y' = g(t, y) as the integrator sees it. Any vector field, an

@@ -1,10 +1,12 @@
 //! Periodic orbits: shooting (single, multiple, half-period with a symmetry), Floquet
 //! multipliers, and the start of a periodic branch at a Hopf point.
 
+mod extent;
 mod floquet;
 mod from_hopf;
 mod shooting;
 
+pub use extent::extents;
 pub use floquet::{product_eigenvalues, trivial_multiplier};
 pub use from_hopf::{HopfBranchStart, HopfKind, HopfStartOptions, orbit_near_hopf, start_at_hopf};
 pub use shooting::{PeriodicOrbit, PeriodicOrbitProblem, ShootingOptions};

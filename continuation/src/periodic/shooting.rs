@@ -16,10 +16,11 @@
 //! Jacobian is built from the segments' transition matrices, dphi/dT = f(x(tau)) / (M k)
 //! and dphi/dp, all from the variational equations.
 
+use super::extent::extents;
 use super::floquet::{product_eigenvalues, trivial_multiplier};
 use crate::branch::{ContinuationProblem, Spectrum, SpectrumKind};
 use crate::error::{Error, Guarded, IterateRejection, Result};
-use crate::flow::{FieldOde, FlowDerivatives, flow, flow_with_derivatives};
+use crate::flow::{FlowDerivatives, StateTrace, flow, flow_traced, flow_with_derivatives_traced};
 use crate::newton::{NewtonOptions, NewtonReport, newton};
 use crate::ode::{Dop853, IntegratorOptions};
 use crate::system::VectorField;
@@ -42,8 +43,6 @@ pub struct ShootingOptions {
     pub period_ratio_guard: f64,
     /// A Newton iterate with some |x_c| / scale_c above this is rejected.
     pub state_guard: f64,
-    /// Samples per shot interval for the orbit's extent (max |x_c|), refined by parabolas.
-    pub extent_samples: usize,
 }
 
 impl Default for ShootingOptions {
@@ -55,7 +54,6 @@ impl Default for ShootingOptions {
             period_scale: 1.0,
             period_ratio_guard: 2.0,
             state_guard: f64::MAX,
-            extent_samples: 256,
         }
     }
 }
@@ -98,9 +96,22 @@ pub struct PeriodicOrbitProblem<F> {
     x_ref: Vec<f64>,
     f_ref: Vec<f64>,
     t_ref: f64,
-    /// The segment flows of the last (u, p) integrated: a second Jacobian or the
-    /// multipliers at the same point cost no integration.
-    cache: Option<(DVector<f64>, f64, Vec<FlowDerivatives>)>,
+    /// The segment flows of the last (u, p) integrated, with the state at their step
+    /// ends: a second Jacobian, the multipliers or the extent at the same point cost no
+    /// integration.
+    cache: Option<Flows>,
+    /// The step ends of the orbits accepted on a branch ([`ContinuationProblem::spectrum`]
+    /// is asked at each), so that their extents need no second integration later.
+    accepted: Vec<Flows>,
+}
+
+/// The segment flows at (u, p) and the state at their step ends.
+#[derive(Debug, Clone)]
+struct Flows {
+    u: DVector<f64>,
+    p: f64,
+    flows: Vec<FlowDerivatives>,
+    traces: Vec<StateTrace>,
 }
 
 impl<F: VectorField> PeriodicOrbitProblem<F> {
@@ -140,6 +151,7 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             f_ref: vec![0.0; n],
             t_ref: 1.0,
             cache: None,
+            accepted: Vec::new(),
         })
     }
 
@@ -254,9 +266,9 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     /// Integrates every segment with its variational equations, or returns the flows of
     /// the last call when (u, p) is the same.
     fn segment_flows(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<FlowDerivatives>> {
-        if let Some((cu, cp, flows)) = &self.cache {
-            if cu == u && *cp == p {
-                return Ok(flows.clone());
+        if let Some(c) = &self.cache {
+            if c.u == *u && c.p == p {
+                return Ok(c.flows.clone());
             }
         }
         let m = self.segments();
@@ -268,16 +280,24 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             )));
         }
         let mut flows = Vec::with_capacity(m);
+        let mut traces = Vec::with_capacity(m);
         for i in 0..m {
-            flows.push(flow_with_derivatives(
+            let (fd, trace) = flow_with_derivatives_traced(
                 &self.field,
                 self.segment_start(u, i),
                 p,
                 tau,
                 &mut self.integrator,
-            )?);
+            )?;
+            flows.push(fd);
+            traces.push(trace);
         }
-        self.cache = Some((u.clone(), p, flows.clone()));
+        self.cache = Some(Flows {
+            u: u.clone(),
+            p,
+            flows: flows.clone(),
+            traces,
+        });
         Ok(flows)
     }
 
@@ -343,28 +363,32 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         }
     }
 
-    /// max |x_c| over the orbit for each component, from dense samples refined by a
-    /// parabola through the largest sample and its neighbours.
+    /// max |x_c| over the orbit for each component ([`extents`]), from the step ends of
+    /// the integration at (u, p) when it is the last one or an accepted branch point's,
+    /// else from a new integration of the state.
     pub fn max_abs(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<f64>> {
-        let (n, m) = (self.n, self.segments());
-        let tau = self.period(u) / (m as f64 * self.shots_per_period());
-        let k = (self.opts.extent_samples / m).max(8);
-        let times: Vec<f64> = (0..=k).map(|j| tau * j as f64 / k as f64).collect();
-        let mut best = vec![0.0f64; n];
-        for i in 0..m {
-            let mut ode = FieldOde {
-                field: &self.field,
-                p,
-            };
-            let xs = self
-                .integrator
-                .sample(&mut ode, 0.0, self.segment_start(u, i), &times)?;
-            for c in 0..n {
-                let vals: Vec<f64> = xs.iter().map(|x| x[c].abs()).collect();
-                best[c] = best[c].max(refined_max(&vals));
+        let known = self
+            .cache
+            .iter()
+            .chain(self.accepted.iter().rev())
+            .find(|c| c.u == *u && c.p == p)
+            .map(|c| c.traces.clone());
+        let traces = match known {
+            Some(t) => t,
+            None => {
+                let m = self.segments();
+                let tau = self.period(u) / (m as f64 * self.shots_per_period());
+                let mut traces = Vec::with_capacity(m);
+                for i in 0..m {
+                    let start = self.segment_start(u, i).to_vec();
+                    let (_, trace) =
+                        flow_traced(&self.field, &start, p, tau, &mut self.integrator)?;
+                    traces.push(trace);
+                }
+                traces
             }
-        }
-        Ok(best)
+        };
+        extents(&self.field, p, &traces, &mut self.integrator)
     }
 
     /// The orbit at a solution (u, p) as plain data.
@@ -421,24 +445,6 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             max_abs: self.max_abs(u, p)?,
         })
     }
-}
-
-/// The largest value of samples of a smooth function, refined by the parabola through
-/// the largest sample and its two neighbours.
-fn refined_max(v: &[f64]) -> f64 {
-    let Some((j, &top)) = v.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
-        return 0.0;
-    };
-    if j == 0 || j + 1 >= v.len() {
-        return top;
-    }
-    let (a, b, c) = (v[j - 1], top, v[j + 1]);
-    let denom = a - 2.0 * b + c;
-    if denom >= 0.0 {
-        return top;
-    }
-    let shift = 0.5 * (a - c) / denom;
-    b - 0.25 * (a - c) * shift
 }
 
 impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
@@ -566,6 +572,12 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
     }
 
     fn spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Option<Spectrum>> {
-        Ok(Some(self.multiplier_spectrum(u, p)?))
+        let spectrum = self.multiplier_spectrum(u, p)?;
+        if let Some(c) = &self.cache {
+            if c.u == *u && c.p == p {
+                self.accepted.push(c.clone());
+            }
+        }
+        Ok(Some(spectrum))
     }
 }

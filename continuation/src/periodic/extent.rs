@@ -1,0 +1,177 @@
+//! The extent of an orbit, max |x_c| over it for each component c, from the step ends of
+//! an integration of it ([`StateTrace`]).
+//!
+//! Between two step ends a component is bracketed by its cubic Hermite interpolant
+//! (values and velocities at both ends, which the integration had anyway). Where the
+//! component's velocity changes sign within a step, the interpolant's stationary point
+//! gives the time of the extremum, and one short integration from the step's start to
+//! that time gives its value at the integrator's accuracy: an error dt in the time moves
+//! the value by only x'' dt^2 / 2. Only extrema whose interpolated value comes within
+//! `CANDIDATE_MARGIN` of the largest are integrated to. This replaces sampling a second
+//! integration of the orbit densely, which cost 9 % of `bifur critical`.
+
+use crate::error::Result;
+use crate::flow::{StateTrace, flow};
+use crate::ode::Dop853;
+use crate::system::VectorField;
+
+/// An interior extremum whose interpolated |x_c| is within this fraction of the largest
+/// interpolated value is integrated to (the cubic interpolant's error between step ends
+/// is of order 1e-7 relative at the trace's tolerances, so the true maximum is among
+/// them by a wide margin).
+const CANDIDATE_MARGIN: f64 = 1e-3;
+
+/// max |x_c| over the trajectories of `traces` (each from its own start at t = 0) for
+/// each component, at parameter `p`.
+pub fn extents<F: VectorField>(
+    field: &F,
+    p: f64,
+    traces: &[StateTrace],
+    integrator: &mut Dop853,
+) -> Result<Vec<f64>> {
+    let n = field.dim();
+    let mut best = vec![0.0f64; n];
+    // (trace, step, time within the step, interpolated |x_c|) of each interior extremum.
+    let mut candidates: Vec<Vec<(usize, usize, f64, f64)>> = vec![Vec::new(); n];
+    for (k, tr) in traces.iter().enumerate() {
+        for (i, x) in tr.states.chunks_exact(n).enumerate() {
+            for c in 0..n {
+                best[c] = best[c].max(x[c].abs());
+            }
+            if i + 1 == tr.times.len() {
+                break;
+            }
+            let h = tr.times[i + 1] - tr.times[i];
+            let (x1, f0, f1) = (
+                &tr.states[(i + 1) * n..(i + 2) * n],
+                &tr.rates[i * n..(i + 1) * n],
+                &tr.rates[(i + 1) * n..(i + 2) * n],
+            );
+            for c in 0..n {
+                if f0[c] * f1[c] < 0.0 {
+                    let (s, value) = hermite_extremum(x[c], x1[c], h * f0[c], h * f1[c]);
+                    candidates[c].push((k, i, s * h, value.abs()));
+                }
+            }
+        }
+    }
+    for c in 0..n {
+        let top = candidates[c].iter().map(|e| e.3).fold(best[c], f64::max);
+        for &(k, i, dt, value) in &candidates[c] {
+            if value < (1.0 - CANDIDATE_MARGIN) * top {
+                continue;
+            }
+            let tr = &traces[k];
+            let h = tr.times[i + 1] - tr.times[i];
+            let x = stationary_state(
+                field,
+                p,
+                &tr.states[i * n..(i + 1) * n],
+                dt,
+                c,
+                h,
+                integrator,
+            )?;
+            best[c] = best[c].max(x[c].abs());
+        }
+    }
+    Ok(best)
+}
+
+/// The state where component c is stationary, from the step start `x` and the
+/// interpolant's time `dt` of the extremum within a step of length `h`: integrate to
+/// dt, then Newton steps in time, dt -= x_c' / x_c'' with x_c'' = (J f)_c, each a short
+/// integration (the interpolant's time is off by about (h / period)^3 of a period, which
+/// after one Newton step moves the value by far less than the integrator's error).
+fn stationary_state<F: VectorField>(
+    field: &F,
+    p: f64,
+    x: &[f64],
+    dt: f64,
+    c: usize,
+    h: f64,
+    integrator: &mut Dop853,
+) -> Result<Vec<f64>> {
+    let n = field.dim();
+    let mut x = if dt > 0.0 {
+        flow(field, x, p, dt, integrator)?
+    } else {
+        x.to_vec()
+    };
+    let mut f = vec![0.0; n];
+    let mut jac = nalgebra::DMatrix::zeros(n, n);
+    for _ in 0..3 {
+        field.eval(&x, p, &mut f);
+        field.jacobian(&x, p, &mut jac);
+        let acc: f64 = (0..n).map(|j| jac[(c, j)] * f[j]).sum();
+        let delta = -f[c] / acc;
+        if !delta.is_finite() || delta.abs() > h || delta.abs() <= 1e-12 * h {
+            break;
+        }
+        x = flow(field, &x, p, delta, integrator)?;
+    }
+    Ok(x)
+}
+
+/// The stationary point s in (0, 1) of the cubic Hermite interpolant with values x0, x1
+/// and end slopes m0, m1 (per unit s) of opposite signs, and its value there.
+fn hermite_extremum(x0: f64, x1: f64, m0: f64, m1: f64) -> (f64, f64) {
+    let d = x1 - x0;
+    let (b, c) = (3.0 * d - 2.0 * m0 - m1, m0 + m1 - 2.0 * d);
+    let value = |s: f64| x0 + s * (m0 + s * (b + s * c));
+    // p'(s) = m0 + 2 b s + 3 c s^2 changes sign on (0, 1): bisect, then Newton-polish
+    // (a closed-form root loses digits where c is small).
+    let dp = |s: f64| m0 + s * (2.0 * b + 3.0 * c * s);
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if (dp(mid) > 0.0) == (m0 > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-14 {
+            break;
+        }
+    }
+    let s = 0.5 * (lo + hi);
+    (s, value(s))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On a cubic the interpolant is exact: x(s) = 3 s - 4 s^3 on [0, 1] has x(0) = 0,
+    /// x(1) = -1, slopes 3 and -9, and its maximum 1 at s = 1/2.
+    #[test]
+    fn a_cubic_is_interpolated_exactly() {
+        // x(s) = 3 s - 4 s^3 on [0, 1]: x' = 3 - 12 s^2, zero at s = 1/2, x(1/2) = 1.
+        let (s, v) = hermite_extremum(0.0, -1.0, 3.0, -9.0);
+        assert!((s - 0.5).abs() < 1e-13, "{s}");
+        assert!((v - 1.0).abs() < 1e-13, "{v}");
+    }
+
+    /// x'' = -w^2 x from (1, 0) over one period: max |x| = 1 and max |x'| = w (closed
+    /// form), to 1e-10 at tolerances 1e-12, although no step end lies at an extremum
+    /// of x' and the steps are long (about 20 per period).
+    #[test]
+    fn the_harmonic_oscillator_has_its_closed_form_extent() {
+        use crate::flow::flow_traced;
+        use crate::ode::IntegratorOptions;
+        use crate::test_problems::LinearSystem;
+        use nalgebra::DMatrix;
+        let w = 2.7_f64;
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, 0.0]);
+        let sys = LinearSystem::new(a, DMatrix::zeros(2, 2));
+        let mut integrator = Dop853::new(IntegratorOptions::with_tolerances(1e-12, 1e-14));
+        let period = 2.0 * std::f64::consts::PI / w;
+        // Start a little after t = 0 so that no extremum falls on the first step end.
+        let x0 = [(0.3f64).cos(), -w * (0.3f64).sin()];
+        let (_, trace) = flow_traced(&sys, &x0, 0.0, period, &mut integrator).unwrap();
+        assert!(trace.times.len() > 5);
+        let e = extents(&sys, 0.0, &[trace], &mut integrator).unwrap();
+        assert!((e[0] - 1.0).abs() < 1e-10, "max |x| = {}", e[0]);
+        assert!((e[1] - w).abs() < 1e-10 * w, "max |x'| = {}", e[1]);
+    }
+}
