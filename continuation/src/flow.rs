@@ -32,9 +32,6 @@ impl<F: VectorField> Ode for FieldOde<F> {
     }
 }
 
-/// Systems up to this dimension get hand-written products in the variational equations.
-const SMALL: usize = 8;
-
 /// The state augmented by its variational matrix and parameter sensitivity:
 /// y = [x (n) | Phi column-major (n^2) | dx/dp (n)].
 #[derive(Debug, Clone)]
@@ -83,37 +80,77 @@ impl<F: VectorField> Ode for VariationalOde<F> {
         self.field
             .eval_with_derivatives(x, self.p, dx, &mut self.jac, &mut self.fp);
         let (phi, s) = (&y[n..n + n2], &y[n + n2..]);
-        if n <= SMALL {
-            // Plain loops for small systems: nalgebra's general gemm costs more in its
-            // set-up than a 4 x 4 product does (perf: a sixth of `bifur critical`).
-            let jac = self.jac.as_slice();
-            for j in 0..n {
-                let col = &phi[j * n..(j + 1) * n];
-                let out = &mut dphi[j * n..(j + 1) * n];
-                out.fill(0.0);
-                for (k, &pk) in col.iter().enumerate() {
-                    let jk = &jac[k * n..(k + 1) * n];
-                    for (o, &a) in out.iter_mut().zip(jk) {
-                        *o += a * pk;
-                    }
-                }
-            }
-            ds.copy_from_slice(&self.fp);
-            for (k, &sk) in s.iter().enumerate() {
-                let jk = &jac[k * n..(k + 1) * n];
-                for (o, &a) in ds.iter_mut().zip(jk) {
-                    *o += a * sk;
-                }
-            }
-            return;
+        let jac = self.jac.as_slice();
+        let fp = &self.fp;
+        match n {
+            1 => products::<1>(jac, fp, phi, s, dphi, ds),
+            2 => products::<2>(jac, fp, phi, s, dphi, ds),
+            3 => products::<3>(jac, fp, phi, s, dphi, ds),
+            4 => products::<4>(jac, fp, phi, s, dphi, ds),
+            5 => products::<5>(jac, fp, phi, s, dphi, ds),
+            6 => products::<6>(jac, fp, phi, s, dphi, ds),
+            7 => products::<7>(jac, fp, phi, s, dphi, ds),
+            8 => products::<8>(jac, fp, phi, s, dphi, ds),
+            _ => general_products(jac, fp, phi, s, dphi, ds, n),
         }
-        let phi = DMatrixView::from_slice(phi, n, n);
-        DMatrixViewMut::from_slice(dphi, n, n).gemm(1.0, &self.jac, &phi, 0.0);
-        let s = DVectorView::from_slice(s, n);
-        let mut ds = DVectorViewMut::from_slice(ds, n);
-        ds.copy_from_slice(&self.fp);
-        ds.gemv(1.0, &self.jac, &s, 1.0);
     }
+}
+
+/// Phi' = J Phi and s' = J s + df/dp for a system of dimension N <= 8: loops of
+/// constant length, which the compiler unrolls, with J, Phi column-major. nalgebra's
+/// general gemm costs more in its set-up than a 4 x 4 product does (perf: a sixth of
+/// `bifur critical`), and loops of run-time length (the slices of any n) cost a tenth
+/// of it.
+fn products<const N: usize>(
+    jac: &[f64],
+    fp: &[f64],
+    phi: &[f64],
+    s: &[f64],
+    dphi: &mut [f64],
+    ds: &mut [f64],
+) {
+    let (jac, phi, dphi) = (&jac[..N * N], &phi[..N * N], &mut dphi[..N * N]);
+    let (fp, s, ds) = (&fp[..N], &s[..N], &mut ds[..N]);
+    for (col, out_col) in phi.chunks_exact(N).zip(dphi.chunks_exact_mut(N)) {
+        let mut out = [0.0; N];
+        for (k, &pk) in col.iter().enumerate() {
+            let jk = &jac[k * N..(k + 1) * N];
+            for r in 0..N {
+                out[r] += jk[r] * pk;
+            }
+        }
+        out_col.copy_from_slice(&out);
+    }
+    let mut out = [0.0; N];
+    out.copy_from_slice(fp);
+    for (k, &sk) in s.iter().enumerate() {
+        let jk = &jac[k * N..(k + 1) * N];
+        for r in 0..N {
+            out[r] += jk[r] * sk;
+        }
+    }
+    ds.copy_from_slice(&out);
+}
+
+/// Phi' = J Phi and s' = J s + df/dp by nalgebra's products, for systems larger than 8.
+fn general_products(
+    jac: &[f64],
+    fp: &[f64],
+    phi: &[f64],
+    s: &[f64],
+    dphi: &mut [f64],
+    ds: &mut [f64],
+    n: usize,
+) {
+    let jac = DMatrixView::from_slice(jac, n, n);
+    {
+        let phi = DMatrixView::from_slice(phi, n, n);
+        DMatrixViewMut::from_slice(dphi, n, n).gemm(1.0, &jac, &phi, 0.0);
+    }
+    let s = DVectorView::from_slice(s, n);
+    let mut ds = DVectorViewMut::from_slice(ds, n);
+    ds.copy_from_slice(fp);
+    ds.gemv(1.0, &jac, &s, 1.0);
 }
 
 /// The flow map at time t with its derivatives.
