@@ -53,6 +53,12 @@ auto_once
 grep -q " LP " po.log || { echo "vs_auto07p: AUTO found no fold" >&2; exit 1; }
 AUTO_LP=$(awk '$3 == "LP" {print $5; exit}' po.log)
 BIFUR_VNL=$("$BIFUR" critical --json | tr -d ' \n' | sed -n 's/.*"v_nonlinear":\([0-9.eE+-]*\).*/\1/p')
+# The same scope as AUTO's run, for a like-for-like ratio: the branch from the Hopf point
+# down to the fold and back up to v_L + 0.2 m/s only (AUTO stops at the fold itself;
+# bifur has no such stop, as the lowest fold need not be the first).
+BIFUR_VL=$("$BIFUR" critical --json | tr -d ' \n' | sed -n 's/.*"v_linear":\([0-9.eE+-]*\).*/\1/p')
+NEAR="5,$(awk -v v="$BIFUR_VL" 'BEGIN { printf "%.4f", v + 0.2 }')"
+
 now() { date +%s.%N; }
 : > times.txt
 i=0
@@ -60,20 +66,22 @@ while [ "$i" -lt "$RUNS" ]; do
     t0=$(now); auto_once; t1=$(now)
     "$BIFUR" critical >/dev/null 2>&1; t2=$(now)
     OMP_NUM_THREADS=1 auto_once; t3=$(now)
-    echo "$t0 $t1 $t2 $t3" >> times.txt
+    "$BIFUR" critical --v-range "$NEAR" >/dev/null 2>&1; t4=$(now)
+    echo "$t0 $t1 $t2 $t3 $t4" >> times.txt
     i=$((i + 1))
 done
-awk -v runs="$RUNS" -v lp="$AUTO_LP" -v vnl="$BIFUR_VNL" '
-    { a[NR] = $2 - $1; b[NR] = $3 - $2; c[NR] = $4 - $3 }
+awk -v runs="$RUNS" -v lp="$AUTO_LP" -v vnl="$BIFUR_VNL" -v near="$NEAR" '
+    { a[NR] = $2 - $1; b[NR] = $3 - $2; c[NR] = $4 - $3; d[NR] = $5 - $4 }
     function median(x, n,   i, j, t) {
         for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (x[j] < x[i]) { t = x[i]; x[i] = x[j]; x[j] = t }
         return (n % 2) ? x[(n + 1) / 2] : (x[n / 2] + x[n / 2 + 1]) / 2
     }
     END {
-        ma = median(a, NR); mb = median(b, NR); mc = median(c, NR)
+        ma = median(a, NR); mb = median(b, NR); mc = median(c, NR); md = median(d, NR)
         printf "| run | median wall time [s] | AUTO / run |\n|---|---|---|\n"
         printf "| AUTO-07p, Hopf point to first fold, NTST 100, OpenMP on both cores (fold at %s m/s) | %.4f | 1 |\n", lp, ma
         printf "| AUTO-07p, the same on one core (OMP_NUM_THREADS=1) | %.4f | %.2f |\n", mc, ma / mc
         printf "| bifur critical, one core: v_L, the whole branch to 1.5 v_L, v_NL = %.10f m/s | %.4f | %.2f |\n", vnl, mb, ma / mb
+        printf "| bifur critical --v-range %s, one core: the scope of the AUTO-07p run (Hopf point to the fold, back up to v_L + 0.2 m/s) | %.4f | %.2f |\n", near, md, ma / md
         printf "\n%d alternating runs of each; bifur critical is %.1fx faster than AUTO-07p on both cores and %.1fx faster than AUTO-07p on one.\n", NR, ma / mb, mc / mb
     }' times.txt
