@@ -3,8 +3,8 @@
 
 use continuation::Result;
 use continuation::branch::{
-    ContinuationParams, ContinuationProblem, SpecialKind, Spectrum, SpectrumKind, StopReason,
-    continuation,
+    ContinuationParams, ContinuationProblem, LocateMethod, SpecialKind, Spectrum, SpectrumKind,
+    StopReason, continuation,
 };
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -240,4 +240,76 @@ fn a_failure_mid_branch_keeps_the_points() {
         "{e}"
     );
     assert!(e.to_string().contains("no model beyond p = 0.9"), "{e}");
+}
+
+/// R(u, p) = p - (u^4 - u^2): the branch p = u^4 - u^2 turns at u = -1/sqrt(2) (p = -1/4,
+/// falling to rising), u = 0 (p = 0, rising to falling) and u = 1/sqrt(2) (p = -1/4).
+struct Quartic;
+impl ContinuationProblem for Quartic {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn residual_jacobian(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        r: &mut DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> Result<()> {
+        let x = u[0];
+        r[0] = p - (x.powi(4) - x * x);
+        j[(0, 0)] = -(4.0 * x.powi(3) - 2.0 * x);
+        j[(0, 1)] = 1.0;
+        Ok(())
+    }
+}
+
+/// A fold solve that lands on the neighbouring fold is refused. At constant steps of 0.9
+/// the branch's step from u = -0.40 to u = 0.65 brackets the turn at u = 0, but the fold
+/// system solved from the bracket's interpolated point converges to the turn at
+/// u = -1/sqrt(2), within the bracket's chord of its midpoint: it lies below both ends
+/// where p turns from rising to falling, so it is not the bracket's turn, and Brent's
+/// method on the tangent locates the right one. Without the check the branch would
+/// report the fold at p = -1/4 twice and none at p = 0.
+#[test]
+fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
+    let x0 = -1.6f64;
+    let params = ContinuationParams {
+        ds: 0.9,
+        ds_max: 0.9,
+        max_turn: 3.0,
+        max_steps: 40,
+        p_min: -1.0,
+        p_max: 10.0,
+        ..Default::default()
+    };
+    let u0 = DVector::from_vec(vec![x0]);
+    let up = DVector::from_vec(vec![1.0, 0.0]);
+    let branch = continuation(
+        &mut Quartic,
+        &u0,
+        x0.powi(4) - x0 * x0,
+        Some(&up),
+        params,
+        &mut |_| {},
+    )
+    .unwrap();
+    let folds: Vec<_> = branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .collect();
+    let r = 0.5f64.sqrt();
+    let expected = [(-r, -0.25), (0.0, 0.0), (r, -0.25)];
+    assert_eq!(folds.len(), 3, "{folds:?}");
+    for (f, (u, p)) in folds.iter().zip(expected) {
+        assert!(
+            (f.p - p).abs() < 1e-10 && (f.u[0] - u).abs() < 1e-5,
+            "fold at u = {}, p = {}; expected u = {u}, p = {p}",
+            f.u[0],
+            f.p
+        );
+    }
+    assert_eq!(folds[1].located_by, LocateMethod::Brent);
+    assert_eq!(folds[0].located_by, LocateMethod::FoldSolver);
 }
