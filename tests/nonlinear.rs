@@ -3,7 +3,8 @@
 //! multiplier at 1), discretization independence, and the ramping cross-check.
 
 use bifur::critical::{
-    BranchOptions, CriticalOptions, critical_speeds, hunting_branch, linear_critical_speed,
+    BranchOptions, CriticalOptions, HuntingBranch, critical_speeds, hunting_branch,
+    linear_critical_speed,
 };
 use bifur::model::BogieParams;
 use bifur::ramp::{RampOptions, ramp};
@@ -16,6 +17,21 @@ fn v_nl(segments: usize) -> bifur::critical::NonlinearCritical {
     critical_speeds(&p, &CriticalOptions::default(), &o)
         .map(|r| r.1)
         .unwrap()
+}
+
+/// The printed bogie's branch over 60-70 m/s at the default options.
+fn printed_branch_60_70() -> HuntingBranch {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    hunting_branch(
+        &p,
+        &lin,
+        &BranchOptions::default(),
+        60.0,
+        70.0,
+        &mut |_, _| {},
+    )
+    .unwrap()
 }
 
 /// The Hopf point is subcritical and the fold lies below v_L. At the fold the two
@@ -92,16 +108,7 @@ fn fold_and_verdicts_do_not_depend_on_the_segments() {
 #[test]
 fn simulation_brackets_the_fold() {
     let p = BogieParams::default();
-    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
-    let b = hunting_branch(
-        &p,
-        &lin,
-        &BranchOptions::default(),
-        60.0,
-        70.0,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let b = printed_branch_60_70();
     let fold = &b.folds[0];
     // a point on the stable orbit just beyond the fold, from the branch data
     let stable = b.orbits.iter().find(|o| o.stable).unwrap();
@@ -271,16 +278,7 @@ fn a_trace_too_coarse_is_done_again_accurately() {
 #[test]
 fn the_extent_agrees_with_dense_samples_of_the_orbit() {
     let p = BogieParams::default();
-    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
-    let b = hunting_branch(
-        &p,
-        &lin,
-        &BranchOptions::default(),
-        60.0,
-        70.0,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let b = printed_branch_60_70();
     for orbit in [&b.folds[0], b.orbits.last().unwrap()] {
         let x0 = [orbit.x0[0], orbit.x0[1], orbit.x0[2], orbit.x0[3]];
         let dt = 2e-5;

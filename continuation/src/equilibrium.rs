@@ -159,7 +159,7 @@ mod tests {
     /// x' = p - 1 - x^2 has equilibria x = +-sqrt(p - 1) meeting in a fold at p = 1.
     #[test]
     fn continuation_of_equilibria_locates_the_fold() {
-        use crate::branch::{ContinuationParams, SpecialKind, continuation};
+        use crate::branch::{ContinuationParams, continuation};
         struct Saddle;
         impl VectorField for Saddle {
             fn dim(&self) -> usize {
@@ -185,11 +185,7 @@ mod tests {
         };
         let dir = DVector::from_vec(vec![-1.0, 0.0]);
         let b = continuation(&mut prob, &u0, 2.0, Some(&dir), params, &mut |_| {}).unwrap();
-        let fold: Vec<_> = b
-            .special_points
-            .iter()
-            .filter(|s| s.kind == SpecialKind::Fold)
-            .collect();
+        let fold: Vec<_> = b.folds().collect();
         assert_eq!(fold.len(), 1);
         assert!((fold[0].p - 1.0).abs() < 1e-10, "{}", fold[0].p);
         // stable (x > 0, eigenvalue -2x) before the fold, unstable after

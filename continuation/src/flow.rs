@@ -79,78 +79,82 @@ impl<F: VectorField> Ode for VariationalOde<F> {
         let (dphi, ds) = rest.split_at_mut(n2);
         self.field
             .eval_with_derivatives(x, self.p, dx, &mut self.jac, &mut self.fp);
-        let (phi, s) = (&y[n..n + n2], &y[n + n2..]);
-        let jac = self.jac.as_slice();
-        let fp = &self.fp;
+        let products = Products {
+            jac: self.jac.as_slice(),
+            fp: &self.fp,
+            phi: &y[n..n + n2],
+            s: &y[n + n2..],
+            dphi,
+            ds,
+        };
         match n {
-            1 => products::<1>(jac, fp, phi, s, dphi, ds),
-            2 => products::<2>(jac, fp, phi, s, dphi, ds),
-            3 => products::<3>(jac, fp, phi, s, dphi, ds),
-            4 => products::<4>(jac, fp, phi, s, dphi, ds),
-            5 => products::<5>(jac, fp, phi, s, dphi, ds),
-            6 => products::<6>(jac, fp, phi, s, dphi, ds),
-            7 => products::<7>(jac, fp, phi, s, dphi, ds),
-            8 => products::<8>(jac, fp, phi, s, dphi, ds),
-            _ => general_products(jac, fp, phi, s, dphi, ds, n),
+            1 => products.small::<1>(),
+            2 => products.small::<2>(),
+            3 => products.small::<3>(),
+            4 => products.small::<4>(),
+            5 => products.small::<5>(),
+            6 => products.small::<6>(),
+            7 => products.small::<7>(),
+            8 => products.small::<8>(),
+            _ => products.general(n),
         }
     }
 }
 
-/// Phi' = J Phi and s' = J s + df/dp for a system of dimension N <= 8: loops of
-/// constant length, which the compiler unrolls, with J, Phi column-major. nalgebra's
-/// general gemm costs more in its set-up than a 4 x 4 product does (perf: a sixth of
-/// `bifur critical`), and loops of run-time length (the slices of any n) cost a tenth
-/// of it.
-fn products<const N: usize>(
-    jac: &[f64],
-    fp: &[f64],
-    phi: &[f64],
-    s: &[f64],
-    dphi: &mut [f64],
-    ds: &mut [f64],
-) {
-    let (jac, phi, dphi) = (&jac[..N * N], &phi[..N * N], &mut dphi[..N * N]);
-    let (fp, s, ds) = (&fp[..N], &s[..N], &mut ds[..N]);
-    for (col, out_col) in phi.chunks_exact(N).zip(dphi.chunks_exact_mut(N)) {
+/// The variational products Phi' = J Phi and s' = J s + df/dp at one evaluation, J and
+/// Phi column-major.
+struct Products<'a> {
+    jac: &'a [f64],
+    fp: &'a [f64],
+    phi: &'a [f64],
+    s: &'a [f64],
+    dphi: &'a mut [f64],
+    ds: &'a mut [f64],
+}
+
+impl Products<'_> {
+    /// For a system of dimension N <= 8: loops of constant length, which the compiler
+    /// unrolls. nalgebra's general gemm costs more in its set-up than a 4 x 4 product
+    /// does (perf: a sixth of `bifur critical`), and these loops took 5 % less time than
+    /// the same loops over slices of run-time length.
+    fn small<const N: usize>(self) {
+        let (jac, phi, dphi) = (
+            &self.jac[..N * N],
+            &self.phi[..N * N],
+            &mut self.dphi[..N * N],
+        );
+        let (fp, s, ds) = (&self.fp[..N], &self.s[..N], &mut self.ds[..N]);
+        for (col, out_col) in phi.chunks_exact(N).zip(dphi.chunks_exact_mut(N)) {
+            let mut out = [0.0; N];
+            for (k, &pk) in col.iter().enumerate() {
+                let jk = &jac[k * N..(k + 1) * N];
+                for r in 0..N {
+                    out[r] += jk[r] * pk;
+                }
+            }
+            out_col.copy_from_slice(&out);
+        }
         let mut out = [0.0; N];
-        for (k, &pk) in col.iter().enumerate() {
+        out.copy_from_slice(fp);
+        for (k, &sk) in s.iter().enumerate() {
             let jk = &jac[k * N..(k + 1) * N];
             for r in 0..N {
-                out[r] += jk[r] * pk;
+                out[r] += jk[r] * sk;
             }
         }
-        out_col.copy_from_slice(&out);
+        ds.copy_from_slice(&out);
     }
-    let mut out = [0.0; N];
-    out.copy_from_slice(fp);
-    for (k, &sk) in s.iter().enumerate() {
-        let jk = &jac[k * N..(k + 1) * N];
-        for r in 0..N {
-            out[r] += jk[r] * sk;
-        }
-    }
-    ds.copy_from_slice(&out);
-}
 
-/// Phi' = J Phi and s' = J s + df/dp by nalgebra's products, for systems larger than 8.
-fn general_products(
-    jac: &[f64],
-    fp: &[f64],
-    phi: &[f64],
-    s: &[f64],
-    dphi: &mut [f64],
-    ds: &mut [f64],
-    n: usize,
-) {
-    let jac = DMatrixView::from_slice(jac, n, n);
-    {
-        let phi = DMatrixView::from_slice(phi, n, n);
-        DMatrixViewMut::from_slice(dphi, n, n).gemm(1.0, &jac, &phi, 0.0);
+    /// By nalgebra's products, for systems larger than 8.
+    fn general(self, n: usize) {
+        let jac = DMatrixView::from_slice(self.jac, n, n);
+        let phi = DMatrixView::from_slice(self.phi, n, n);
+        DMatrixViewMut::from_slice(self.dphi, n, n).gemm(1.0, &jac, &phi, 0.0);
+        let s = DVectorView::from_slice(self.s, n);
+        let mut ds = DVectorViewMut::from_slice(self.ds, n);
+        ds.copy_from_slice(self.fp);
+        ds.gemv(1.0, &jac, &s, 1.0);
     }
-    let s = DVectorView::from_slice(s, n);
-    let mut ds = DVectorViewMut::from_slice(ds, n);
-    ds.copy_from_slice(fp);
-    ds.gemv(1.0, &jac, &s, 1.0);
 }
 
 /// The flow map at time t with its derivatives.

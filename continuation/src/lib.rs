@@ -18,7 +18,7 @@
 //! with its two Floquet multipliers at +1 (`examples/user_ode.rs` prints the table):
 //!
 //! ```
-//! use continuation::branch::{ContinuationParams, SpecialKind, continuation};
+//! use continuation::branch::{ContinuationParams, continuation};
 //! use continuation::periodic::{HopfKind, HopfStartOptions, PeriodicOrbitProblem, start_at_hopf};
 //! use continuation::{FiniteDifferences, HopfOptions, locate_hopf};
 //!
@@ -37,7 +37,7 @@
 //!
 //! let params = ContinuationParams { p_min: -0.7, p_max: 0.5, ds_max: 0.2, ..Default::default() };
 //! let branch = continuation(&mut orbits, &start.u, start.p, Some(&start.direction), params, &mut |_| {})?;
-//! let fold = branch.special_points.iter().find(|s| s.kind == SpecialKind::Fold).unwrap();
+//! let fold = branch.folds().next().unwrap();
 //! // First-order averaging predicts mu = -1/8 for the fold of cycles.
 //! assert!((fold.p + 0.125).abs() < 1e-3);
 //! let orbit = orbits.orbit_at(&branch.points[branch.points.len() - 1])?;

@@ -8,9 +8,13 @@ use continuation::branch::{
 };
 use nalgebra::{Complex, DMatrix, DVector};
 
-/// R(u, p) = p - 1 + u^2 (u in R): a parabola with its fold at p = 1, u = 0.
-struct Parabola;
-impl ContinuationProblem for Parabola {
+/// R(u, p) = p - g(u) (u in R): the branch is the graph p = g(u), which turns where
+/// g'(u) = 0.
+struct Graph {
+    g: fn(f64) -> f64,
+    dg: fn(f64) -> f64,
+}
+impl ContinuationProblem for Graph {
     fn dim(&self) -> usize {
         1
     }
@@ -21,10 +25,18 @@ impl ContinuationProblem for Parabola {
         r: &mut DVector<f64>,
         j: &mut DMatrix<f64>,
     ) -> Result<()> {
-        r[0] = p - 1.0 + u[0] * u[0];
-        j[(0, 0)] = 2.0 * u[0];
+        r[0] = p - (self.g)(u[0]);
+        j[(0, 0)] = -(self.dg)(u[0]);
         j[(0, 1)] = 1.0;
         Ok(())
+    }
+}
+
+/// p = 1 - u^2: a parabola with its fold at p = 1, u = 0.
+fn parabola() -> Graph {
+    Graph {
+        g: |u| 1.0 - u * u,
+        dg: |u| -2.0 * u,
     }
 }
 
@@ -38,12 +50,8 @@ fn fold_of_a_parabola_is_located_to_tolerance() {
         p_min: 0.0,
         ..Default::default()
     };
-    let branch = continuation(&mut Parabola, &u0, p0, None, params, &mut |_| {}).unwrap();
-    let folds: Vec<_> = branch
-        .special_points
-        .iter()
-        .filter(|s| s.kind == SpecialKind::Fold)
-        .collect();
+    let branch = continuation(&mut parabola(), &u0, p0, None, params, &mut |_| {}).unwrap();
+    let folds: Vec<_> = branch.folds().collect();
     assert_eq!(folds.len(), 1, "{:?}", branch.special_points);
     assert!((folds[0].p - 1.0).abs() < 1e-10, "fold at {}", folds[0].p);
     assert!(folds[0].u[0].abs() < 1e-5);
@@ -139,7 +147,7 @@ fn bad_step_settings_are_rejected() {
         ds_max: 0.5,
         ..Default::default()
     };
-    assert!(continuation(&mut Parabola, &u0, 1.0, None, params, &mut |_| {}).is_err());
+    assert!(continuation(&mut parabola(), &u0, 1.0, None, params, &mut |_| {}).is_err());
 }
 
 /// The stepper: every event in order, a caller's test function located in closed form,
@@ -155,7 +163,7 @@ fn stepper_events_user_test_and_stop() {
         p_min: 0.0,
         ..Default::default()
     };
-    let mut problem = Parabola;
+    let mut problem = parabola();
     let mut c = Continuation::new(&mut problem, params).unwrap();
     c.start(&u0, 1.0 - 0.64, None).unwrap();
     let k = c.add_test(|y: &[f64], _t: &[f64], _s: Option<&Spectrum>| y[0] - 0.5);
@@ -211,7 +219,7 @@ impl ContinuationProblem for Cliff {
                 "no model beyond p = 0.9 (p = {p})"
             )));
         }
-        Parabola.residual_jacobian(u, p, r, j)
+        parabola().residual_jacobian(u, p, r, j)
     }
 }
 
@@ -242,25 +250,12 @@ fn a_failure_mid_branch_keeps_the_points() {
     assert!(e.to_string().contains("no model beyond p = 0.9"), "{e}");
 }
 
-/// R(u, p) = p - (u^4 - u^2): the branch p = u^4 - u^2 turns at u = -1/sqrt(2) (p = -1/4,
-/// falling to rising), u = 0 (p = 0, rising to falling) and u = 1/sqrt(2) (p = -1/4).
-struct Quartic;
-impl ContinuationProblem for Quartic {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn residual_jacobian(
-        &mut self,
-        u: &DVector<f64>,
-        p: f64,
-        r: &mut DVector<f64>,
-        j: &mut DMatrix<f64>,
-    ) -> Result<()> {
-        let x = u[0];
-        r[0] = p - (x.powi(4) - x * x);
-        j[(0, 0)] = -(4.0 * x.powi(3) - 2.0 * x);
-        j[(0, 1)] = 1.0;
-        Ok(())
+/// p = u^4 - u^2 turns at u = -1/sqrt(2) (p = -1/4, falling to rising), u = 0 (p = 0,
+/// rising to falling) and u = 1/sqrt(2) (p = -1/4).
+fn quartic() -> Graph {
+    Graph {
+        g: |u| u.powi(4) - u * u,
+        dg: |u| 4.0 * u.powi(3) - 2.0 * u,
     }
 }
 
@@ -286,7 +281,7 @@ fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
     let u0 = DVector::from_vec(vec![x0]);
     let up = DVector::from_vec(vec![1.0, 0.0]);
     let branch = continuation(
-        &mut Quartic,
+        &mut quartic(),
         &u0,
         x0.powi(4) - x0 * x0,
         Some(&up),
@@ -294,11 +289,7 @@ fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
         &mut |_| {},
     )
     .unwrap();
-    let folds: Vec<_> = branch
-        .special_points
-        .iter()
-        .filter(|s| s.kind == SpecialKind::Fold)
-        .collect();
+    let folds: Vec<_> = branch.folds().collect();
     let r = 0.5f64.sqrt();
     let expected = [(-r, -0.25), (0.0, 0.0), (r, -0.25)];
     assert_eq!(folds.len(), 3, "{folds:?}");

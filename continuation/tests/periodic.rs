@@ -4,7 +4,7 @@
 //! Hopf point at p0 is subcritical, the orbits are circles of radius r with
 //! mu = -(c3 r^2 + c5 r^4), and the fold of cycles is at r^2 = 1/2, mu = -1/4.
 
-use continuation::branch::{ContinuationParams, SpecialKind, continuation};
+use continuation::branch::{ContinuationParams, continuation};
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem, ShootingOptions, orbit_near_hopf};
 use continuation::test_problems::HopfNormalForm;
 use continuation::{HopfOptions, NewtonOptions, locate_hopf};
@@ -80,11 +80,7 @@ fn run(segments: usize, symmetric: bool) -> Outcome {
         &mut |_| {},
     )
     .unwrap();
-    let folds: Vec<_> = branch
-        .special_points
-        .iter()
-        .filter(|s| s.kind == SpecialKind::Fold)
-        .collect();
+    let folds: Vec<_> = branch.folds().collect();
     assert_eq!(folds.len(), 1, "{:?}", branch.special_points);
     let mut verdicts = Vec::new();
     let mut max_trivial: f64 = 0.0;

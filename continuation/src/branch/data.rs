@@ -98,3 +98,12 @@ pub struct Branch {
     #[serde(skip)]
     pub failure: Option<crate::error::Error>,
 }
+
+impl Branch {
+    /// The located folds, in order along the branch.
+    pub fn folds(&self) -> impl Iterator<Item = &SpecialPoint> {
+        self.special_points
+            .iter()
+            .filter(|s| s.kind == SpecialKind::Fold)
+    }
+}
