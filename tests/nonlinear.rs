@@ -4,11 +4,12 @@
 
 use bifur::critical::{
     BranchOptions, CriticalOptions, HuntingBranch, critical_speeds, hunting_branch,
-    linear_critical_speed,
+    linear_critical_speed, lowest_stable_speed,
 };
 use bifur::model::BogieParams;
 use bifur::ramp::{RampOptions, ramp};
 use bifur::simulate::simulate;
+use continuation::branch::SpecialKind;
 use continuation::periodic::HopfKind;
 
 fn v_nl(segments: usize) -> bifur::critical::NonlinearCritical {
@@ -297,4 +298,27 @@ fn the_extent_agrees_with_dense_samples_of_the_orbit() {
             );
         }
     }
+}
+
+/// Two special points between the same two orbits leave the branch's stability between
+/// them unseen, and v_NL can rest on it (`tests/wide_box.rs`,
+/// `a_fold_and_a_torus_point_in_one_step_are_told_apart`): a branch that still has such a
+/// step is refused with the reason, not answered. The printed bogie's branch with a
+/// Neimark-Sacker point put next to its fold, in the fold's step.
+#[test]
+fn two_special_points_in_one_step_are_refused() {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let mut b = printed_branch_60_70();
+    assert!(lowest_stable_speed(&lin, &b).is_ok());
+    let fold = b.special_points[0].clone();
+    let mut torus = fold.clone();
+    torus.kind = SpecialKind::NeimarkSacker;
+    torus.orbit.v += 1e-3;
+    b.special_points.insert(1, torus);
+    let err = lowest_stable_speed(&lin, &b).unwrap_err().to_string();
+    assert!(
+        err.contains("lie between the same two orbits") && err.contains("NeimarkSacker"),
+        "{err}"
+    );
 }

@@ -431,3 +431,41 @@ fn an_orbit_at_the_fold_within_the_noise_is_the_fold() {
         nl.v_nonlinear
     );
 }
+
+/// Bogie 94 of the seed-12 box traced with the corrector's tolerance at 2e-9: its fold at
+/// 51.7937 m/s (stable after it) and a Neimark-Sacker point at 53.0843 m/s (unstable
+/// after it) fall into one step, whose two orbits are both unstable. The stable stretch
+/// between the two points, where v_NL lies, was seen by no orbit, and v_NL came out as
+/// the supercritical Hopf point's 51.9850 m/s: 0.19 m/s on the unsafe side, with no
+/// error. A step holding two special points is now traced again finely
+/// (`retrace_crowded_steps`), and v_NL is the fold, as the default tolerance gives it
+/// (where a stalled corrector makes `critical` trace the whole branch at the accurate
+/// tier, whose orbits happen to land between the two points), to 1e-8 m/s.
+#[test]
+fn a_fold_and_a_torus_point_in_one_step_are_told_apart() {
+    let p = with(&[
+        ("m", 1.307856049997446e4),
+        ("I", 1.705369549125237e4),
+        ("k4", 6.62136361991072e5),
+        ("k6", 1.6997451216510537e6),
+        ("D2", 1.6876736947892765e4),
+        ("muN", 2.404059949462555e4),
+        ("Gpiab", 5.357675795361621e6),
+        ("lambda", 2.397407401995065e-2),
+        ("a", 4.456249725275748e-1),
+    ]);
+    let mut loose = BranchOptions::default();
+    loose.continuation.newton_tol = 2e-9;
+    let (nl, reference) = (
+        nonlinear_at(&p, &loose),
+        nonlinear_at(&p, &BranchOptions::default()),
+    );
+    assert_eq!(nl.case, NonlinearCase::Fold, "{nl:?}");
+    assert!(
+        (nl.v_nonlinear - reference.v_nonlinear).abs() < 1e-8
+            && (nl.v_nonlinear - 51.7937).abs() < 1e-4,
+        "{} against {}",
+        nl.v_nonlinear,
+        reference.v_nonlinear
+    );
+}

@@ -371,6 +371,59 @@ fn retrace_lowest_fold(
     Ok(())
 }
 
+/// Steps of the branch that hold two or more special points are traced again with
+/// steps an eighth as long (and half the turn per step), so that orbits land between
+/// the special points: the stability of the branch between two special points in one
+/// step is seen by no orbit, and the lowest stable speed rests on it. On bogie 94 of
+/// the seed-12 wide box a fold at 51.7937 m/s and a Neimark-Sacker point at 53.0843 m/s
+/// shared one step of 3.26 at the trace's tolerances (with the corrector accepting a
+/// residual stalled at the noise); both neighbouring orbits were unstable, the stable
+/// stretch between the two points was missed, and v_NL came out as the Hopf point's
+/// 51.9850 m/s instead of the fold's 51.7937. Steps are taken from the branch's end, so
+/// that splicing one does not move the next; a step next to the branch's last point,
+/// which lies past the window, is left as it is (`lowest_stable_speed` refuses a branch
+/// whose special points still share a step).
+fn retrace_crowded_steps(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    branch: &mut continuation::branch::Branch,
+    cp: &ContinuationParams,
+) -> continuation::Result<()> {
+    let mut crowded: Vec<usize> = branch
+        .special_points
+        .iter()
+        .map(|s| s.after)
+        .filter(|&j| {
+            branch
+                .special_points
+                .iter()
+                .filter(|s| s.after == j)
+                .count()
+                >= 2
+        })
+        .collect();
+    crowded.dedup();
+    for &from in crowded.iter().rev() {
+        let last = branch.points.len() - 1;
+        let mut to = from + 1;
+        while branch.special_points.iter().any(|s| s.after == to) {
+            to += 1;
+        }
+        if to >= last {
+            continue;
+        }
+        let step = branch.points[from + 1].step_size;
+        let fine_ds = (step / 8.0).max(cp.ds_min);
+        let fine = ContinuationParams {
+            max_turn: 0.5 * cp.max_turn,
+            ds: fine_ds,
+            ds_max: fine_ds,
+            ..cp.clone()
+        };
+        continuation::branch::retrace_stretch(problem, branch, from, to, fine)?;
+    }
+    Ok(())
+}
+
 /// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
 /// orbits next to it, as the branch start measures it, without the branch.
 pub fn hopf_kind(
@@ -433,6 +486,14 @@ pub fn hunting_branch(
         source,
     })?;
     if branch.stop_reason != StopReason::Failed {
+        retrace_crowded_steps(&mut problem, &mut branch, &cp).map_err(|source| {
+            CriticalError::Branch {
+                v_linear: lin.v_linear,
+                orbits: branch.points.len(),
+                last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
+                source,
+            }
+        })?;
         retrace_lowest_fold(&mut problem, &mut branch, &cp).map_err(|source| {
             CriticalError::Branch {
                 v_linear: lin.v_linear,

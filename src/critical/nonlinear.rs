@@ -162,6 +162,22 @@ pub fn lowest_stable_speed(
             if first.stable { "stable" } else { "unstable" }
         )));
     }
+    // Two special points between the same two orbits: the stability of the branch
+    // between them is seen by no orbit (`retrace_crowded_steps` traces such steps again
+    // finely; one that still holds two is refused).
+    let sps = &branch.special_points;
+    if let Some(w) = sps.windows(2).find(|w| w[0].after == w[1].after) {
+        let k = w[0].after;
+        return Err(CriticalError::Uncertified(format!(
+            "a {:?} point at v = {} m/s and a {:?} point at v = {} m/s lie between the same two orbits of the branch (at {} and {} m/s), even after tracing that step again finely: the stability of the branch between them is unknown",
+            w[0].kind,
+            w[0].orbit.v,
+            w[1].kind,
+            w[1].orbit.v,
+            orbits[k].v,
+            orbits.get(k + 1).map_or(f64::NAN, |o| o.v),
+        )));
+    }
     let speed = |c: Candidate| match c {
         Candidate::Hopf => lin.v_linear,
         Candidate::Special(k) => branch.special_points[k].orbit.v,
