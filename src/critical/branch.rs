@@ -486,22 +486,16 @@ pub fn hunting_branch(
         source,
     })?;
     if branch.stop_reason != StopReason::Failed {
-        retrace_crowded_steps(&mut problem, &mut branch, &cp).map_err(|source| {
-            CriticalError::Branch {
+        // Stretches the coarse steps cannot resolve, traced again finely: steps holding
+        // two special points, then the lowest fold's neighbourhood.
+        retrace_crowded_steps(&mut problem, &mut branch, &cp)
+            .and_then(|()| retrace_lowest_fold(&mut problem, &mut branch, &cp))
+            .map_err(|source| CriticalError::Branch {
                 v_linear: lin.v_linear,
                 orbits: branch.points.len(),
                 last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
                 source,
-            }
-        })?;
-        retrace_lowest_fold(&mut problem, &mut branch, &cp).map_err(|source| {
-            CriticalError::Branch {
-                v_linear: lin.v_linear,
-                orbits: branch.points.len(),
-                last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
-                source,
-            }
-        })?;
+            })?;
     }
     let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
     if branch.stop_reason == StopReason::Failed {
