@@ -74,6 +74,15 @@ struct State {
     iterations: usize,
 }
 
+/// A corrector whose residual stalls at no more than this many times `newton_tol` has
+/// converged to the integration noise. Measured on the wide box's random bogies at the
+/// trace's rtol 1e-9: locating a fold or a Neimark-Sacker point, the corrector's residual
+/// stalled at 1.0e-9 to 5.7e-9 against newton_tol 1e-9 while its update wandered by 3e-8
+/// to 3e-7 scaled units, and each such stall made `critical` trace the whole branch again
+/// at the accurate tier (6 of the 9 such retraces in 500 bogies). Taken as converged,
+/// 3 retraces remain and every v_NL is the same to 1e-8 m/s.
+const STALL_ACCEPTANCE: f64 = 10.0;
+
 /// A continuation of one problem; see the module documentation.
 pub struct Continuation<'a, P: ContinuationProblem> {
     problem: &'a mut P,
@@ -192,8 +201,14 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             }
             // A corrector whose residual grows, or shrinks by less than half from the
             // second iteration on, is not converging at this step size: give up now and
-            // let the step be cut, instead of paying for the remaining iterations.
+            // let the step be cut, instead of paying for the remaining iterations. A
+            // residual that stalls within STALL_ACCEPTANCE times the tolerance has reached
+            // the integration noise: the iterate is taken as it is (with its Jacobian,
+            // at hand).
             let stalled = it >= 1 && res > last_res || it >= 2 && res > 0.5 * last_res;
+            if stalled && res <= STALL_ACCEPTANCE * self.params.newton_tol {
+                return Ok((y, jac, it));
+            }
             last_res = res;
             if it == self.params.newton_max_iter || stalled {
                 return Err(Error::Newton(NewtonError::Diverged {
