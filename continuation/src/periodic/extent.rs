@@ -119,8 +119,8 @@ fn hermite_extremum(x0: f64, x1: f64, m0: f64, m1: f64) -> (f64, f64) {
     let d = x1 - x0;
     let (b, c) = (3.0 * d - 2.0 * m0 - m1, m0 + m1 - 2.0 * d);
     let value = |s: f64| x0 + s * (m0 + s * (b + s * c));
-    // p'(s) = m0 + 2 b s + 3 c s^2 changes sign on (0, 1): bisect, then Newton-polish
-    // (a closed-form root loses digits where c is small).
+    // p'(s) = m0 + 2 b s + 3 c s^2 changes sign on (0, 1): bisect to 1e-14 (a
+    // closed-form root loses digits where c is small).
     let dp = |s: f64| m0 + s * (2.0 * b + 3.0 * c * s);
     let (mut lo, mut hi) = (0.0, 1.0);
     for _ in 0..60 {

@@ -99,19 +99,24 @@ pub struct PeriodicOrbitProblem<F> {
     /// The segment flows of the last (u, p) integrated, with the state at their step
     /// ends: a second Jacobian, the multipliers or the extent at the same point cost no
     /// integration.
-    cache: Option<Flows>,
+    cache: Option<(Traced, Vec<FlowDerivatives>)>,
     /// The step ends of the orbits accepted on a branch ([`ContinuationProblem::spectrum`]
     /// is asked at each), so that their extents need no second integration later.
-    accepted: Vec<Flows>,
+    accepted: Vec<Traced>,
 }
 
-/// The segment flows at (u, p) and the state at their step ends.
+/// The state at the step ends of each segment's integration at (u, p).
 #[derive(Debug, Clone)]
-struct Flows {
+struct Traced {
     u: DVector<f64>,
     p: f64,
-    flows: Vec<FlowDerivatives>,
     traces: Vec<StateTrace>,
+}
+
+impl Traced {
+    fn is_at(&self, u: &DVector<f64>, p: f64) -> bool {
+        self.u == *u && self.p == p
+    }
 }
 
 impl<F: VectorField> PeriodicOrbitProblem<F> {
@@ -266,9 +271,9 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     /// Integrates every segment with its variational equations, or returns the flows of
     /// the last call when (u, p) is the same.
     fn segment_flows(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<FlowDerivatives>> {
-        if let Some(c) = &self.cache {
-            if c.u == *u && c.p == p {
-                return Ok(c.flows.clone());
+        if let Some((at, flows)) = &self.cache {
+            if at.is_at(u, p) {
+                return Ok(flows.clone());
             }
         }
         let m = self.segments();
@@ -292,12 +297,12 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             flows.push(fd);
             traces.push(trace);
         }
-        self.cache = Some(Flows {
+        let at = Traced {
             u: u.clone(),
             p,
-            flows: flows.clone(),
             traces,
-        });
+        };
+        self.cache = Some((at, flows.clone()));
         Ok(flows)
     }
 
@@ -370,9 +375,10 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         let known = self
             .cache
             .iter()
+            .map(|(at, _)| at)
             .chain(self.accepted.iter().rev())
-            .find(|c| c.u == *u && c.p == p)
-            .map(|c| c.traces.clone());
+            .find(|at| at.is_at(u, p))
+            .map(|at| at.traces.clone());
         let traces = match known {
             Some(t) => t,
             None => {
@@ -573,9 +579,9 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
 
     fn spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Option<Spectrum>> {
         let spectrum = self.multiplier_spectrum(u, p)?;
-        if let Some(c) = &self.cache {
-            if c.u == *u && c.p == p {
-                self.accepted.push(c.clone());
+        if let Some((at, _)) = &self.cache {
+            if at.is_at(u, p) {
+                self.accepted.push(at.clone());
             }
         }
         Ok(Some(spectrum))
