@@ -351,20 +351,35 @@ fn retrace_lowest_fold(
         return Ok(());
     };
     let from = first - 1;
-    let mut to = end;
+    let ds = FOLD_NEIGHBOURHOOD_DS.min(pts[from + 1].step_size);
+    retrace_finely(problem, branch, from, end, cp, ds, FOLD_NEIGHBOURHOOD_DS)
+}
+
+/// The branch from its point `from` past its point `to` (moved on past any special
+/// point that follows it, which the fine trace's last step could meet again) traced
+/// again with first step `ds`, steps of at most `ds_max` and half the turn per step of
+/// `cp`, and spliced in ([`continuation::branch::retrace_stretch`]). Nothing is done
+/// where the stretch would reach the branch's last point, which lies past the window's
+/// end, where a fine trace stops before reaching it.
+fn retrace_finely(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    branch: &mut continuation::branch::Branch,
+    from: usize,
+    mut to: usize,
+    cp: &ContinuationParams,
+    ds: f64,
+    ds_max: f64,
+) -> continuation::Result<()> {
     while branch.special_points.iter().any(|s| s.after == to) {
         to += 1;
-        if to >= last {
-            // Special points right up to the window's end: nothing to splice safely.
-            return Ok(());
-        }
+    }
+    if to >= branch.points.len() - 1 {
+        return Ok(());
     }
     let fine = ContinuationParams {
         max_turn: 0.5 * cp.max_turn,
-        ds: FOLD_NEIGHBOURHOOD_DS
-            .min(pts[from + 1].step_size)
-            .max(cp.ds_min),
-        ds_max: FOLD_NEIGHBOURHOOD_DS,
+        ds: ds.max(cp.ds_min),
+        ds_max: ds_max.max(cp.ds_min),
         ..cp.clone()
     };
     continuation::branch::retrace_stretch(problem, branch, from, to, fine)?;
@@ -388,38 +403,17 @@ fn retrace_crowded_steps(
     branch: &mut continuation::branch::Branch,
     cp: &ContinuationParams,
 ) -> continuation::Result<()> {
+    // Special points are in order along the branch: neighbours with the same `after`.
     let mut crowded: Vec<usize> = branch
         .special_points
-        .iter()
-        .map(|s| s.after)
-        .filter(|&j| {
-            branch
-                .special_points
-                .iter()
-                .filter(|s| s.after == j)
-                .count()
-                >= 2
-        })
+        .windows(2)
+        .filter(|w| w[0].after == w[1].after)
+        .map(|w| w[0].after)
         .collect();
     crowded.dedup();
     for &from in crowded.iter().rev() {
-        let last = branch.points.len() - 1;
-        let mut to = from + 1;
-        while branch.special_points.iter().any(|s| s.after == to) {
-            to += 1;
-        }
-        if to >= last {
-            continue;
-        }
-        let step = branch.points[from + 1].step_size;
-        let fine_ds = (step / 8.0).max(cp.ds_min);
-        let fine = ContinuationParams {
-            max_turn: 0.5 * cp.max_turn,
-            ds: fine_ds,
-            ds_max: fine_ds,
-            ..cp.clone()
-        };
-        continuation::branch::retrace_stretch(problem, branch, from, to, fine)?;
+        let ds = branch.points[from + 1].step_size / 8.0;
+        retrace_finely(problem, branch, from, from + 1, cp, ds, ds)?;
     }
     Ok(())
 }
