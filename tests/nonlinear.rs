@@ -271,31 +271,53 @@ fn a_trace_too_coarse_is_done_again_accurately() {
 
 /// The extent of an orbit (max |q1|, max |q2|), found from the step ends of the integration
 /// that solved for it, agrees with a second method: dense samples of a separate
-/// simulation of the fold orbit over half a period (the other half is its mirror image),
-/// the largest refined by the parabola through it and its neighbours. With samples
-/// 2e-5 s apart the parabola's error is of order (w dt)^4 for the fastest motion near
-/// the peak (w < 500 rad/s in flange contact): below 1e-8 relative, and so is the
-/// simulation's; we allow 1e-8.
+/// simulation of the orbit over half a period (the other half is its mirror image), the
+/// largest refined by the parabola through it and its neighbours. With samples 2e-5 s
+/// apart the parabola's error is of order (w dt)^4 for the fastest motion near the peak
+/// (w < 500 rad/s in flange contact): below 1e-8 relative, and so is the simulation's; we
+/// allow 1e-8. Checked at the fold and the last orbit of the printed bogie's branch, and
+/// on a bogie far from it (twice the mass, a quarter of the suspension stiffnesses) at
+/// its first fold and its last orbit.
 #[test]
 fn the_extent_agrees_with_dense_samples_of_the_orbit() {
-    let p = BogieParams::default();
-    let b = printed_branch_60_70();
-    for orbit in [&b.folds[0], b.orbits.last().unwrap()] {
-        let x0 = [orbit.x0[0], orbit.x0[1], orbit.x0[2], orbit.x0[3]];
-        let dt = 2e-5;
-        let ts = simulate(&p, orbit.v, x0, 0.5 * orbit.period + 4.0 * dt, dt).unwrap();
-        for (c, extent) in [(0, orbit.amplitude_q1), (1, orbit.amplitude_q2)] {
-            let v: Vec<f64> = ts.x.iter().map(|x| x[c].abs()).collect();
-            let j = (1..v.len() - 1)
-                .max_by(|&a, &b| v[a].total_cmp(&v[b]))
-                .unwrap();
-            let (a, m, z) = (v[j - 1], v[j], v[j + 1]);
-            let peak = m - 0.125 * (a - z).powi(2) / (a - 2.0 * m + z);
-            assert!(
-                (peak - extent).abs() < 1e-8 * extent,
-                "v = {}: component {c}: extent {extent:e}, samples {peak:e}",
-                orbit.v
-            );
+    let printed = BogieParams::default();
+    let mut heavy_soft = BogieParams::default();
+    for (name, factor) in [("m", 2.0), ("I", 2.0), ("k4", 0.25), ("k6", 0.25)] {
+        heavy_soft
+            .set(name, heavy_soft.get(name).unwrap() * factor)
+            .unwrap();
+    }
+    let copts = CriticalOptions::default();
+    let lin = linear_critical_speed(&heavy_soft, &copts).unwrap();
+    let far = hunting_branch(
+        &heavy_soft,
+        &lin,
+        &BranchOptions::default(),
+        copts.v_min,
+        copts.branch_top(lin.v_linear),
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let near = printed_branch_60_70();
+    for (p, b) in [(&printed, &near), (&heavy_soft, &far)] {
+        assert!(!b.folds.is_empty(), "no fold to check");
+        for orbit in [&b.folds[0], b.orbits.last().unwrap()] {
+            let x0 = [orbit.x0[0], orbit.x0[1], orbit.x0[2], orbit.x0[3]];
+            let dt = 2e-5;
+            let ts = simulate(p, orbit.v, x0, 0.5 * orbit.period + 4.0 * dt, dt).unwrap();
+            for (c, extent) in [(0, orbit.amplitude_q1), (1, orbit.amplitude_q2)] {
+                let v: Vec<f64> = ts.x.iter().map(|x| x[c].abs()).collect();
+                let j = (1..v.len() - 1)
+                    .max_by(|&a, &b| v[a].total_cmp(&v[b]))
+                    .unwrap();
+                let (a, m, z) = (v[j - 1], v[j], v[j + 1]);
+                let peak = m - 0.125 * (a - z).powi(2) / (a - 2.0 * m + z);
+                assert!(
+                    (peak - extent).abs() < 1e-8 * extent,
+                    "v = {}: component {c}: extent {extent:e}, samples {peak:e}",
+                    orbit.v
+                );
+            }
         }
     }
 }
