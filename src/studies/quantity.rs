@@ -42,13 +42,13 @@ pub struct NodeState {
 /// The largest backward error of the trivial eigenpair (`HuntingOrbit::trivial_defect`,
 /// the trivial multiplier's accuracy where it is well conditioned) accepted from the Hopf
 /// point to the orbit that defines v_NL before a point counts as inaccurate.
-pub const TRIVIAL_MULTIPLIER_TOL: f64 = 1e-6;
+pub const TRIVIAL_DEFECT_TOL: f64 = 1e-6;
 
 /// The largest such defect accepted on the rest of the branch (up to 1.5 v_L), where
 /// the number does not come from and only stability verdicts matter: a verdict could
 /// only flip for a multiplier within this distance of the unit circle, where the branch
 /// is at a bifurcation anyway. Measured: up to 3e-6 in hard flange contact at 4 sigma.
-pub const BRANCH_TRIVIAL_MULTIPLIER_TOL: f64 = 1e-4;
+pub const BRANCH_TRIVIAL_DEFECT_TOL: f64 = 1e-4;
 
 /// How a point whose critical speeds failed is retried: once, with the continuation's
 /// steps divided by `step_divisor` (`ds_min` by `ds_min_divisor`), the orbit budget
@@ -107,18 +107,18 @@ pub fn cold_speeds(
                 branch,
             } => (linear, nonlinear, branch),
         };
-        if nl.trivial_defect_to_v_nl > TRIVIAL_MULTIPLIER_TOL {
+        if nl.trivial_defect_to_v_nl > TRIVIAL_DEFECT_TOL {
             return Err(CriticalError::Inaccurate {
                 where_: "between the Hopf point and v_NL",
                 distance: nl.trivial_defect_to_v_nl,
-                tolerance: TRIVIAL_MULTIPLIER_TOL,
+                tolerance: TRIVIAL_DEFECT_TOL,
             });
         }
-        if nl.max_trivial_defect > BRANCH_TRIVIAL_MULTIPLIER_TOL {
+        if nl.max_trivial_defect > BRANCH_TRIVIAL_DEFECT_TOL {
             return Err(CriticalError::Inaccurate {
                 where_: "on the branch",
                 distance: nl.max_trivial_defect,
-                tolerance: BRANCH_TRIVIAL_MULTIPLIER_TOL,
+                tolerance: BRANCH_TRIVIAL_DEFECT_TOL,
             });
         }
         let seed = seed_from_branch(params, o, &branch, &nl);
