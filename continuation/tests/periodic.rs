@@ -491,3 +491,167 @@ fn a_stretch_traced_again_is_spliced_in_order() {
     let exact = SYS.p0 + SYS.c3 * SYS.c3 / (4.0 * SYS.c5);
     assert!((sp.p - exact).abs() < 1e-10, "fold at {} vs {exact}", sp.p);
 }
+
+/// A problem that counts its accurate and coarse evaluations and spoils every coarse
+/// residual by `spoil` (added to each component), so that a corrector that took
+/// anything from a coarse evaluation into an accepted point would put it off the branch.
+struct CoarseSpy<P> {
+    inner: P,
+    accurate: usize,
+    coarse: usize,
+    spoil: f64,
+}
+
+impl<P: continuation::branch::ContinuationProblem> continuation::branch::ContinuationProblem
+    for CoarseSpy<P>
+{
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn residual_jacobian(
+        &mut self,
+        u: &nalgebra::DVector<f64>,
+        p: f64,
+        r: &mut nalgebra::DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> continuation::Result<()> {
+        self.accurate += 1;
+        self.inner.residual_jacobian(u, p, r, jac)
+    }
+    fn residual_jacobian_coarse(
+        &mut self,
+        u: &nalgebra::DVector<f64>,
+        p: f64,
+        r: &mut nalgebra::DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> continuation::Result<()> {
+        self.coarse += 1;
+        self.inner.residual_jacobian_coarse(u, p, r, jac)?;
+        r.add_scalar_mut(self.spoil);
+        Ok(())
+    }
+    fn scales(&self) -> nalgebra::DVector<f64> {
+        self.inner.scales()
+    }
+    fn accept(&mut self, u: &nalgebra::DVector<f64>, p: f64) -> continuation::Result<bool> {
+        self.inner.accept(u, p)
+    }
+    fn spectrum(
+        &mut self,
+        u: &nalgebra::DVector<f64>,
+        p: f64,
+    ) -> continuation::Result<Option<continuation::branch::Spectrum>> {
+        self.inner.spectrum(u, p)
+    }
+}
+
+/// Coarse predictors (`coarse_first_above`, `coarse_tolerance_factor`): the normal form's
+/// branch traced with the predictors expected far from it integrated at 1e6 times the
+/// tolerances (rtol 1e-5) and their residuals spoiled by a further 1e-5 has every orbit on
+/// the closed form's circle to 1e-9, the fold at p0 + c3^2 / (4 c5) to 1e-8 as with
+/// accurate predictors, and each accepted point solves the accurate equations to the
+/// corrector's tolerance. Coarse evaluations were asked for at least every other step
+/// (measured: 21 for 20 points, against 82 accurate ones with those of the fold's
+/// location).
+#[test]
+fn coarse_predictors_leave_the_branch_where_it_is() {
+    use continuation::branch::ContinuationProblem;
+    let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
+    let mut inner = PeriodicOrbitProblem::new(
+        SYS,
+        ShootingOptions {
+            coarse_tolerance_factor: Some(1e6),
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
+    let start =
+        orbit_near_hopf(&mut inner, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    let mut spy = CoarseSpy {
+        inner,
+        accurate: 0,
+        coarse: 0,
+        spoil: 1e-5,
+    };
+    let params = ContinuationParams {
+        coarse_first_above: Some(1e-7),
+        ..branch_params()
+    };
+    let tol = params.newton_tol;
+    let branch = continuation(
+        &mut spy,
+        &start.u,
+        start.p,
+        Some(&start.direction),
+        params,
+        &mut |_| {},
+    )
+    .unwrap();
+    eprintln!(
+        "{} points, {} accurate and {} coarse evaluations",
+        branch.points.len(),
+        spy.accurate,
+        spy.coarse
+    );
+    assert!(
+        2 * spy.coarse >= branch.points.len(),
+        "{} coarse",
+        spy.coarse
+    );
+    let folds: Vec<_> = branch.folds().collect();
+    assert_eq!(folds.len(), 1, "{:?}", branch.special_points);
+    let exact = SYS.p0 + SYS.c3 * SYS.c3 / (4.0 * SYS.c5);
+    assert!(
+        (folds[0].p - exact).abs() < 1e-8 * exact,
+        "fold {}",
+        folds[0].p
+    );
+    let n = spy.dim();
+    let (mut r, mut jac) = (nalgebra::DVector::zeros(n), DMatrix::zeros(n, n + 1));
+    for pt in &branch.points {
+        let u = nalgebra::DVector::from_vec(pt.u.clone());
+        let radius = (u[0] * u[0] + u[1] * u[1]).sqrt();
+        let mu = pt.p - SYS.p0;
+        assert!(
+            (mu + SYS.c3 * radius.powi(2) + SYS.c5 * radius.powi(4)).abs() < 1e-9,
+            "p {} r {radius}",
+            pt.p
+        );
+        spy.inner
+            .residual_jacobian(&u, pt.p, &mut r, &mut jac)
+            .unwrap();
+        // The phase condition's reference has moved on; the shooting rows must hold.
+        let shooting = r.rows(0, n - 1).amax();
+        assert!(
+            shooting <= 10.0 * tol,
+            "residual {shooting:e} at p {}",
+            pt.p
+        );
+    }
+}
+
+/// Coarse evaluations are refused where they could pass for converged ones, and a
+/// coarse integrator must be coarser.
+#[test]
+fn coarse_options_are_checked() {
+    let mut prob = problem(1, false);
+    let u = prob
+        .initial_unknowns(&[0.6, 0.0], std::f64::consts::PI, 1.1)
+        .unwrap();
+    let params = ContinuationParams {
+        coarse_first_above: Some(1e-12),
+        ..branch_params()
+    };
+    let err = continuation(&mut prob, &u, 1.1, None, params, &mut |_| {}).unwrap_err();
+    assert!(err.to_string().contains("coarse_first_above"), "{err}");
+    for bad in [0.5, f64::NAN, f64::INFINITY] {
+        let opts = ShootingOptions {
+            coarse_tolerance_factor: Some(bad),
+            ..Default::default()
+        };
+        let err = PeriodicOrbitProblem::new(SYS, opts, None).unwrap_err();
+        assert!(err.to_string().contains("coarse_tolerance_factor"), "{err}");
+    }
+}

@@ -104,6 +104,11 @@ impl Default for BranchOptions {
                 // The trace: see `TRACE_TOLERANCES`; the folds are refined at
                 // `FOLD_TOLERANCES` (`refinement`).
                 integrator: bogie_integrator(TRACE_TOLERANCES),
+                // A predictor expected far from the branch (see `coarse_first_above`) is
+                // integrated at 1e4 times the tolerances: its first Newton update needs a
+                // direction, not ten digits, and a step whose first update turns too far
+                // is rejected on it.
+                coarse_tolerance_factor: Some(COARSE_TOLERANCE_FACTOR),
                 ..ShootingOptions::default()
             },
             continuation: ContinuationParams {
@@ -135,6 +140,7 @@ impl Default for BranchOptions {
                 // (scaled) and max |R| below 1e3 times newton_tol.
                 newton_tol: 1e-9,
                 newton_step_tol: 1e-9,
+                coarse_first_above: Some(COARSE_FIRST_ABOVE),
                 ..ContinuationParams::default()
             },
             start_amplitude_q1: 2e-5,
@@ -157,6 +163,22 @@ impl Default for BranchOptions {
 /// within 1e-9 m/s of the refined one, and `bifur critical` takes 40 % less time. At
 /// 1e-8 / 1e-11 the trivial multiplier reaches 3.4e-6 in flange contact.
 pub const TRACE_TOLERANCES: (f64, f64) = (1e-9, 1e-12);
+
+/// The coarse evaluations of a corrector's predictor integrate at this many times the
+/// tolerances (rtol 1e-5 for the trace), where the predictor's residual is expected
+/// above [`COARSE_FIRST_ABOVE`] (max |R|, the state's units, scaled like the state in
+/// [`BranchOptions::for_bogie`]); a coarse residual below it is computed again
+/// accurately, and no orbit is accepted on a coarse evaluation. Measured on five wide
+/// boxes of 100 random bogies (seeds 12-16): 10-11 % fewer variational step attempts
+/// and 9-17 % less time, every v_NL the same to 1e-8 m/s, the same three branches
+/// traced again in all (seed 15's bogie instead of seed 16's); on the printed bogie
+/// 8,438 step attempts instead of 10,105, v_NL the same to 1e-12 m/s. At 100 and 1000
+/// times the tolerances 8.5 % and 11 % fewer attempts; at a threshold of 1e-4 or 1e-7,
+/// fewer predictors are coarse or more are computed twice.
+pub const COARSE_TOLERANCE_FACTOR: f64 = 1e4;
+
+/// See [`COARSE_TOLERANCE_FACTOR`].
+pub const COARSE_FIRST_ABOVE: f64 = 1e-6;
 
 /// (rtol, atol) at which the folds are refined: v_NL of the printed bogie is
 /// 63.8806624319 m/s here and moves by 1.4e-11 m/s when the transition matrix is
@@ -243,6 +265,9 @@ impl BranchOptions {
                 r.newton_tol *= s;
             }
             o.continuation.newton_tol *= s;
+            if let Some(above) = &mut o.continuation.coarse_first_above {
+                *above *= s;
+            }
             o.newton.residual_tol *= s;
         }
         o

@@ -49,6 +49,13 @@ pub struct ContinuationParams {
     pub detect: bool,
     /// Relative tolerance on the parameter of a located special point.
     pub locate_tol: f64,
+    /// A step's corrector starts with a coarse evaluation
+    /// ([`super::ContinuationProblem::residual_jacobian_coarse`]) when the residual
+    /// expected at its predictor exceeds this: the first residual of the last step,
+    /// scaled by the square of the ratio of the step sizes (a tangent predictor is off
+    /// by O(ds^2)). A coarse residual at or below it is evaluated again accurately at the
+    /// same iterate. None: every evaluation is accurate.
+    pub coarse_first_above: Option<f64>,
 }
 
 impl Default for ContinuationParams {
@@ -71,6 +78,7 @@ impl Default for ContinuationParams {
             max_turn: 0.3,
             detect: true,
             locate_tol: 1e-10,
+            coarse_first_above: None,
         }
     }
 }

@@ -84,6 +84,23 @@ pub trait ContinuationProblem {
         jac: &mut DMatrix<f64>,
     ) -> Result<()>;
 
+    /// R and its Jacobian as [`ContinuationProblem::residual_jacobian`] writes them, but
+    /// computed more cheaply and less accurately where the problem can (a shooting problem
+    /// integrates at looser tolerances). The corrector asks for it only at a predictor
+    /// expected to be far from the branch, where the first Newton update needs a
+    /// direction, not the last digits, and it never accepts a point on a coarse
+    /// evaluation (see [`super::ContinuationParams::coarse_first_above`]). Default: the
+    /// accurate evaluation.
+    fn residual_jacobian_coarse(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<()> {
+        self.residual_jacobian(u, p, r, jac)
+    }
+
     /// The typical size of each unknown: the arclength norm measures u_i / scale_i, so
     /// that unknowns of different units weigh alike. Default: all 1.
     fn scales(&self) -> DVector<f64> {

@@ -99,6 +99,9 @@ pub struct Continuation<'a, P: ContinuationProblem> {
     step: usize,
     finished: Option<StopReason>,
     failure: Option<Error>,
+    /// (residual, step) of the last step's predictor: what the next predictor's
+    /// residual is expected from.
+    first_residual: Option<(f64, f64)>,
 }
 
 impl<'a, P: ContinuationProblem> Continuation<'a, P> {
@@ -125,6 +128,15 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 params.ds_min, params.ds, params.ds_max
             )));
         }
+        if let Some(above) = params.coarse_first_above {
+            // A coarse residual above the threshold must never pass as converged.
+            if !(above > params.newton_tol && above.is_finite()) {
+                return Err(Error::InvalidArgument(format!(
+                    "coarse_first_above {above} must be finite and above newton_tol {}",
+                    params.newton_tol
+                )));
+            }
+        }
         let mut w = DVector::zeros(n + 1);
         for i in 0..n {
             w[i] = 1.0 / (scales[i] * scales[i]);
@@ -146,6 +158,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             step: 0,
             finished: None,
             failure: None,
+            first_residual: None,
         })
     }
 
@@ -166,7 +179,10 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         (y.rows(0, self.n).into_owned(), y[self.n])
     }
 
-    /// Newton on R(u, p) = 0, <y - base, t_base>_W = s, from `guess`.
+    /// Newton on R(u, p) = 0, <y - base, t_base>_W = s, from `guess`. `max_turn` is given
+    /// for a regular step of the branch (its first update is checked against it, and its
+    /// predictor may be evaluated coarsely, see `ContinuationParams::coarse_first_above`);
+    /// the returned iterate and Jacobian are always from an accurate evaluation.
     fn correct(
         &mut self,
         guess: DVector<f64>,
@@ -186,9 +202,34 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             self.problem
                 .check_iterate(&u, p)
                 .map_err(|rejection| ContinuationError::IterateRejected { p, rejection })?;
-            self.problem.residual_jacobian(&u, p, &mut r, &mut jac)?;
             let arc = self.dot(&(&y - base), t_base) - s;
-            let res = r.amax().max(arc.abs());
+            // A regular step's predictor expected far from the branch is evaluated
+            // coarsely; a coarse residual that is small after all is not used.
+            let expected_far = |above: f64| {
+                it == 0
+                    && max_turn.is_some()
+                    && self
+                        .first_residual
+                        .is_some_and(|(r0, s0)| r0 * (s / s0).powi(2) > above)
+            };
+            let coarse_res = match self.params.coarse_first_above {
+                Some(above) if expected_far(above) => {
+                    self.problem
+                        .residual_jacobian_coarse(&u, p, &mut r, &mut jac)?;
+                    Some(r.amax().max(arc.abs())).filter(|res| *res > above)
+                }
+                _ => None,
+            };
+            let res = match coarse_res {
+                Some(res) => res,
+                None => {
+                    self.problem.residual_jacobian(&u, p, &mut r, &mut jac)?;
+                    r.amax().max(arc.abs())
+                }
+            };
+            if let (0, Some(_)) = (it, max_turn) {
+                self.first_residual = Some((res, s));
+            }
             if !res.is_finite() {
                 return Err(Error::Newton(NewtonError::Diverged {
                     iterations: it,

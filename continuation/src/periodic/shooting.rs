@@ -43,6 +43,10 @@ pub struct ShootingOptions {
     pub period_ratio_guard: f64,
     /// A Newton iterate with some |x_c| / scale_c above this is rejected.
     pub state_guard: f64,
+    /// The coarse evaluations ([`ContinuationProblem::residual_jacobian_coarse`], a
+    /// corrector's predictor far from the branch) integrate at the tolerances times this
+    /// factor (at least 1); None: they are accurate ones.
+    pub coarse_tolerance_factor: Option<f64>,
 }
 
 impl Default for ShootingOptions {
@@ -54,6 +58,7 @@ impl Default for ShootingOptions {
             period_scale: 1.0,
             period_ratio_guard: 2.0,
             state_guard: f64::MAX,
+            coarse_tolerance_factor: None,
         }
     }
 }
@@ -103,6 +108,8 @@ pub struct PeriodicOrbitProblem<F> {
     /// The step ends of the orbits accepted on a branch ([`ContinuationProblem::spectrum`]
     /// is asked at each), so that their extents need no second integration later.
     accepted: Vec<Traced>,
+    /// The integrator of the coarse evaluations (None: they are accurate).
+    coarse: Option<Dop853>,
 }
 
 /// The state at the step ends of each segment's integration at (u, p).
@@ -145,7 +152,15 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
                 ));
             }
         }
+        if let Some(k) = opts.coarse_tolerance_factor {
+            if !(k >= 1.0 && k.is_finite()) {
+                return Err(Error::InvalidArgument(format!(
+                    "coarse_tolerance_factor {k} must be a finite number of at least 1"
+                )));
+            }
+        }
         let integrator = Dop853::new(opts.integrator.clone());
+        let coarse = coarse_integrator(&opts);
         Ok(Self {
             field,
             n,
@@ -157,6 +172,7 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             t_ref: 1.0,
             cache: None,
             accepted: Vec::new(),
+            coarse,
         })
     }
 
@@ -179,6 +195,7 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     pub fn set_integrator_options(&mut self, integrator: IntegratorOptions) {
         self.opts.integrator = integrator.clone();
         self.integrator = Dop853::new(integrator);
+        self.coarse = coarse_integrator(&self.opts);
         self.cache = None;
     }
 
@@ -276,6 +293,24 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
                 return Ok(flows.clone());
             }
         }
+        let (flows, traces) = self.integrate_segments(u, p, false)?;
+        let at = Traced {
+            u: u.clone(),
+            p,
+            traces,
+        };
+        self.cache = Some((at, flows.clone()));
+        Ok(flows)
+    }
+
+    /// Integrates every segment at (u, p) with its variational equations, accurately or
+    /// with the coarse integrator (where there is one).
+    fn integrate_segments(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        coarse: bool,
+    ) -> Result<(Vec<FlowDerivatives>, Vec<StateTrace>)> {
         let m = self.segments();
         let tau = self.period(u) / (m as f64 * self.shots_per_period());
         if !(tau > 0.0 && tau.is_finite()) {
@@ -292,18 +327,74 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
                 self.segment_start(u, i),
                 p,
                 tau,
-                &mut self.integrator,
+                match (coarse, &mut self.coarse) {
+                    (true, Some(c)) => c,
+                    _ => &mut self.integrator,
+                },
             )?;
             flows.push(fd);
             traces.push(trace);
         }
-        let at = Traced {
-            u: u.clone(),
-            p,
-            traces,
-        };
-        self.cache = Some((at, flows.clone()));
-        Ok(flows)
+        Ok((flows, traces))
+    }
+
+    /// The shooting residual R(u, p) and its Jacobian [dR/du | dR/dp] from the segment
+    /// flows at (u, p).
+    fn write_residual_jacobian(
+        &self,
+        u: &DVector<f64>,
+        p: f64,
+        flows: &[FlowDerivatives],
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) {
+        let (n, m) = (self.n, self.segments());
+        let nm = n * m;
+        let k = self.shots_per_period();
+        r.fill(0.0);
+        jac.fill(0.0);
+        let mut f_end = vec![0.0; n];
+        for (i, fd) in flows.iter().enumerate() {
+            self.field.eval(fd.x.as_slice(), p, &mut f_end);
+            let row = i * n;
+            let (target_col, closing) = if i + 1 < m {
+                ((i + 1) * n, false)
+            } else {
+                (0, true)
+            };
+            for a in 0..n {
+                let target = if closing {
+                    match &self.symmetry {
+                        Some(s) => (0..n).map(|b| s[(a, b)] * u[b]).sum::<f64>(),
+                        None => u[a],
+                    }
+                } else {
+                    u[target_col + a]
+                };
+                r[row + a] = fd.x[a] - target;
+                for b in 0..n {
+                    jac[(row + a, i * n + b)] += fd.phi[(a, b)];
+                    let minus = if closing {
+                        self.symmetry
+                            .as_ref()
+                            .map_or(if a == b { 1.0 } else { 0.0 }, |s| s[(a, b)])
+                    } else if a == b {
+                        1.0
+                    } else {
+                        0.0
+                    };
+                    jac[(row + a, target_col + b)] -= minus;
+                }
+                jac[(row + a, nm)] = f_end[a] / (m as f64 * k);
+                jac[(row + a, nm + 1)] = fd.dxdp[a];
+            }
+        }
+        let mut phase = 0.0;
+        for a in 0..n {
+            phase += (u[a] - self.x_ref[a]) * self.f_ref[a];
+            jac[(nm, a)] = self.f_ref[a];
+        }
+        r[nm] = phase;
     }
 
     fn transition_matrices(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<DMatrix<f64>>> {
@@ -465,54 +556,25 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         r: &mut DVector<f64>,
         jac: &mut DMatrix<f64>,
     ) -> Result<()> {
-        let (n, m) = (self.n, self.segments());
-        let nm = n * m;
-        let k = self.shots_per_period();
-        r.fill(0.0);
-        jac.fill(0.0);
         let flows = self.segment_flows(u, p)?;
-        let mut f_end = vec![0.0; n];
-        for (i, fd) in flows.iter().enumerate() {
-            self.field.eval(fd.x.as_slice(), p, &mut f_end);
-            let row = i * n;
-            let (target_col, closing) = if i + 1 < m {
-                ((i + 1) * n, false)
-            } else {
-                (0, true)
-            };
-            for a in 0..n {
-                let target = if closing {
-                    match &self.symmetry {
-                        Some(s) => (0..n).map(|b| s[(a, b)] * u[b]).sum::<f64>(),
-                        None => u[a],
-                    }
-                } else {
-                    u[target_col + a]
-                };
-                r[row + a] = fd.x[a] - target;
-                for b in 0..n {
-                    jac[(row + a, i * n + b)] += fd.phi[(a, b)];
-                    let minus = if closing {
-                        self.symmetry
-                            .as_ref()
-                            .map_or(if a == b { 1.0 } else { 0.0 }, |s| s[(a, b)])
-                    } else if a == b {
-                        1.0
-                    } else {
-                        0.0
-                    };
-                    jac[(row + a, target_col + b)] -= minus;
-                }
-                jac[(row + a, nm)] = f_end[a] / (m as f64 * k);
-                jac[(row + a, nm + 1)] = fd.dxdp[a];
-            }
+        self.write_residual_jacobian(u, p, &flows, r, jac);
+        Ok(())
+    }
+
+    /// At the coarse integrator's tolerances (`ShootingOptions::coarse_tolerance_factor`);
+    /// the flows are not cached, so nothing accurate is ever taken from them.
+    fn residual_jacobian_coarse(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<()> {
+        if self.coarse.is_none() {
+            return self.residual_jacobian(u, p, r, jac);
         }
-        let mut phase = 0.0;
-        for a in 0..n {
-            phase += (u[a] - self.x_ref[a]) * self.f_ref[a];
-            jac[(nm, a)] = self.f_ref[a];
-        }
-        r[nm] = phase;
+        let (flows, _) = self.integrate_segments(u, p, true)?;
+        self.write_residual_jacobian(u, p, &flows, r, jac);
         Ok(())
     }
 
@@ -586,4 +648,15 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         }
         Ok(Some(spectrum))
     }
+}
+
+/// The integrator of the coarse evaluations, if `opts` asks for one.
+fn coarse_integrator(opts: &ShootingOptions) -> Option<Dop853> {
+    opts.coarse_tolerance_factor.map(|k| {
+        Dop853::new(IntegratorOptions {
+            rtol: opts.integrator.rtol * k,
+            atol: opts.integrator.atol * k,
+            ..opts.integrator.clone()
+        })
+    })
 }
