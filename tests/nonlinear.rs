@@ -344,3 +344,26 @@ fn two_special_points_in_one_step_are_refused() {
         "{err}"
     );
 }
+
+/// A step between two unstable orbits whose stability change its special points do not
+/// account for may hide a stable stretch (`tests/wide_box.rs`,
+/// `a_stable_stretch_inside_one_step_is_found`); one that is left after the fine trace
+/// is refused with the reason where it reaches below the v_NL found, and ignored where it
+/// lies above. The printed bogie's branch with such a step marked below its fold (the
+/// first step of the branch, 66.7 m/s, stands for one above it).
+#[test]
+fn a_hidden_stable_stretch_below_v_nl_is_refused() {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let mut b = printed_branch_60_70();
+    let v_nl = lowest_stable_speed(&lin, &b).unwrap().v_nonlinear;
+    // Orbits below the fold's speed: none on the printed branch, so one is moved there.
+    let j = b.fold_after[0] - 1;
+    b.orbits[j].v = v_nl - 0.5;
+    b.hidden_stretches = vec![j];
+    let err = lowest_stable_speed(&lin, &b).unwrap_err().to_string();
+    assert!(err.contains("a stable stretch may lie inside"), "{err}");
+    b.orbits[j].v = v_nl + 0.5;
+    let above = lowest_stable_speed(&lin, &b).unwrap().v_nonlinear;
+    assert_eq!(above, v_nl);
+}

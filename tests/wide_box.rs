@@ -438,7 +438,7 @@ fn an_orbit_at_the_fold_within_the_noise_is_the_fold() {
 /// between the two points, where v_NL lies, was seen by no orbit, and v_NL came out as
 /// the supercritical Hopf point's 51.9850 m/s: 0.19 m/s on the unsafe side, with no
 /// error. A step holding two special points is now traced again finely
-/// (`retrace_crowded_steps`), and v_NL is the fold, as the default tolerance gives it
+/// (`retrace_unresolved_steps`), and v_NL is the fold, as the default tolerance gives it
 /// (where a stalled corrector makes `critical` trace the whole branch at the accurate
 /// tier, whose orbits happen to land between the two points), to 1e-8 m/s.
 #[test]
@@ -464,6 +464,46 @@ fn a_fold_and_a_torus_point_in_one_step_are_told_apart() {
     assert!(
         (nl.v_nonlinear - reference.v_nonlinear).abs() < 1e-8
             && (nl.v_nonlinear - 51.7937).abs() < 1e-4,
+        "{} against {}",
+        nl.v_nonlinear,
+        reference.v_nonlinear
+    );
+}
+
+/// Bogie 96 of the seed-16 box traced with steps of up to 8 (twice the default's): past
+/// its fold at 40.4111 m/s the branch is stable only until a symmetry-breaking loss of
+/// stability (a multiplier of the full period crossing +1 without a fold, which the
+/// symmetric shooting does not detect) below 43.4 m/s. With the long steps the fold and
+/// that loss shared one step between two unstable orbits (40.88 and 43.76 m/s), the
+/// stable stretch was seen by no orbit, and v_NL came out as 42.8028 m/s (the stable
+/// start next to the supercritical Hopf point), 2.4 m/s on the unsafe side, with no
+/// error. A step between two unstable orbits whose unstable multipliers change in a way
+/// its special points do not account for is now traced again finely
+/// (`retrace_unresolved_steps`), and v_NL is the fold, as the default steps give it, to
+/// 1e-8 m/s.
+#[test]
+fn a_stable_stretch_inside_one_step_is_found() {
+    let p = with(&[
+        ("m", 2.784464933571887e3),
+        ("I", 1.3321570284551966e4),
+        ("k4", 8.155774432385847e4),
+        ("k6", 7.76116843979002e6),
+        ("D2", 4.706714762450575e4),
+        ("muN", 4.765607373834249e3),
+        ("Gpiab", 1.044761901481491e7),
+        ("lambda", 8.462408774464605e-2),
+        ("a", 1.8536562074871551e-1),
+    ]);
+    let mut long = BranchOptions::default();
+    long.continuation.ds_max = 8.0;
+    let (nl, reference) = (
+        nonlinear_at(&p, &long),
+        nonlinear_at(&p, &BranchOptions::default()),
+    );
+    assert_eq!(nl.case, NonlinearCase::Fold, "{nl:?}");
+    assert!(
+        (nl.v_nonlinear - reference.v_nonlinear).abs() < 1e-8
+            && (nl.v_nonlinear - 40.4111).abs() < 1e-4,
         "{} against {}",
         nl.v_nonlinear,
         reference.v_nonlinear

@@ -126,6 +126,12 @@ pub struct HuntingBranch {
     /// The relative tolerance the folds were refined at, if they were.
     #[serde(default)]
     pub refinement_rtol: Option<f64>,
+    /// Steps j (from orbit j to j + 1) between two unstable orbits that may hide a
+    /// stable stretch even after they were traced again finely: the number of unstable
+    /// multipliers changes across them in a way their special points do not account
+    /// for (`hidden_stretches`).
+    #[serde(default)]
+    pub hidden_stretches: Vec<usize>,
 }
 
 impl HuntingBranch {
@@ -394,28 +400,48 @@ fn retrace_finely(
 /// shared one step of 3.26 at the trace's tolerances (with the corrector accepting a
 /// residual stalled at the noise); both neighbouring orbits were unstable, the stable
 /// stretch between the two points was missed, and v_NL came out as the Hopf point's
-/// 51.9850 m/s instead of the fold's 51.7937. Steps are taken from the branch's end, so
-/// that splicing one does not move the next; a step next to the branch's last point,
-/// which lies past the window, is left as it is (`lowest_stable_speed` refuses a branch
-/// whose special points still share a step).
-fn retrace_crowded_steps(
+/// 51.9850 m/s instead of the fold's 51.7937. So are the steps of [`hidden_stretches`].
+/// Steps are taken from the branch's end, so that splicing one does not move the next;
+/// a step next to the branch's last point, which lies past the window, is left as it is
+/// (`lowest_stable_speed` refuses a branch whose special points still share a step, or
+/// with a hidden stretch that could reach below its v_NL).
+fn retrace_unresolved_steps(
     problem: &mut PeriodicOrbitProblem<Bogie>,
     branch: &mut continuation::branch::Branch,
     cp: &ContinuationParams,
 ) -> continuation::Result<()> {
     // Special points are in order along the branch: neighbours with the same `after`.
-    let mut crowded: Vec<usize> = branch
+    let mut steps: Vec<usize> = branch
         .special_points
         .windows(2)
         .filter(|w| w[0].after == w[1].after)
         .map(|w| w[0].after)
+        .chain(hidden_stretches(branch))
         .collect();
-    crowded.dedup();
-    for &from in crowded.iter().rev() {
+    steps.sort_unstable();
+    steps.dedup();
+    for &from in steps.iter().rev() {
         let ds = branch.points[from + 1].step_size / 8.0;
         retrace_finely(problem, branch, from, from + 1, cp, ds, ds)?;
     }
     Ok(())
+}
+
+/// The steps j (from orbit j to j + 1) between two unstable orbits across which the
+/// number of unstable multipliers changes in a way the special points located there do
+/// not account for ([`continuation::branch::Branch::unexplained_stability_changes`]):
+/// a stable stretch of the branch may lie inside, seen by no orbit. On bogie 96 of the
+/// seed-16 wide box at steps of up to 8 (twice the default's) the fold at 40.4111 m/s
+/// and the symmetry-breaking loss of stability above it, which the symmetric shooting
+/// does not detect, shared one step between unstable orbits at 40.88 and 43.76 m/s,
+/// and v_NL came out as 42.8028 m/s instead of 40.4111.
+fn hidden_stretches(branch: &continuation::branch::Branch) -> Vec<usize> {
+    let unstable = |i: usize| branch.points[i].stable == Some(false);
+    branch
+        .unexplained_stability_changes()
+        .into_iter()
+        .filter(|&j| unstable(j) && unstable(j + 1))
+        .collect()
 }
 
 /// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
@@ -481,8 +507,9 @@ pub fn hunting_branch(
     })?;
     if branch.stop_reason != StopReason::Failed {
         // Stretches the coarse steps cannot resolve, traced again finely: steps holding
-        // two special points, then the lowest fold's neighbourhood.
-        retrace_crowded_steps(&mut problem, &mut branch, &cp)
+        // two special points or a hidden stable stretch, then the lowest fold's
+        // neighbourhood.
+        retrace_unresolved_steps(&mut problem, &mut branch, &cp)
             .and_then(|()| retrace_lowest_fold(&mut problem, &mut branch, &cp))
             .map_err(|source| CriticalError::Branch {
                 v_linear: lin.v_linear,
@@ -492,6 +519,7 @@ pub fn hunting_branch(
             })?;
     }
     let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
+    let hidden = hidden_stretches(&branch);
     if branch.stop_reason == StopReason::Failed {
         return Err(CriticalError::Branch {
             v_linear: lin.v_linear,
@@ -592,5 +620,6 @@ pub fn hunting_branch(
         stop_reason: branch.stop_reason,
         trace_rtol: opts.shooting.integrator.rtol,
         refinement_rtol: opts.refinement.as_ref().map(|r| r.integrator.rtol),
+        hidden_stretches: hidden,
     })
 }

@@ -163,7 +163,7 @@ pub fn lowest_stable_speed(
         )));
     }
     // Two special points between the same two orbits: the stability of the branch
-    // between them is seen by no orbit (`retrace_crowded_steps` traces such steps again
+    // between them is seen by no orbit (`retrace_unresolved_steps` traces such steps again
     // finely; one that still holds two is refused).
     let sps = &branch.special_points;
     if let Some(w) = sps.windows(2).find(|w| w[0].after == w[1].after) {
@@ -235,6 +235,30 @@ pub fn lowest_stable_speed(
             folds.len()
         )));
     };
+    // A step between two unstable orbits that may hide a stable stretch (its unstable
+    // multipliers change in a way its special points do not explain), even after it was
+    // traced again finely: refused where its speeds reach below the v_NL found.
+    let v_best = speed(best);
+    for &j in &branch.hidden_stretches {
+        let lowest = branch
+            .special_points
+            .iter()
+            .filter(|sp| sp.after == j)
+            .map(|sp| sp.orbit.v)
+            .chain(
+                [j, j + 1]
+                    .into_iter()
+                    .filter_map(|i| orbits.get(i).map(|o| o.v)),
+            )
+            .fold(f64::INFINITY, f64::min);
+        if lowest < v_best {
+            return Err(CriticalError::Uncertified(format!(
+                "between the unstable orbits at {} and {} m/s the number of unstable multipliers changes in a way the special points there do not account for, even after tracing that step again finely: a stable stretch may lie inside, down to {lowest} m/s, below the {v_best} m/s found",
+                orbits[j].v,
+                orbits.get(j + 1).map_or(f64::NAN, |o| o.v),
+            )));
+        }
+    }
     let upto = match best {
         Candidate::Hopf => 0,
         Candidate::Special(k) => branch.special_points[k].after + 1,

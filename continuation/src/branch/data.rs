@@ -106,4 +106,108 @@ impl Branch {
             .iter()
             .filter(|s| s.kind == SpecialKind::Fold)
     }
+
+    /// The steps j (from point j to point j + 1) across which the number of unstable
+    /// directions ([`Spectrum::unstable_dimension`]) changes in a way the special points
+    /// located in the step do not account for. A fold or a period doubling moves one
+    /// eigenvalue or multiplier across the stability boundary, a Hopf or Neimark-Sacker
+    /// point two; a change larger than theirs together, or of the other parity, means a
+    /// crossing that no test function saw (a symmetry-breaking pitchfork of an orbit
+    /// traced by symmetric shooting moves a multiplier across +1 without a fold, say),
+    /// and the stability of the branch inside the step is unknown. Steps without both
+    /// spectra are not judged. Crossings that cancel within a step (out and back in) are
+    /// invisible here.
+    pub fn unexplained_stability_changes(&self) -> Vec<usize> {
+        let dims: Vec<Option<usize>> = self
+            .points
+            .iter()
+            .map(|pt| pt.spectrum.as_ref().map(Spectrum::unstable_dimension))
+            .collect();
+        (0..self.points.len().saturating_sub(1))
+            .filter(|&j| {
+                let (Some(a), Some(b)) = (dims[j], dims[j + 1]) else {
+                    return false;
+                };
+                let explained: usize = self
+                    .special_points
+                    .iter()
+                    .filter(|sp| sp.after == j)
+                    .map(|sp| match sp.kind {
+                        SpecialKind::Fold | SpecialKind::PeriodDoubling => 1,
+                        SpecialKind::Hopf | SpecialKind::NeimarkSacker => 2,
+                        SpecialKind::User(_) => 0,
+                    })
+                    .sum();
+                let change = a.abs_diff(b);
+                change > explained || (explained - change) % 2 == 1
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::branch::SpectrumKind;
+    use nalgebra::Complex;
+
+    /// A point with `unstable` multipliers outside the unit circle (of three beside the
+    /// trivial one).
+    fn point(p: f64, unstable: usize) -> BranchPoint {
+        let mut values = vec![Complex::new(1.0, 0.0)];
+        values.extend((0..3).map(|k| Complex::new(if k < unstable { 2.0 } else { 0.5 }, 0.0)));
+        BranchPoint {
+            p,
+            u: vec![],
+            tangent: vec![],
+            spectrum: Some(Spectrum {
+                kind: SpectrumKind::Multipliers,
+                values,
+                trivial_defect: None,
+            }),
+            stable: Some(unstable == 0),
+            newton_iterations: 1,
+            step_size: 0.1,
+        }
+    }
+
+    fn special(kind: SpecialKind, after: usize) -> SpecialPoint {
+        SpecialPoint {
+            kind,
+            p: 0.0,
+            u: vec![],
+            spectrum: None,
+            after,
+            test_value: 0.0,
+            p_uncertainty: 0.0,
+            located_by: LocateMethod::Brent,
+        }
+    }
+
+    /// Changes of the unstable dimension are matched against the special points of their
+    /// step (in magnitude and parity): a fold explains one, a Neimark-Sacker point two;
+    /// nothing explains a change without a special point, and a fold between two points
+    /// with one unstable multiplier each (its crossing undone by an unseen one) leaves
+    /// one crossing unexplained.
+    #[test]
+    fn stability_changes_are_matched_to_special_points() {
+        let dims = [0, 1, 1, 3, 3, 2, 1, 1];
+        let branch = Branch {
+            points: dims
+                .iter()
+                .enumerate()
+                .map(|(i, &d)| point(i as f64, d))
+                .collect(),
+            special_points: vec![
+                special(SpecialKind::Fold, 0),          // 0 -> 1: explained
+                special(SpecialKind::NeimarkSacker, 2), // 1 -> 3: explained
+                special(SpecialKind::Fold, 5),          // 2 -> 1: explained
+                special(SpecialKind::Fold, 6),          // 1 -> 1: one crossing unseen
+            ],
+            stop_reason: StopReason::ParameterBound,
+            failure: None,
+        };
+        // step 4 (3 -> 2) has no special point; step 6 a fold that changes nothing.
+        assert_eq!(branch.unexplained_stability_changes(), vec![4, 6]);
+    }
 }
