@@ -456,14 +456,20 @@ fn a_fold_and_a_torus_point_in_one_step_are_told_apart() {
     ]);
     let mut loose = BranchOptions::default();
     loose.continuation.newton_tol = 2e-9;
+    assert_the_fold_of_the_defaults(&p, &loose, 51.7937);
+}
+
+/// v_NL of `p` at `opts` is a fold, the one the default options give to 1e-8 m/s, at
+/// `approx` to 1e-4 m/s.
+fn assert_the_fold_of_the_defaults(p: &BogieParams, opts: &BranchOptions, approx: f64) {
     let (nl, reference) = (
-        nonlinear_at(&p, &loose),
-        nonlinear_at(&p, &BranchOptions::default()),
+        nonlinear_at(p, opts),
+        nonlinear_at(p, &BranchOptions::default()),
     );
     assert_eq!(nl.case, NonlinearCase::Fold, "{nl:?}");
     assert!(
         (nl.v_nonlinear - reference.v_nonlinear).abs() < 1e-8
-            && (nl.v_nonlinear - 51.7937).abs() < 1e-4,
+            && (nl.v_nonlinear - approx).abs() < 1e-4,
         "{} against {}",
         nl.v_nonlinear,
         reference.v_nonlinear
@@ -496,16 +502,5 @@ fn a_stable_stretch_inside_one_step_is_found() {
     ]);
     let mut long = BranchOptions::default();
     long.continuation.ds_max = 8.0;
-    let (nl, reference) = (
-        nonlinear_at(&p, &long),
-        nonlinear_at(&p, &BranchOptions::default()),
-    );
-    assert_eq!(nl.case, NonlinearCase::Fold, "{nl:?}");
-    assert!(
-        (nl.v_nonlinear - reference.v_nonlinear).abs() < 1e-8
-            && (nl.v_nonlinear - 40.4111).abs() < 1e-4,
-        "{} against {}",
-        nl.v_nonlinear,
-        reference.v_nonlinear
-    );
+    assert_the_fold_of_the_defaults(&p, &long, 40.4111);
 }
