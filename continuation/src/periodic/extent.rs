@@ -48,9 +48,14 @@ pub fn extents<F: VectorField>(
                 &tr.rates[(i + 1) * n..(i + 2) * n],
             );
             for c in 0..n {
+                let (m0, m1) = (h * f0[c], h * f1[c]);
                 if f0[c] * f1[c] < 0.0 {
-                    let (s, value) = hermite_extremum(x[c], x1[c], h * f0[c], h * f1[c]);
+                    let (s, value) = hermite_extremum(x[c], x1[c], m0, m1);
                     candidates[c].push((k, i, s * h, value.abs()));
+                } else {
+                    for (s, value) in hermite_extremum_pair(x[c], x1[c], m0, m1) {
+                        candidates[c].push((k, i, s * h, value.abs()));
+                    }
                 }
             }
         }
@@ -138,6 +143,30 @@ fn hermite_extremum(x0: f64, x1: f64, m0: f64, m1: f64) -> (f64, f64) {
     (s, value(s))
 }
 
+/// The two stationary points in (0, 1) of the cubic Hermite interpolant whose end
+/// slopes m0, m1 have the same sign (a maximum and a minimum within one step, which no
+/// sign change at the step ends shows), with its values there; none where the
+/// interpolant is monotone on the step.
+fn hermite_extremum_pair(x0: f64, x1: f64, m0: f64, m1: f64) -> Vec<(f64, f64)> {
+    let d = x1 - x0;
+    let (b, c) = (3.0 * d - 2.0 * m0 - m1, m0 + m1 - 2.0 * d);
+    let value = |s: f64| x0 + s * (m0 + s * (b + s * c));
+    // p'(s) = 3 c s^2 + 2 b s + m0: two roots of the sign of m0 / c, both in (0, 1) or
+    // not; the product of the roots m0 / (3 c) and the stable form of the quadratic
+    // formula keep the digits.
+    let disc = b * b - 3.0 * c * m0;
+    if c == 0.0 || disc <= 0.0 {
+        return Vec::new();
+    }
+    let q = -(b + b.signum() * disc.sqrt());
+    let (r1, r2) = (q / (3.0 * c), m0 / q);
+    [r1, r2]
+        .into_iter()
+        .filter(|s| *s > 0.0 && *s < 1.0)
+        .map(|s| (s, value(s)))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,6 +179,29 @@ mod tests {
         let (s, v) = hermite_extremum(0.0, -1.0, 3.0, -9.0);
         assert!((s - 0.5).abs() < 1e-13, "{s}");
         assert!((v - 1.0).abs() < 1e-13, "{v}");
+    }
+
+    /// A maximum and a minimum inside one step, with the velocity of the same sign at
+    /// both step ends: x = sin t traced by a single step from 0 to 5.8 (x' = 1 and
+    /// 0.886 at its ends, x = 0 and -0.465) has max |x| = 1 (at t = pi / 2 and 3 pi /
+    /// 2), to 1e-10; the step ends alone would give 0.465.
+    #[test]
+    fn two_extrema_within_one_step_are_found() {
+        use crate::ode::IntegratorOptions;
+        use crate::test_problems::LinearSystem;
+        use nalgebra::DMatrix;
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, 0.0]);
+        let sys = LinearSystem::new(a, DMatrix::zeros(2, 2));
+        let mut integrator = Dop853::new(IntegratorOptions::with_tolerances(1e-12, 1e-14));
+        let h = 5.8_f64;
+        let trace = StateTrace {
+            dim: 2,
+            times: vec![0.0, h],
+            states: vec![0.0, 1.0, h.sin(), h.cos()],
+            rates: vec![1.0, 0.0, h.cos(), -h.sin()],
+        };
+        let e = extents(&sys, 0.0, &[trace], &mut integrator).unwrap();
+        assert!((e[0] - 1.0).abs() < 1e-10, "max |x| = {}", e[0]);
     }
 
     /// x'' = -w^2 x from (1, 0) over one period: max |x| = 1 and max |x'| = w (closed
