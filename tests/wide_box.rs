@@ -478,15 +478,14 @@ fn assert_the_fold_of_the_defaults(p: &BogieParams, opts: &BranchOptions, approx
 
 /// Bogie 96 of the seed-16 box traced with steps of up to 8 (twice the default's): past
 /// its fold at 40.4111 m/s the branch is stable only until a symmetry-breaking loss of
-/// stability (a multiplier of the full period crossing +1 without a fold, which the
-/// symmetric shooting does not detect) below 43.4 m/s. With the long steps the fold and
-/// that loss shared one step between two unstable orbits (40.88 and 43.76 m/s), the
-/// stable stretch was seen by no orbit, and v_NL came out as 42.8028 m/s (the stable
-/// start next to the supercritical Hopf point), 2.4 m/s on the unsafe side, with no
-/// error. A step between two unstable orbits whose unstable multipliers change in a way
-/// its special points do not account for is now traced again finely
-/// (`retrace_unresolved_steps`), and v_NL is the fold, as the default steps give it, to
-/// 1e-8 m/s.
+/// stability at 42.8823 m/s (a multiplier of the full period crossing +1 without a
+/// fold). With the long steps the fold and that loss shared one step between two
+/// unstable orbits (40.88 and 43.76 m/s), the stable stretch was seen by no orbit, and
+/// v_NL came out as 42.8028 m/s (the stable start next to the supercritical Hopf point),
+/// 2.4 m/s on the unsafe side, with no error. Such a step is now traced again finely
+/// (`retrace_unresolved_steps`): first because its stability change was unexplained
+/// (`hidden_stretches`), now because symmetry breaking is located and the step holds
+/// two special points. v_NL is the fold, as the default steps give it, to 1e-8 m/s.
 #[test]
 fn a_stable_stretch_inside_one_step_is_found() {
     let p = with(&[

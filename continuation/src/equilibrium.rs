@@ -105,6 +105,7 @@ impl<F: VectorField> ContinuationProblem for EquilibriumProblem<F> {
             kind: SpectrumKind::Eigenvalues,
             values: eigenvalues(&j)?,
             trivial_defect: None,
+            half_period: None,
         }))
     }
 }

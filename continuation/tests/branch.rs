@@ -105,6 +105,7 @@ impl ContinuationProblem for Prescribed {
             kind: self.0,
             values,
             trivial_defect: None,
+            half_period: None,
         }))
     }
 }

@@ -655,3 +655,59 @@ fn coarse_options_are_checked() {
         assert!(err.to_string().contains("coarse_tolerance_factor"), "{err}");
     }
 }
+
+/// Symmetry breaking on `SymmetricHopf` (the normal form's circles with a transverse
+/// direction z of rate p - p_sb, p_sb = 1.1, shot over half a period with S = -I): the
+/// half-period map's eigenvalue in z, -exp((p - p_sb) T / 2), crosses -1 at p_sb on the
+/// stable upper branch, where the full multiplier crosses +1 without a fold. It is
+/// located there to 1e-8 as a `SymmetryBreaking` point, the orbits below it are stable
+/// and those above it unstable, every stability change of the branch is accounted for,
+/// and without the located point the step across p_sb is not.
+#[test]
+fn symmetry_breaking_is_detected_and_located() {
+    use continuation::branch::SpecialKind;
+    use continuation::test_problems::SymmetricHopf;
+    let sys = SymmetricHopf {
+        planar: SYS,
+        p_sb: 1.1,
+    };
+    let hopf = locate_hopf(&sys, &[0.0; 3], 0.5, 1.05, &HopfOptions::default()).unwrap();
+    let s = -DMatrix::<f64>::identity(3, 3);
+    let mut prob = PeriodicOrbitProblem::new(sys, ShootingOptions::default(), Some(s)).unwrap();
+    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
+    let start = orbit_near_hopf(&mut prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    let mut branch = continuation(
+        &mut prob,
+        &start.u,
+        start.p,
+        Some(&start.direction),
+        branch_params(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let kinds: Vec<_> = branch
+        .special_points
+        .iter()
+        .map(|sp| (sp.kind, sp.p))
+        .collect();
+    eprintln!("{} points, special points {kinds:?}", branch.points.len());
+    let sb: Vec<_> = branch
+        .special_points
+        .iter()
+        .filter(|sp| sp.kind == SpecialKind::SymmetryBreaking)
+        .collect();
+    assert_eq!(sb.len(), 1, "{kinds:?}");
+    assert!((sb[0].p - sys.p_sb).abs() < 1e-8, "at {}", sb[0].p);
+    let after = sb[0].after;
+    let pts = &branch.points;
+    assert_eq!(
+        (pts[after].stable, pts[after + 1].stable),
+        (Some(true), Some(false))
+    );
+    assert!(pts[after].p < sys.p_sb && pts[after + 1].p > sys.p_sb);
+    assert_eq!(branch.unexplained_stability_changes(), Vec::<usize>::new());
+    branch
+        .special_points
+        .retain(|sp| sp.kind != SpecialKind::SymmetryBreaking);
+    assert_eq!(branch.unexplained_stability_changes(), vec![after]);
+}

@@ -432,9 +432,10 @@ fn retrace_unresolved_steps(
 /// not account for ([`continuation::branch::Branch::unexplained_stability_changes`]):
 /// a stable stretch of the branch may lie inside, seen by no orbit. On bogie 96 of the
 /// seed-16 wide box at steps of up to 8 (twice the default's) the fold at 40.4111 m/s
-/// and the symmetry-breaking loss of stability above it, which the symmetric shooting
-/// does not detect, shared one step between unstable orbits at 40.88 and 43.76 m/s,
-/// and v_NL came out as 42.8028 m/s instead of 40.4111.
+/// and the symmetry-breaking loss of stability at 42.8823 m/s, which was not detected
+/// then, shared one step between unstable orbits at 40.88 and 43.76 m/s, and v_NL came
+/// out as 42.8028 m/s instead of 40.4111. Symmetry breaking is located now (and such a
+/// step is crowded); this check stays for crossings that no test function sees.
 fn hidden_stretches(branch: &continuation::branch::Branch) -> Vec<usize> {
     let unstable = |i: usize| branch.points[i].stable == Some(false);
     branch

@@ -47,6 +47,9 @@ pub enum NonlinearCase {
     PeriodDoubling,
     /// A Neimark-Sacker point where the branch's orbits lose stability.
     NeimarkSacker,
+    /// A symmetry-breaking point where the branch's (symmetric) orbits lose stability to
+    /// asymmetric ones.
+    SymmetryBreaking,
 }
 
 impl NonlinearCase {
@@ -67,6 +70,9 @@ impl NonlinearCase {
             }
             (NonlinearCase::NeimarkSacker, _) => {
                 "the lowest stable orbits of the branch end at a Neimark-Sacker point"
+            }
+            (NonlinearCase::SymmetryBreaking, _) => {
+                "the lowest stable orbits of the branch end at a symmetry-breaking point (asymmetric orbits branch off there)"
             }
         }
     }
@@ -312,6 +318,7 @@ pub fn lowest_stable_speed(
                 SpecialKind::Fold => NonlinearCase::Fold,
                 SpecialKind::PeriodDoubling => NonlinearCase::PeriodDoubling,
                 SpecialKind::NeimarkSacker => NonlinearCase::NeimarkSacker,
+                SpecialKind::SymmetryBreaking => NonlinearCase::SymmetryBreaking,
                 SpecialKind::Hopf | SpecialKind::User(_) => {
                     return Err(CriticalError::Uncertified(format!(
                         "a {:?} point on a branch of periodic orbits",
@@ -357,7 +364,7 @@ pub fn lowest_stable_speed(
                 )));
             }
             Err(CriticalError::Uncertified(format!(
-                "the branch's orbits change stability near v = {} m/s without a located bifurcation (fold, period doubling or Neimark-Sacker): the lowest stable speed cannot be certified",
+                "the branch's orbits change stability near v = {} m/s without a located bifurcation (fold, period doubling, Neimark-Sacker or symmetry breaking): the lowest stable speed cannot be certified",
                 o.v
             )))
         }

@@ -34,6 +34,10 @@ pub enum SpecialKind {
     PeriodDoubling,
     /// Neimark-Sacker: a complex pair of multipliers crosses the unit circle.
     NeimarkSacker,
+    /// Symmetry breaking of an orbit traced with a symmetry: a real eigenvalue of the
+    /// half-period map crosses -1 (a multiplier of the full orbit crosses +1 without a
+    /// fold); asymmetric orbits branch off.
+    SymmetryBreaking,
     /// A zero of the caller's test function number k (see `Continuation::add_test`).
     User(usize),
 }
@@ -110,10 +114,9 @@ impl Branch {
     /// The steps j (from point j to point j + 1) across which the number of unstable
     /// directions ([`Spectrum::unstable_dimension`]) changes in a way the special points
     /// located in the step do not account for. A fold or a period doubling moves one
-    /// eigenvalue or multiplier across the stability boundary, a Hopf or Neimark-Sacker
-    /// point two; a change larger than theirs together, or of the other parity, means a
-    /// crossing that no test function saw (a symmetry-breaking pitchfork of an orbit
-    /// traced by symmetric shooting moves a multiplier across +1 without a fold, say),
+    /// eigenvalue or multiplier across the stability boundary (so does a symmetry
+    /// breaking), a Hopf or Neimark-Sacker point two; a change larger than theirs
+    /// together, or of the other parity, means a crossing that no test function saw,
     /// and the stability of the branch inside the step is unknown. Steps without both
     /// spectra are not judged. Crossings that cancel within a step (out and back in) are
     /// invisible here.
@@ -133,7 +136,9 @@ impl Branch {
                     .iter()
                     .filter(|sp| sp.after == j)
                     .map(|sp| match sp.kind {
-                        SpecialKind::Fold | SpecialKind::PeriodDoubling => 1,
+                        SpecialKind::Fold
+                        | SpecialKind::PeriodDoubling
+                        | SpecialKind::SymmetryBreaking => 1,
                         SpecialKind::Hopf | SpecialKind::NeimarkSacker => 2,
                         SpecialKind::User(_) => 0,
                     })
@@ -164,6 +169,7 @@ mod tests {
                 kind: SpectrumKind::Multipliers,
                 values,
                 trivial_defect: None,
+                half_period: None,
             }),
             stable: Some(unstable == 0),
             newton_iterations: 1,

@@ -27,13 +27,19 @@ pub enum SpectralTest {
     PeriodDoubling,
     /// Periodic orbits: a complex pair of multipliers on the unit circle.
     NeimarkSacker,
+    /// Symmetric periodic orbits: a real eigenvalue of the half-period map at -1.
+    SymmetryBreaking,
 }
 
 /// The tests that apply to a kind of spectrum.
 pub fn spectral_tests(kind: SpectrumKind) -> &'static [SpectralTest] {
     match kind {
         SpectrumKind::Eigenvalues => &[SpectralTest::Hopf],
-        SpectrumKind::Multipliers => &[SpectralTest::PeriodDoubling, SpectralTest::NeimarkSacker],
+        SpectrumKind::Multipliers => &[
+            SpectralTest::PeriodDoubling,
+            SpectralTest::NeimarkSacker,
+            SpectralTest::SymmetryBreaking,
+        ],
     }
 }
 
@@ -44,6 +50,7 @@ impl SpectralTest {
             SpectralTest::Hopf => SpecialKind::Hopf,
             SpectralTest::PeriodDoubling => SpecialKind::PeriodDoubling,
             SpectralTest::NeimarkSacker => SpecialKind::NeimarkSacker,
+            SpectralTest::SymmetryBreaking => SpecialKind::SymmetryBreaking,
         }
     }
 
@@ -58,6 +65,10 @@ impl SpectralTest {
             SpectralTest::NeimarkSacker => values
                 .iter()
                 .filter(|m| torus_candidate(m) && m.norm() > 1.0)
+                .count(),
+            SpectralTest::SymmetryBreaking => half_period_nontrivial(s)
+                .iter()
+                .filter(|l| is_real(l) && l.re < -1.0)
                 .count(),
         }
     }
@@ -84,8 +95,28 @@ impl SpectralTest {
                     .filter(|m| torus_candidate(m))
                     .map(|m| m.norm() - 1.0),
             ),
+            SpectralTest::SymmetryBreaking => pick(
+                &mut half_period_nontrivial(s)
+                    .iter()
+                    .filter(|l| is_real(l) && l.re < 0.0)
+                    .map(|l| -l.re - 1.0),
+            ),
         }
     }
+}
+
+/// The half-period map's eigenvalues without the trivial one (the closest to +1);
+/// empty for a spectrum without them.
+fn half_period_nontrivial(s: &Spectrum) -> Vec<nalgebra::Complex<f64>> {
+    let Some(half) = &s.half_period else {
+        return Vec::new();
+    };
+    let trivial = crate::periodic::trivial_multiplier(half).map(|(i, _)| i);
+    half.iter()
+        .enumerate()
+        .filter(|(i, _)| Some(*i) != trivial)
+        .map(|(_, l)| *l)
+        .collect()
 }
 
 #[cfg(test)]
@@ -98,6 +129,7 @@ mod tests {
             kind: SpectrumKind::Multipliers,
             values,
             trivial_defect: None,
+            half_period: None,
         }
     }
 

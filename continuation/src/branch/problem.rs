@@ -29,6 +29,13 @@ pub struct Spectrum {
     /// `periodic::PeriodicOrbitProblem::trivial_defect`). None where it does not apply.
     #[serde(default)]
     pub trivial_defect: Option<f64>,
+    /// For an orbit traced over half its period with a symmetry S (x(t + T/2) = S x(t)):
+    /// the eigenvalues of the half-period map S Phi(T/2), whose squares are `values`
+    /// (the trivial one is +1). A real one crossing -1 is a symmetry-breaking
+    /// bifurcation, which the full multipliers show only as a multiplier crossing +1
+    /// without a fold. None otherwise.
+    #[serde(default)]
+    pub half_period: Option<Vec<Complex<f64>>>,
 }
 
 impl Spectrum {

@@ -436,11 +436,34 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
 
     /// The multipliers at a solution (u, p) with the trivial eigenpair's defect.
     pub fn multiplier_spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Spectrum> {
+        let half_period = self.half_period_multipliers(u, p)?;
+        let values = match &half_period {
+            Some(half) => half.iter().map(|l| l.powu(2)).collect(),
+            None => self.multipliers(u, p)?,
+        };
         Ok(Spectrum {
             kind: SpectrumKind::Multipliers,
-            values: self.multipliers(u, p)?,
+            values,
             trivial_defect: Some(self.trivial_defect(u, p)?),
+            half_period,
         })
+    }
+
+    /// With a symmetry S, the eigenvalues of the half-period map S Phi(T/2) at a
+    /// solution (u, p) (whose squares are the multipliers); None without one.
+    pub fn half_period_multipliers(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+    ) -> Result<Option<Vec<Complex<f64>>>> {
+        let Some(s) = self.symmetry.clone() else {
+            return Ok(None);
+        };
+        let mut factors = self.transition_matrices(u, p)?;
+        if let Some(last) = factors.last_mut() {
+            *last = &s * &*last;
+        }
+        product_eigenvalues(&factors, 1).map(Some)
     }
 
     /// Floquet multipliers of the full orbit at a solution (u, p), from the segments'
