@@ -367,3 +367,35 @@ fn a_hidden_stable_stretch_below_v_nl_is_refused() {
     let above = lowest_stable_speed(&lin, &b).unwrap().v_nonlinear;
     assert_eq!(above, v_nl);
 }
+
+/// A fold is verified by the two multipliers closest to +1 as a pair: their mean at +1
+/// (well conditioned) and neither far from it. The printed bogie's fold with its pair
+/// replaced by one split symmetrically by 5e-3 (as integration error splits a Jordan
+/// block) is still v_NL; with the second multiplier moved to 0.99 (a turn of the branch
+/// that is no fold of cycles) it is refused with the reason.
+#[test]
+fn a_fold_is_verified_by_its_pair_of_multipliers() {
+    let p = BogieParams::default();
+    let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+    let b = printed_branch_60_70();
+    let v_nl = lowest_stable_speed(&lin, &b).unwrap().v_nonlinear;
+    let with_pair = |pair: [[f64; 2]; 2]| {
+        let mut b = b.clone();
+        let orbit = &mut b.special_points[0].orbit;
+        let mut m = orbit.multipliers.clone();
+        m.sort_by(|a, c| {
+            let d = |x: &[f64; 2]| (x[0] - 1.0).hypot(x[1]);
+            d(a).total_cmp(&d(c))
+        });
+        m[0] = pair[0];
+        m[1] = pair[1];
+        orbit.multipliers = m;
+        lowest_stable_speed(&lin, &b)
+    };
+    let split = with_pair([[1.005, 0.0], [0.995, 0.0]]).unwrap();
+    assert_eq!(split.v_nonlinear, v_nl);
+    let err = with_pair([[1.0, 0.0], [0.99, 0.0]])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not a verified fold of cycles"), "{err}");
+}

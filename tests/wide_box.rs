@@ -14,8 +14,8 @@ mod common;
 
 use bifur::critical::verify::verify;
 use bifur::critical::{
-    BranchOptions, CriticalAnalysis, CriticalOptions, FOLD_MULTIPLIER_TOL, NonlinearCase,
-    NonlinearCritical, analyze,
+    BranchOptions, CriticalAnalysis, CriticalOptions, NonlinearCase, NonlinearCritical, analyze,
+    is_fold_pair,
 };
 use bifur::model::BogieParams;
 use continuation::periodic::HopfKind;
@@ -256,10 +256,10 @@ fn check_random(p: &BogieParams, label: &str, opts: &BranchOptions) -> Outcome {
                 sp.orbit.v
             );
             // ... and two multipliers sit at +1.
-            let d = sp.orbit.second_unit_multiplier_distance();
+            let pair = sp.orbit.unit_pair_distances();
             assert!(
-                d <= FOLD_MULTIPLIER_TOL,
-                "{label}: second multiplier {d:e} from 1"
+                is_fold_pair(pair),
+                "{label}: the two multipliers closest to 1 at {pair:?} (mean, second) from it"
             );
             Outcome::Fold
         }
@@ -502,4 +502,47 @@ fn a_stable_stretch_inside_one_step_is_found() {
     let mut long = BranchOptions::default();
     long.continuation.ds_max = 8.0;
     assert_the_fold_of_the_defaults(&p, &long, 40.4111);
+}
+
+/// Bogie 40 of the seed-15 box at the UQ options: its lowest fold's two multipliers at +1
+/// are split by the integration error into a pair 1.3e-3 from +1 (their mean 2.2e-6 from
+/// of it), and the earlier gate of 1e-3 on the second multiplier alone refused the fold
+/// (`critical` then retried at finer steps and found the same fold to 3e-12 m/s). The
+/// fold is accepted on the pair's mean, at the speed the finer steps give to 1e-8 m/s.
+#[test]
+fn a_fold_pair_split_by_the_integration_error_is_a_fold() {
+    let p = with(&[
+        ("m", 8.847761110750522e3),
+        ("I", 1.969862121668947e4),
+        ("k4", 2.701751963736215e5),
+        ("k6", 1.5858893650627509e6),
+        ("D2", 3.8631627296169354e4),
+        ("muN", 3.3955268372962714e3),
+        ("Gpiab", 4.349473047984458e6),
+        ("lambda", 1.166634852180222e-1),
+        ("a", 2.528370344788964e-1),
+    ]);
+    let (_, nl, branch) = common::found_at_uq_options(&p);
+    assert_eq!(nl.case, NonlinearCase::Fold, "{nl:?}");
+    let fold = branch
+        .special_points
+        .iter()
+        .find(|sp| sp.orbit.v == nl.v_nonlinear)
+        .expect("v_NL's fold");
+    let [mean, second] = fold.orbit.unit_pair_distances();
+    eprintln!(
+        "v_NL {} m/s, pair mean {mean:e}, second {second:e}",
+        nl.v_nonlinear
+    );
+    assert!(mean < 1e-5 && second > 1e-3, "{mean:e} {second:e}");
+    let mut fine = bifur::critical::BranchOptions::fold_search();
+    fine.continuation.ds /= 4.0;
+    fine.continuation.ds_max /= 4.0;
+    let reference = nonlinear_at(&p, &fine);
+    assert!(
+        (nl.v_nonlinear - reference.v_nonlinear).abs() < 1e-8,
+        "{} against {}",
+        nl.v_nonlinear,
+        reference.v_nonlinear
+    );
 }

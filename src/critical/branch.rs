@@ -52,13 +52,18 @@ impl HuntingOrbit {
     /// The distance from +1 of the multiplier second closest to +1: zero at a fold of
     /// cycles, where a second multiplier joins the trivial one.
     pub fn second_unit_multiplier_distance(&self) -> f64 {
-        let mut d: Vec<f64> = self
+        self.unit_pair_distances()[1]
+    }
+
+    /// (|mean - 1|, |mu_2 - 1|) of the two multipliers closest to +1
+    /// ([`super::nonlinear::unit_pair_distances`]).
+    pub fn unit_pair_distances(&self) -> [f64; 2] {
+        let m: Vec<nalgebra::Complex<f64>> = self
             .multipliers
             .iter()
-            .map(|m| ((m[0] - 1.0).powi(2) + m[1].powi(2)).sqrt())
+            .map(|m| nalgebra::Complex::new(m[0], m[1]))
             .collect();
-        d.sort_by(f64::total_cmp);
-        d.get(1).copied().unwrap_or(f64::NAN)
+        super::nonlinear::unit_pair_distances(&m)
     }
 }
 

@@ -20,7 +20,8 @@ pub use branch::{
 pub use error::{CriticalError, CriticalResult};
 pub use linear::{LinearCritical, LinearOutcome, NoHopf, linear_critical_speed, linear_outcome};
 pub use nonlinear::{
-    FOLD_MULTIPLIER_TOL, FoldReport, NonlinearCase, NonlinearCritical, lowest_stable_speed,
+    FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, FoldReport, NonlinearCase, NonlinearCritical,
+    is_fold_pair, lowest_stable_speed, unit_pair_distances,
 };
 pub use options::{BranchOptions, CriticalOptions, Refinement, TRACE_TRIVIAL_TOL, amplitude_scale};
 

@@ -22,14 +22,40 @@ use super::error::{CriticalError, CriticalResult};
 use super::linear::LinearCritical;
 use continuation::branch::{LocateMethod, SpecialKind};
 use continuation::periodic::HopfKind;
+use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
-/// A fold whose second multiplier is further than this from +1 is not accepted as a
-/// fold of cycles. At a located fold it is 1e-6 to 1e-5 on the printed bogie (the
-/// multiplier moves like sqrt(v - v_fold), so a fold located to 1e-10 m/s shows it at
-/// about 1e-5); 1e-3 leaves room for sharper folds and still rejects a stray turn of
-/// the branch (a multiplier far from +1).
-pub const FOLD_MULTIPLIER_TOL: f64 = 1e-3;
+/// A fold of cycles has two multipliers at +1 (the trivial one and the fold's), a
+/// Jordan block that the integration error e splits into 1 +- sqrt(c e): the distance of
+/// the second from +1 is ill-conditioned, their mean is not. A located fold is accepted
+/// when the mean of the two multipliers closest to +1 lies within this of +1 ...
+/// Measured over the folds of 387 wide-box bogies (default and UQ options): the mean at
+/// most 3.4e-6 (mostly below 1e-7), the second multiplier up to 3.1e-3 from +1; seed 15's
+/// bogie 40 at the UQ options has it at 1.31e-3 with the mean 2.2e-6 from +1, and was
+/// refused under the earlier gate of 1e-3 on the second multiplier alone.
+pub const FOLD_PAIR_MEAN_TOL: f64 = 1e-4;
+
+/// ... and neither lies farther than this from +1 (a split of sqrt(c e) up to 1e-2
+/// allows c e up to 1e-4; a turn of the branch whose second multiplier is far from +1
+/// is no fold).
+pub const FOLD_PAIR_SPLIT_TOL: f64 = 1e-2;
+
+/// (|mean - 1|, |mu_2 - 1|) of the two multipliers mu_1, mu_2 closest to +1 (NaN for
+/// fewer than two).
+pub fn unit_pair_distances(multipliers: &[Complex<f64>]) -> [f64; 2] {
+    let mut m = multipliers.to_vec();
+    m.sort_by(|a, b| (a - 1.0).norm().total_cmp(&(b - 1.0).norm()));
+    match m.as_slice() {
+        [a, b, ..] => [((a + b) * 0.5 - 1.0).norm(), (b - 1.0).norm()],
+        _ => [f64::NAN; 2],
+    }
+}
+
+/// Whether `unit_pair_distances` show the two multipliers of a fold at +1
+/// ([`FOLD_PAIR_MEAN_TOL`], [`FOLD_PAIR_SPLIT_TOL`]).
+pub fn is_fold_pair([mean, second]: [f64; 2]) -> bool {
+    mean <= FOLD_PAIR_MEAN_TOL && second <= FOLD_PAIR_SPLIT_TOL
+}
 
 /// An orbit of the branch within this relative distance in speed of a neighbouring
 /// special point counts as that point (see `lowest_stable_speed`).
@@ -93,6 +119,9 @@ pub struct FoldReport {
     pub stable_after: bool,
     /// |mu - 1| of the multiplier second closest to +1 (the trivial one is the first).
     pub second_unit_multiplier_distance: f64,
+    /// |mean - 1| of the two multipliers closest to +1 (see [`FOLD_PAIR_MEAN_TOL`]).
+    #[serde(default)]
+    pub unit_pair_mean_distance: f64,
 }
 
 /// The nonlinear critical speed and the orbit that defines it.
@@ -230,6 +259,7 @@ pub fn lowest_stable_speed(
             stable_before: s.stable_sides.0,
             stable_after: s.stable_sides.1,
             second_unit_multiplier_distance: s.orbit.second_unit_multiplier_distance(),
+            unit_pair_mean_distance: s.orbit.unit_pair_distances()[0],
         })
         .collect();
     let [v_lo, v_hi] = branch.window;
@@ -327,11 +357,11 @@ pub fn lowest_stable_speed(
                 }
             };
             if case == NonlinearCase::Fold {
-                let d = sp.orbit.second_unit_multiplier_distance();
-                if d.is_nan() || d > FOLD_MULTIPLIER_TOL {
+                let pair = sp.orbit.unit_pair_distances();
+                if !is_fold_pair(pair) {
                     return Err(CriticalError::Uncertified(format!(
-                        "the lowest turn of the branch, at v = {} m/s, is not a verified fold of cycles: its second multiplier is {d:.2e} from +1 (tolerance {FOLD_MULTIPLIER_TOL:e})",
-                        sp.orbit.v
+                        "the lowest turn of the branch, at v = {} m/s, is not a verified fold of cycles: its two multipliers closest to +1 have their mean {:.2e} from +1 and the second {:.2e} (tolerances {FOLD_PAIR_MEAN_TOL:e}, {FOLD_PAIR_SPLIT_TOL:e})",
+                        sp.orbit.v, pair[0], pair[1]
                     )));
                 }
             }

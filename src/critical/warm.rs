@@ -8,7 +8,7 @@
 //! A warm result is only returned when it is verified, otherwise the caller traces the
 //! branch from the Hopf point ([`super::analyze`]):
 //! - every fold of the neighbour converged, with max |R| and the fold function small;
-//! - at each, the two multipliers closest to +1 lie within [`FOLD_MULTIPLIER_TOL`] of it
+//! - at each, the two multipliers closest to +1 are a fold's pair at +1 (`is_fold_pair`)
 //!   (a fold of cycles: the trivial multiplier and the fold's form a Jordan block at +1,
 //!   which rounding splits into 1 +- delta, delta ~ sqrt(error)) and the trivial
 //!   eigenpair's defect |M f - f| / |f| is within `trivial_tol` (the accuracy of the
@@ -31,7 +31,10 @@
 use super::branch::{HuntingBranch, bogie_orbit_problem, svd_borders};
 use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
-use super::nonlinear::{FOLD_MULTIPLIER_TOL, NonlinearCase, NonlinearCritical};
+use super::nonlinear::{
+    FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, NonlinearCase, NonlinearCritical, is_fold_pair,
+    unit_pair_distances,
+};
 use super::options::{BranchOptions, amplitude_scale};
 use crate::model::BogieParams;
 use continuation::Error as LibError;
@@ -167,9 +170,8 @@ fn fold_spectrum(multipliers: &[Complex<f64>]) -> ([f64; 2], usize) {
     if m.len() < 2 {
         return ([f64::NAN; 2], 0);
     }
-    let mean = ((m[0] + m[1]) * 0.5 - 1.0).norm();
     let outside = m.iter().skip(2).filter(|x| x.norm() > 1.0).count();
-    ([mean, (m[1] - 1.0).norm()], outside)
+    (unit_pair_distances(&m), outside)
 }
 
 /// The solved fold of one seed fold at given parameters.
@@ -344,11 +346,11 @@ fn certify(
     wopts: &WarmOptions,
 ) -> CriticalResult<(f64, FoldSeed)> {
     for (old, new) in seed.folds.iter().zip(&folds) {
-        let second = new.unit_distances[1];
+        let [mean, second] = new.unit_distances;
         let defect = new.trivial_defect;
-        if !(defect <= wopts.trivial_tol && second <= FOLD_MULTIPLIER_TOL) {
+        if !(defect <= wopts.trivial_tol && is_fold_pair(new.unit_distances)) {
             return Err(refused(format!(
-                "the fold near v = {:.6} m/s has its two multipliers closest to +1 at {second:.2e} from it and a trivial eigenpair defect of {defect:.2e} (tolerances {FOLD_MULTIPLIER_TOL:e}, {:e})",
+                "the fold near v = {:.6} m/s has its two multipliers closest to +1 with their mean {mean:.2e} and the second {second:.2e} from it, and a trivial eigenpair defect of {defect:.2e} (tolerances {FOLD_PAIR_MEAN_TOL:e}, {FOLD_PAIR_SPLIT_TOL:e}, {:e})",
                 new.v, wopts.trivial_tol
             )));
         }
