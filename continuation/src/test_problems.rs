@@ -76,19 +76,28 @@ impl VectorField for HopfNormalForm {
     }
 }
 
-/// [`HopfNormalForm`] in (x1, x2) with a transverse direction z' = (p - p_sb) z - z^3:
-/// odd in x = (x1, x2, z), so S = -I maps orbits to orbits, and the normal form's circles
-/// (z = 0) are symmetric, x(t + T/2) = -x(t). Along a circle z is decoupled with rate
-/// p - p_sb, so the half-period map's eigenvalue in z is -exp((p - p_sb) T / 2): it
-/// crosses -1 at p = p_sb (a symmetry-breaking bifurcation, asymmetric orbits with
-/// z != 0 branch off), where the full multiplier exp((p - p_sb) T) crosses +1 without a
-/// fold.
+/// [`HopfNormalForm`] in (x1, x2) with a transverse direction
+/// z' = (p - p_sb + kappa r^2) z - z^3, r^2 = x1^2 + x2^2: odd in x = (x1, x2, z), so
+/// S = -I maps orbits to orbits, and the normal form's circles (z = 0) are symmetric,
+/// x(t + T/2) = -x(t). Along a circle z is decoupled with the constant rate
+/// sigma = p - p_sb + kappa r^2, so the half-period map's eigenvalue in z is
+/// -exp(sigma T / 2): it crosses -1 where sigma = 0 (a symmetry-breaking bifurcation,
+/// asymmetric orbits with z != 0 branch off; at p = p_sb for kappa = 0), where the full
+/// multiplier exp(sigma T) crosses +1 without a fold.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SymmetricHopf {
     /// The planar part.
     pub planar: HopfNormalForm,
-    /// The parameter of the symmetry breaking.
+    /// The parameter of the symmetry breaking at r = 0.
     pub p_sb: f64,
+    /// How the transverse rate grows with the squared amplitude.
+    pub kappa: f64,
+}
+
+impl SymmetricHopf {
+    fn sigma(&self, x: &[f64], p: f64) -> f64 {
+        p - self.p_sb + self.kappa * (x[0] * x[0] + x[1] * x[1])
+    }
 }
 
 impl VectorField for SymmetricHopf {
@@ -97,14 +106,16 @@ impl VectorField for SymmetricHopf {
     }
     fn eval(&self, x: &[f64], p: f64, f: &mut [f64]) {
         self.planar.eval(&x[..2], p, &mut f[..2]);
-        f[2] = (p - self.p_sb) * x[2] - x[2].powi(3);
+        f[2] = self.sigma(x, p) * x[2] - x[2].powi(3);
     }
     fn jacobian(&self, x: &[f64], p: f64, j: &mut DMatrix<f64>) {
         let mut planar = DMatrix::zeros(2, 2);
         self.planar.jacobian(&x[..2], p, &mut planar);
         j.fill(0.0);
         j.view_mut((0, 0), (2, 2)).copy_from(&planar);
-        j[(2, 2)] = p - self.p_sb - 3.0 * x[2] * x[2];
+        j[(2, 0)] = 2.0 * self.kappa * x[0] * x[2];
+        j[(2, 1)] = 2.0 * self.kappa * x[1] * x[2];
+        j[(2, 2)] = self.sigma(x, p) - 3.0 * x[2] * x[2];
     }
     fn dfdp(&self, x: &[f64], p: f64, fp: &mut [f64]) {
         self.planar.dfdp(&x[..2], p, &mut fp[..2]);

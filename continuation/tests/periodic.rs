@@ -670,6 +670,7 @@ fn symmetry_breaking_is_detected_and_located() {
     let sys = SymmetricHopf {
         planar: SYS,
         p_sb: 1.1,
+        kappa: 0.0,
     };
     let hopf = locate_hopf(&sys, &[0.0; 3], 0.5, 1.05, &HopfOptions::default()).unwrap();
     let s = -DMatrix::<f64>::identity(3, 3);
@@ -710,4 +711,104 @@ fn symmetry_breaking_is_detected_and_located() {
         .special_points
         .retain(|sp| sp.kind != SpecialKind::SymmetryBreaking);
     assert_eq!(branch.unexplained_stability_changes(), vec![after]);
+}
+
+/// A problem whose spectra lose their half-period eigenvalues: symmetry breaking goes
+/// undetected, as for a crossing no test function sees.
+struct Blind<P>(P);
+
+impl<P: continuation::branch::ContinuationProblem> continuation::branch::ContinuationProblem
+    for Blind<P>
+{
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn residual_jacobian(
+        &mut self,
+        u: &nalgebra::DVector<f64>,
+        p: f64,
+        r: &mut nalgebra::DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> continuation::Result<()> {
+        self.0.residual_jacobian(u, p, r, jac)
+    }
+    fn scales(&self) -> nalgebra::DVector<f64> {
+        self.0.scales()
+    }
+    fn accept(&mut self, u: &nalgebra::DVector<f64>, p: f64) -> continuation::Result<bool> {
+        self.0.accept(u, p)
+    }
+    fn spectrum(
+        &mut self,
+        u: &nalgebra::DVector<f64>,
+        p: f64,
+    ) -> continuation::Result<Option<continuation::branch::Spectrum>> {
+        Ok(self.0.spectrum(u, p)?.map(|mut s| {
+            s.half_period = None;
+            s
+        }))
+    }
+}
+
+/// A stable stretch inside one step: `SymmetricHopf` with the transverse rate
+/// sigma = p - 1.8525 + 2 r^2, which along the branch p = 1 - r^2 + r^4 is
+/// r^2 + r^4 - 0.8525: negative on the whole lower branch (r^2 < 1/2), zero at
+/// r^2 = 0.55 on the upper one. So the branch is stable only between the fold of cycles
+/// (r^2 = 1/2, p = 0.75) and that symmetry breaking (p = 0.7525). With the symmetry
+/// breaking unseen (`Blind`) and long steps, one step jumps from the lower branch (one
+/// unstable multiplier, radial) past the stretch to the upper branch beyond it (one,
+/// transverse): it holds the fold alone, whose crossing the unseen one undoes, and no
+/// point of the branch is stable. `Branch::hidden_stretches` names that step, and
+/// `retrace_unresolved_steps` traces it again at an eighth of its length: then stable
+/// points lie in (0.75, 0.7525), and no hidden stretch is left.
+#[test]
+fn a_stable_stretch_inside_one_step_is_traced_again() {
+    use continuation::branch::{retrace_unresolved_steps, unresolved_steps};
+    use continuation::test_problems::SymmetricHopf;
+    let sys = SymmetricHopf {
+        planar: SYS,
+        p_sb: 1.8525,
+        kappa: 2.0,
+    };
+    let hopf = locate_hopf(&sys, &[0.0; 3], 0.5, 1.05, &HopfOptions::default()).unwrap();
+    let s = -DMatrix::<f64>::identity(3, 3);
+    let mut inner = PeriodicOrbitProblem::new(sys, ShootingOptions::default(), Some(s)).unwrap();
+    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
+    let start =
+        orbit_near_hopf(&mut inner, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    let mut prob = Blind(inner);
+    let params = ContinuationParams {
+        ds_max: 0.5,
+        max_turn: 1.5,
+        ..branch_params()
+    };
+    let mut branch = continuation(
+        &mut prob,
+        &start.u,
+        start.p,
+        Some(&start.direction),
+        params.clone(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let summary = |b: &continuation::branch::Branch| {
+        b.points
+            .iter()
+            .map(|pt| (pt.p, pt.stable))
+            .collect::<Vec<_>>()
+    };
+    eprintln!("coarse: {:?}", summary(&branch));
+    let stable_in_stretch = |b: &continuation::branch::Branch| {
+        b.points
+            .iter()
+            .any(|pt| pt.stable == Some(true) && pt.p > 0.75 && pt.p < 0.7525)
+    };
+    assert!(!stable_in_stretch(&branch));
+    let hidden = branch.hidden_stretches();
+    assert_eq!(hidden.len(), 1, "{hidden:?}");
+    assert_eq!(unresolved_steps(&branch), hidden);
+    retrace_unresolved_steps(&mut prob, &mut branch, &params).unwrap();
+    eprintln!("fine: {:?}", summary(&branch));
+    assert!(stable_in_stretch(&branch));
+    assert!(branch.hidden_stretches().is_empty());
 }

@@ -134,7 +134,7 @@ pub struct HuntingBranch {
     /// Steps j (from orbit j to j + 1) between two unstable orbits that may hide a
     /// stable stretch even after they were traced again finely: the number of unstable
     /// multipliers changes across them in a way their special points do not account
-    /// for (`hidden_stretches`).
+    /// for (`continuation::branch::Branch::hidden_stretches`).
     #[serde(default)]
     pub hidden_stretches: Vec<usize>,
 }
@@ -363,91 +363,7 @@ fn retrace_lowest_fold(
     };
     let from = first - 1;
     let ds = FOLD_NEIGHBOURHOOD_DS.min(pts[from + 1].step_size);
-    retrace_finely(problem, branch, from, end, cp, ds, FOLD_NEIGHBOURHOOD_DS)
-}
-
-/// The branch from its point `from` past its point `to` (moved on past any special
-/// point that follows it, which the fine trace's last step could meet again) traced
-/// again with first step `ds`, steps of at most `ds_max` and half the turn per step of
-/// `cp`, and spliced in ([`continuation::branch::retrace_stretch`]). Nothing is done
-/// where the stretch would reach the branch's last point, which lies past the window's
-/// end, where a fine trace stops before reaching it.
-fn retrace_finely(
-    problem: &mut PeriodicOrbitProblem<Bogie>,
-    branch: &mut continuation::branch::Branch,
-    from: usize,
-    mut to: usize,
-    cp: &ContinuationParams,
-    ds: f64,
-    ds_max: f64,
-) -> continuation::Result<()> {
-    while branch.special_points.iter().any(|s| s.after == to) {
-        to += 1;
-    }
-    if to >= branch.points.len() - 1 {
-        return Ok(());
-    }
-    let fine = ContinuationParams {
-        max_turn: 0.5 * cp.max_turn,
-        ds: ds.max(cp.ds_min),
-        ds_max: ds_max.max(cp.ds_min),
-        ..cp.clone()
-    };
-    continuation::branch::retrace_stretch(problem, branch, from, to, fine)?;
-    Ok(())
-}
-
-/// Steps of the branch that hold two or more special points are traced again with
-/// steps an eighth as long (and half the turn per step), so that orbits land between
-/// the special points: the stability of the branch between two special points in one
-/// step is seen by no orbit, and the lowest stable speed rests on it. On bogie 94 of
-/// the seed-12 wide box a fold at 51.7937 m/s and a Neimark-Sacker point at 53.0843 m/s
-/// shared one step of 3.26 at the trace's tolerances (with the corrector accepting a
-/// residual stalled at the noise); both neighbouring orbits were unstable, the stable
-/// stretch between the two points was missed, and v_NL came out as the Hopf point's
-/// 51.9850 m/s instead of the fold's 51.7937. So are the steps of [`hidden_stretches`].
-/// Steps are taken from the branch's end, so that splicing one does not move the next;
-/// a step next to the branch's last point, which lies past the window, is left as it is
-/// (`lowest_stable_speed` refuses a branch whose special points still share a step, or
-/// with a hidden stretch that could reach below its v_NL).
-fn retrace_unresolved_steps(
-    problem: &mut PeriodicOrbitProblem<Bogie>,
-    branch: &mut continuation::branch::Branch,
-    cp: &ContinuationParams,
-) -> continuation::Result<()> {
-    // Special points are in order along the branch: neighbours with the same `after`.
-    let mut steps: Vec<usize> = branch
-        .special_points
-        .windows(2)
-        .filter(|w| w[0].after == w[1].after)
-        .map(|w| w[0].after)
-        .chain(hidden_stretches(branch))
-        .collect();
-    steps.sort_unstable();
-    steps.dedup();
-    for &from in steps.iter().rev() {
-        let ds = branch.points[from + 1].step_size / 8.0;
-        retrace_finely(problem, branch, from, from + 1, cp, ds, ds)?;
-    }
-    Ok(())
-}
-
-/// The steps j (from orbit j to j + 1) between two unstable orbits across which the
-/// number of unstable multipliers changes in a way the special points located there do
-/// not account for ([`continuation::branch::Branch::unexplained_stability_changes`]):
-/// a stable stretch of the branch may lie inside, seen by no orbit. On bogie 96 of the
-/// seed-16 wide box at steps of up to 8 (twice the default's) the fold at 40.4111 m/s
-/// and the symmetry-breaking loss of stability at 42.8823 m/s, which was not detected
-/// then, shared one step between unstable orbits at 40.88 and 43.76 m/s, and v_NL came
-/// out as 42.8028 m/s instead of 40.4111. Symmetry breaking is located now (and such a
-/// step is crowded); this check stays for crossings that no test function sees.
-fn hidden_stretches(branch: &continuation::branch::Branch) -> Vec<usize> {
-    let unstable = |i: usize| branch.points[i].stable == Some(false);
-    branch
-        .unexplained_stability_changes()
-        .into_iter()
-        .filter(|&j| unstable(j) && unstable(j + 1))
-        .collect()
+    continuation::branch::retrace_finely(problem, branch, from, end, cp, ds, FOLD_NEIGHBOURHOOD_DS)
 }
 
 /// The kind of the Hopf point `lin` (sub- or supercritical) from the verified first
@@ -512,10 +428,26 @@ pub fn hunting_branch(
         source,
     })?;
     if branch.stop_reason != StopReason::Failed {
-        // Stretches the coarse steps cannot resolve, traced again finely: steps holding
-        // two special points or a hidden stable stretch, then the lowest fold's
-        // neighbourhood.
-        retrace_unresolved_steps(&mut problem, &mut branch, &cp)
+        // Stretches the coarse steps cannot resolve, traced again finely
+        // (`continuation::branch::retrace_unresolved_steps`, at an eighth of the step),
+        // then the lowest fold's neighbourhood:
+        // - steps holding two special points: the stability between them is seen by no
+        //   orbit. On bogie 94 of the seed-12 wide box a fold at 51.7937 m/s and a
+        //   Neimark-Sacker point at 53.0843 m/s shared one step of 3.26 at the trace's
+        //   tolerances (the corrector accepting a residual stalled at the noise); both
+        //   neighbouring orbits were unstable, the stable stretch between the two points
+        //   was missed, and v_NL came out as the Hopf point's 51.9850 m/s;
+        // - steps between two unstable orbits whose change in unstable multipliers their
+        //   special points do not account for (`Branch::hidden_stretches`). On bogie 96
+        //   of the seed-16 box at steps of up to 8 the fold at 40.4111 m/s and the
+        //   symmetry-breaking loss at 42.8823 m/s, not detected then, shared one step
+        //   between unstable orbits at 40.88 and 43.76 m/s, and v_NL came out as
+        //   42.8028 m/s. Symmetry breaking is located now (the step is crowded); the
+        //   check stays for crossings no test function sees.
+        // A step next to the branch's last point is left as it is; `lowest_stable_speed`
+        // refuses a branch whose special points still share a step, or with a hidden
+        // stretch that could reach below its v_NL.
+        continuation::branch::retrace_unresolved_steps(&mut problem, &mut branch, &cp)
             .and_then(|()| retrace_lowest_fold(&mut problem, &mut branch, &cp))
             .map_err(|source| CriticalError::Branch {
                 v_linear: lin.v_linear,
@@ -525,7 +457,7 @@ pub fn hunting_branch(
             })?;
     }
     let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
-    let hidden = hidden_stretches(&branch);
+    let hidden = branch.hidden_stretches();
     if branch.stop_reason == StopReason::Failed {
         return Err(CriticalError::Branch {
             v_linear: lin.v_linear,

@@ -148,6 +148,16 @@ impl Branch {
             })
             .collect()
     }
+
+    /// The [`Branch::unexplained_stability_changes`] between two unstable points: a
+    /// stable stretch of the branch may lie inside, seen by no point.
+    pub fn hidden_stretches(&self) -> Vec<usize> {
+        let unstable = |i: usize| self.points[i].stable == Some(false);
+        self.unexplained_stability_changes()
+            .into_iter()
+            .filter(|&j| unstable(j) && unstable(j + 1))
+            .collect()
+    }
 }
 
 #[cfg(test)]

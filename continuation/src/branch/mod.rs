@@ -17,5 +17,5 @@ pub use fold::{
 };
 pub use params::ContinuationParams;
 pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};
-pub use retrace::retrace_stretch;
+pub use retrace::{retrace_finely, retrace_stretch, retrace_unresolved_steps, unresolved_steps};
 pub use solver::{Continuation, Event, TestFunction, continuation};

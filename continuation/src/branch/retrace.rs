@@ -115,6 +115,73 @@ pub fn retrace_stretch<P: ContinuationProblem>(
     Ok(kept)
 }
 
+/// The branch from its point `from` past its point `to` (moved on past any special
+/// point that follows it, which the fine trace's last step could meet again) traced
+/// again with first step `ds`, steps of at most `ds_max` and half the turn per step of
+/// `params`, and spliced in ([`retrace_stretch`]). Nothing is done where the stretch
+/// would reach the branch's last point, which may lie past the window's end, where a
+/// fine trace stops before reaching it.
+pub fn retrace_finely<P: ContinuationProblem>(
+    problem: &mut P,
+    branch: &mut Branch,
+    from: usize,
+    mut to: usize,
+    params: &ContinuationParams,
+    ds: f64,
+    ds_max: f64,
+) -> Result<()> {
+    while branch.special_points.iter().any(|s| s.after == to) {
+        to += 1;
+    }
+    if to + 1 >= branch.points.len() {
+        return Ok(());
+    }
+    let fine = ContinuationParams {
+        max_turn: 0.5 * params.max_turn,
+        ds: ds.max(params.ds_min),
+        ds_max: ds_max.max(params.ds_min),
+        ..params.clone()
+    };
+    retrace_stretch(problem, branch, from, to, fine)?;
+    Ok(())
+}
+
+/// The steps of `branch` (j: from point j to point j + 1) that the steps did not
+/// resolve: those holding two or more special points (the stability between them is
+/// seen by no point), and those between two unstable points whose change in unstable
+/// directions their special points do not account for
+/// ([`Branch::hidden_stretches`]), where a stable stretch may lie inside.
+pub fn unresolved_steps(branch: &Branch) -> Vec<usize> {
+    // Special points are in order along the branch: neighbours with the same `after`.
+    let mut steps: Vec<usize> = branch
+        .special_points
+        .windows(2)
+        .filter(|w| w[0].after == w[1].after)
+        .map(|w| w[0].after)
+        .chain(branch.hidden_stretches())
+        .collect();
+    steps.sort_unstable();
+    steps.dedup();
+    steps
+}
+
+/// Each of the [`unresolved_steps`] of `branch` traced again at an eighth of its length
+/// and half the turn per step of `params` ([`retrace_finely`]), from the branch's end
+/// backwards, so that splicing one does not move the next. A step next to the branch's
+/// last point is left as it is; the caller can see what remains unresolved by asking
+/// again.
+pub fn retrace_unresolved_steps<P: ContinuationProblem>(
+    problem: &mut P,
+    branch: &mut Branch,
+    params: &ContinuationParams,
+) -> Result<()> {
+    for &from in unresolved_steps(branch).iter().rev() {
+        let ds = branch.points[from + 1].step_size / 8.0;
+        retrace_finely(problem, branch, from, from + 1, params, ds, ds)?;
+    }
+    Ok(())
+}
+
 /// A branch point as one (u, p) vector, the continuation's unknowns.
 fn joined(pt: &BranchPoint) -> DVector<f64> {
     DVector::from_iterator(pt.u.len() + 1, pt.u.iter().copied().chain([pt.p]))
