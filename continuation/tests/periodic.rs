@@ -494,16 +494,31 @@ fn a_stretch_traced_again_is_spliced_in_order() {
 
 /// A problem that counts its accurate and coarse evaluations and spoils every coarse
 /// residual by `spoil` (added to each component), so that a corrector that took
-/// anything from a coarse evaluation into an accepted point would put it off the branch.
-struct CoarseSpy<P> {
+/// anything from a coarse evaluation into an accepted point would put it off the branch;
+/// `blind` drops the half-period eigenvalues from its spectra (symmetry breaking then
+/// goes undetected, as a crossing no test function sees).
+struct Spy<P> {
     inner: P,
     accurate: usize,
     coarse: usize,
     spoil: f64,
+    blind: bool,
+}
+
+impl<P> Spy<P> {
+    fn new(inner: P) -> Self {
+        Self {
+            inner,
+            accurate: 0,
+            coarse: 0,
+            spoil: 0.0,
+            blind: false,
+        }
+    }
 }
 
 impl<P: continuation::branch::ContinuationProblem> continuation::branch::ContinuationProblem
-    for CoarseSpy<P>
+    for Spy<P>
 {
     fn dim(&self) -> usize {
         self.inner.dim()
@@ -541,7 +556,13 @@ impl<P: continuation::branch::ContinuationProblem> continuation::branch::Continu
         u: &nalgebra::DVector<f64>,
         p: f64,
     ) -> continuation::Result<Option<continuation::branch::Spectrum>> {
-        self.inner.spectrum(u, p)
+        let blind = self.blind;
+        Ok(self.inner.spectrum(u, p)?.map(|mut s| {
+            if blind {
+                s.half_period = None;
+            }
+            s
+        }))
     }
 }
 
@@ -569,11 +590,9 @@ fn coarse_predictors_leave_the_branch_where_it_is() {
     let amplitude = std::f64::consts::SQRT_2 * 1e-3;
     let start =
         orbit_near_hopf(&mut inner, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
-    let mut spy = CoarseSpy {
-        inner,
-        accurate: 0,
-        coarse: 0,
+    let mut spy = Spy {
         spoil: 1e-5,
+        ..Spy::new(inner)
     };
     let params = ContinuationParams {
         coarse_first_above: Some(1e-7),
@@ -713,49 +732,12 @@ fn symmetry_breaking_is_detected_and_located() {
     assert_eq!(branch.unexplained_stability_changes(), vec![after]);
 }
 
-/// A problem whose spectra lose their half-period eigenvalues: symmetry breaking goes
-/// undetected, as for a crossing no test function sees.
-struct Blind<P>(P);
-
-impl<P: continuation::branch::ContinuationProblem> continuation::branch::ContinuationProblem
-    for Blind<P>
-{
-    fn dim(&self) -> usize {
-        self.0.dim()
-    }
-    fn residual_jacobian(
-        &mut self,
-        u: &nalgebra::DVector<f64>,
-        p: f64,
-        r: &mut nalgebra::DVector<f64>,
-        jac: &mut DMatrix<f64>,
-    ) -> continuation::Result<()> {
-        self.0.residual_jacobian(u, p, r, jac)
-    }
-    fn scales(&self) -> nalgebra::DVector<f64> {
-        self.0.scales()
-    }
-    fn accept(&mut self, u: &nalgebra::DVector<f64>, p: f64) -> continuation::Result<bool> {
-        self.0.accept(u, p)
-    }
-    fn spectrum(
-        &mut self,
-        u: &nalgebra::DVector<f64>,
-        p: f64,
-    ) -> continuation::Result<Option<continuation::branch::Spectrum>> {
-        Ok(self.0.spectrum(u, p)?.map(|mut s| {
-            s.half_period = None;
-            s
-        }))
-    }
-}
-
 /// A stable stretch inside one step: `SymmetricHopf` with the transverse rate
 /// sigma = p - 1.8525 + 2 r^2, which along the branch p = 1 - r^2 + r^4 is
 /// r^2 + r^4 - 0.8525: negative on the whole lower branch (r^2 < 1/2), zero at
 /// r^2 = 0.55 on the upper one. So the branch is stable only between the fold of cycles
 /// (r^2 = 1/2, p = 0.75) and that symmetry breaking (p = 0.7525). With the symmetry
-/// breaking unseen (`Blind`) and long steps, one step jumps from the lower branch (one
+/// breaking unseen (`Spy::blind`) and long steps, one step jumps from the lower branch (one
 /// unstable multiplier, radial) past the stretch to the upper branch beyond it (one,
 /// transverse): it holds the fold alone, whose crossing the unseen one undoes, and no
 /// point of the branch is stable. `Branch::hidden_stretches` names that step, and
@@ -776,7 +758,10 @@ fn a_stable_stretch_inside_one_step_is_traced_again() {
     let amplitude = std::f64::consts::SQRT_2 * 1e-3;
     let start =
         orbit_near_hopf(&mut inner, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
-    let mut prob = Blind(inner);
+    let mut prob = Spy {
+        blind: true,
+        ..Spy::new(inner)
+    };
     let params = ContinuationParams {
         ds_max: 0.5,
         max_turn: 1.5,
