@@ -675,6 +675,22 @@ fn coarse_options_are_checked() {
     }
 }
 
+/// The half-period shooting problem of `sys` (S = -I) and its first orbit at the Hopf
+/// point p0 = 1, of amplitude sqrt(2) 1e-3.
+fn symmetric_start(
+    sys: continuation::test_problems::SymmetricHopf,
+) -> (
+    PeriodicOrbitProblem<continuation::test_problems::SymmetricHopf>,
+    continuation::periodic::HopfBranchStart,
+) {
+    let hopf = locate_hopf(&sys, &[0.0; 3], 0.5, 1.05, &HopfOptions::default()).unwrap();
+    let s = -DMatrix::<f64>::identity(3, 3);
+    let mut prob = PeriodicOrbitProblem::new(sys, ShootingOptions::default(), Some(s)).unwrap();
+    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
+    let start = orbit_near_hopf(&mut prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    (prob, start)
+}
+
 /// Symmetry breaking on `SymmetricHopf` (the normal form's circles with a transverse
 /// direction z of rate p - p_sb, p_sb = 1.1, shot over half a period with S = -I): the
 /// half-period map's eigenvalue in z, -exp((p - p_sb) T / 2), crosses -1 at p_sb on the
@@ -691,11 +707,7 @@ fn symmetry_breaking_is_detected_and_located() {
         p_sb: 1.1,
         kappa: 0.0,
     };
-    let hopf = locate_hopf(&sys, &[0.0; 3], 0.5, 1.05, &HopfOptions::default()).unwrap();
-    let s = -DMatrix::<f64>::identity(3, 3);
-    let mut prob = PeriodicOrbitProblem::new(sys, ShootingOptions::default(), Some(s)).unwrap();
-    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
-    let start = orbit_near_hopf(&mut prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    let (mut prob, start) = symmetric_start(sys);
     let mut branch = continuation(
         &mut prob,
         &start.u,
@@ -747,17 +759,11 @@ fn symmetry_breaking_is_detected_and_located() {
 fn a_stable_stretch_inside_one_step_is_traced_again() {
     use continuation::branch::{retrace_unresolved_steps, unresolved_steps};
     use continuation::test_problems::SymmetricHopf;
-    let sys = SymmetricHopf {
+    let (inner, start) = symmetric_start(SymmetricHopf {
         planar: SYS,
         p_sb: 1.8525,
         kappa: 2.0,
-    };
-    let hopf = locate_hopf(&sys, &[0.0; 3], 0.5, 1.05, &HopfOptions::default()).unwrap();
-    let s = -DMatrix::<f64>::identity(3, 3);
-    let mut inner = PeriodicOrbitProblem::new(sys, ShootingOptions::default(), Some(s)).unwrap();
-    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
-    let start =
-        orbit_near_hopf(&mut inner, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
+    });
     let mut prob = Spy {
         blind: true,
         ..Spy::new(inner)
