@@ -51,6 +51,23 @@ fn branch_params() -> ContinuationParams {
     }
 }
 
+/// The branch of `prob` from the Hopf start `start`, continued with `params`.
+fn trace_from<P: continuation::branch::ContinuationProblem>(
+    prob: &mut P,
+    start: &continuation::periodic::HopfBranchStart,
+    params: ContinuationParams,
+) -> continuation::branch::Branch {
+    continuation(
+        prob,
+        &start.u,
+        start.p,
+        Some(&start.direction),
+        params,
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
 fn run(segments: usize, symmetric: bool) -> Outcome {
     let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
     let mut prob = problem(segments, symmetric);
@@ -71,15 +88,7 @@ fn run(segments: usize, symmetric: bool) -> Outcome {
         "l1 {}",
         start.lyapunov_coefficient
     );
-    let branch = continuation(
-        &mut prob,
-        &start.u,
-        start.p,
-        Some(&start.direction),
-        branch_params(),
-        &mut |_| {},
-    )
-    .unwrap();
+    let branch = trace_from(&mut prob, &start, branch_params());
     let folds: Vec<_> = branch.folds().collect();
     assert_eq!(folds.len(), 1, "{:?}", branch.special_points);
     let mut verdicts = Vec::new();
@@ -449,15 +458,7 @@ fn a_stretch_traced_again_is_spliced_in_order() {
     let amplitude = std::f64::consts::SQRT_2 * 1e-3;
     let start = orbit_near_hopf(&mut prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap();
     let params = branch_params();
-    let mut branch = continuation(
-        &mut prob,
-        &start.u,
-        start.p,
-        Some(&start.direction),
-        params.clone(),
-        &mut |_| {},
-    )
-    .unwrap();
+    let mut branch = trace_from(&mut prob, &start, params.clone());
     let before = branch.points.len();
     let after = branch.special_points[0].after;
     let (from, to) = (after - 1, after + 2);
@@ -599,15 +600,7 @@ fn coarse_predictors_leave_the_branch_where_it_is() {
         ..branch_params()
     };
     let tol = params.newton_tol;
-    let branch = continuation(
-        &mut spy,
-        &start.u,
-        start.p,
-        Some(&start.direction),
-        params,
-        &mut |_| {},
-    )
-    .unwrap();
+    let branch = trace_from(&mut spy, &start, params);
     eprintln!(
         "{} points, {} accurate and {} coarse evaluations",
         branch.points.len(),
@@ -708,15 +701,7 @@ fn symmetry_breaking_is_detected_and_located() {
         kappa: 0.0,
     };
     let (mut prob, start) = symmetric_start(sys);
-    let mut branch = continuation(
-        &mut prob,
-        &start.u,
-        start.p,
-        Some(&start.direction),
-        branch_params(),
-        &mut |_| {},
-    )
-    .unwrap();
+    let mut branch = trace_from(&mut prob, &start, branch_params());
     let kinds: Vec<_> = branch
         .special_points
         .iter()
@@ -773,15 +758,7 @@ fn a_stable_stretch_inside_one_step_is_traced_again() {
         max_turn: 1.5,
         ..branch_params()
     };
-    let mut branch = continuation(
-        &mut prob,
-        &start.u,
-        start.p,
-        Some(&start.direction),
-        params.clone(),
-        &mut |_| {},
-    )
-    .unwrap();
+    let mut branch = trace_from(&mut prob, &start, params.clone());
     let summary = |b: &continuation::branch::Branch| {
         b.points
             .iter()
