@@ -518,11 +518,7 @@ impl Dop853 {
         y0: &[f64],
         t_end: f64,
     ) -> Result<Vec<f64>> {
-        self.start(ode, t0, y0, t_end)?;
-        while self.t != t_end {
-            self.step(ode, t_end)?;
-        }
-        Ok(self.y.clone())
+        self.integrate_observed(ode, t0, y0, t_end, &mut |_| {})
     }
 
     /// Integrates like [`Dop853::integrate`] and calls `on_step` with the ends of every

@@ -90,6 +90,9 @@ pub struct PeriodicOrbit {
     pub max_abs: Vec<f64>,
 }
 
+/// Floquet multipliers (or the half-period map's eigenvalues).
+type Multipliers = Vec<Complex<f64>>;
+
 /// The periodic-orbit boundary-value problem of `field`.
 #[derive(Debug, Clone)]
 pub struct PeriodicOrbitProblem<F> {
@@ -436,11 +439,7 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
 
     /// The multipliers at a solution (u, p) with the trivial eigenpair's defect.
     pub fn multiplier_spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Spectrum> {
-        let half_period = self.half_period_multipliers(u, p)?;
-        let values = match &half_period {
-            Some(half) => half.iter().map(|l| l.powu(2)).collect(),
-            None => self.multipliers(u, p)?,
-        };
+        let (values, half_period) = self.multipliers_and_half_period(u, p)?;
         Ok(Spectrum {
             kind: SpectrumKind::Multipliers,
             values,
@@ -456,30 +455,32 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         u: &DVector<f64>,
         p: f64,
     ) -> Result<Option<Vec<Complex<f64>>>> {
-        let Some(s) = self.symmetry.clone() else {
-            return Ok(None);
-        };
-        let mut factors = self.transition_matrices(u, p)?;
-        if let Some(last) = factors.last_mut() {
-            *last = &s * &*last;
-        }
-        product_eigenvalues(&factors, 1).map(Some)
+        Ok(self.multipliers_and_half_period(u, p)?.1)
     }
 
     /// Floquet multipliers of the full orbit at a solution (u, p), from the segments'
     /// transition matrices without forming their product (see [`super::floquet`]).
     pub fn multipliers(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<Complex<f64>>> {
+        Ok(self.multipliers_and_half_period(u, p)?.0)
+    }
+
+    /// The multipliers and, with a symmetry S, the half-period map's eigenvalues: x(T/2)
+    /// = S x(0), so the full monodromy is (S Phi_{T/2})^2 for an involution S and the
+    /// multipliers are the squares of the eigenvalues of S Phi_{T/2}.
+    fn multipliers_and_half_period(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+    ) -> Result<(Multipliers, Option<Multipliers>)> {
         let mut factors = self.transition_matrices(u, p)?;
-        match &self.symmetry {
-            Some(s) => {
-                // x(T/2) = S x(0): the full monodromy is (S Phi_{T/2})^2 for an involution S.
-                if let Some(last) = factors.last_mut() {
-                    *last = s * &*last;
-                }
-                product_eigenvalues(&factors, 2)
-            }
-            None => product_eigenvalues(&factors, 1),
+        let Some(s) = &self.symmetry else {
+            return Ok((product_eigenvalues(&factors, 1)?, None));
+        };
+        if let Some(last) = factors.last_mut() {
+            *last = s * &*last;
         }
+        let half = product_eigenvalues(&factors, 1)?;
+        Ok((half.iter().map(|l| l.powu(2)).collect(), Some(half)))
     }
 
     /// max |x_c| over the orbit for each component ([`extents`]), from the step ends of
