@@ -9,7 +9,7 @@ use bifur::critical::{
 use bifur::model::BogieParams;
 use bifur::ramp::{RampOptions, ramp};
 use bifur::simulate::simulate;
-use continuation::branch::SpecialKind;
+use continuation::branch::{LocateMethod, SpecialKind};
 use continuation::periodic::HopfKind;
 
 fn v_nl(segments: usize) -> bifur::critical::NonlinearCritical {
@@ -207,10 +207,12 @@ fn fold_search_settings_agree_with_the_default() {
     assert!(fast.max_trivial_multiplier_distance < 1e-6);
 }
 
-/// The two tiers of the default options (the branch traced at rtol 1e-9, the folds
-/// refined at 1e-11) give the fold of one tier at 1e-11 throughout to 1e-10 m/s (the
-/// refinement's own tolerance; measured 3e-13), and the branch says which tolerances
-/// it was traced and refined at.
+/// The two tiers of the default options (the branch traced at rtol 1e-9, which only
+/// brackets its folds; each fold located at 1e-11 on a second thread while the trace goes
+/// on) give the fold of one tier at 1e-11 throughout to 1e-10 m/s (the refinement's own
+/// tolerance; measured 4e-13), every fold solved for by the fold system, the same
+/// branch bit for bit in every run, and the branch says which tolerances it was traced
+/// and refined at.
 #[test]
 fn two_tiers_give_the_fold_of_one_accurate_tier() {
     let p = BogieParams::default();
@@ -223,6 +225,20 @@ fn two_tiers_give_the_fold_of_one_accurate_tier() {
     let branch = hunting_branch(&p, &lin, &two, copts.v_min, top, &mut |_, _| {}).unwrap();
     assert_eq!(branch.trace_rtol, 1e-9);
     assert_eq!(branch.refinement_rtol, Some(1e-11));
+    let folds: Vec<_> = branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Fold)
+        .collect();
+    assert!(!folds.is_empty());
+    assert!(
+        folds
+            .iter()
+            .all(|s| s.located_by == LocateMethod::FoldSolver),
+        "{folds:?}"
+    );
+    let again = hunting_branch(&p, &lin, &two, copts.v_min, top, &mut |_, _| {}).unwrap();
+    assert_eq!(branch, again, "the same branch in every run");
     let (_, fast) = critical_speeds(&p, &copts, &two).unwrap();
     let (_, slow) = critical_speeds(&p, &copts, &one).unwrap();
     assert!(

@@ -162,6 +162,16 @@ pub enum FoldError {
         p: f64,
         rejection: IterateRejection,
     },
+    /// A fold solved for from a step of a branch is not the turn that step brackets.
+    #[error(
+        "the fold solved for from the step between p = {pa} and p = {pb} lies at p = {p}, {why}"
+    )]
+    NotInStep {
+        pa: f64,
+        pb: f64,
+        p: f64,
+        why: &'static str,
+    },
 }
 
 /// Every error of this crate.

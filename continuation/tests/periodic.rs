@@ -780,3 +780,89 @@ fn a_stable_stretch_inside_one_step_is_traced_again() {
     assert!(stable_in_stretch(&branch));
     assert!(branch.hidden_stretches().is_empty());
 }
+
+/// A trace that only brackets its fold (`FoldLocation::Bracket`) follows the same points
+/// as one that solves for it; the bracket is no solution (no spectrum, p between the
+/// step's ends), and `solve_fold_in_step` from the step's two points lands on the closed
+/// form's fold, on the same fold as the inline solve, and bit for bit alike on a copy of
+/// the problem taken when the fold was met and on the original after the trace moved on
+/// (its phase reference with it). From a step that does not bracket the turn it refuses
+/// the fold it finds.
+#[test]
+fn a_bracketed_fold_is_solved_from_its_step_anywhere() {
+    use continuation::Error;
+    use continuation::branch::{
+        Continuation, Event, FoldLocation, FoldOptions, LocateMethod, solve_fold_in_step,
+    };
+    use continuation::error::FoldError;
+    let hopf = locate_hopf(&SYS, &[0.0, 0.0], 0.5, 1.7, &HopfOptions::default()).unwrap();
+    let amplitude = std::f64::consts::SQRT_2 * 1e-3;
+    let start_of = |prob: &mut PeriodicOrbitProblem<HopfNormalForm>| {
+        orbit_near_hopf(prob, &hopf, 0, amplitude, &NewtonOptions::default()).unwrap()
+    };
+    let mut prob = problem(1, false);
+    let start = start_of(&mut prob);
+    let solved = trace_from(&mut prob, &start, branch_params());
+
+    let mut prob = problem(1, false);
+    let start = start_of(&mut prob);
+    let params = ContinuationParams {
+        fold_location: FoldLocation::Bracket,
+        ..branch_params()
+    };
+    let mut met = None;
+    let branch = {
+        let mut cont = Continuation::new(&mut prob, params).unwrap();
+        cont.start(&start.u, start.p, Some(&start.direction))
+            .unwrap();
+        loop {
+            match cont.step() {
+                Event::Special(k) => {
+                    let sp = cont.special_points()[k].clone();
+                    met = Some((sp, cont.problem().clone()));
+                }
+                Event::Finished(_) => break,
+                _ => {}
+            }
+        }
+        cont.into_branch()
+    };
+    assert_eq!(branch.points, solved.points, "the same trace");
+    let (bracket, mut copy) = met.expect("a fold met");
+    let fold = &branch.special_points[0];
+    assert_eq!(*fold, bracket);
+    assert_eq!(fold.located_by, LocateMethod::Bracket);
+    assert!(fold.spectrum.is_none());
+    let (a, b) = (&branch.points[fold.after], &branch.points[fold.after + 1]);
+    assert!(fold.p >= a.p.min(b.p) && fold.p <= a.p.max(b.p));
+
+    let opts = FoldOptions::default();
+    let on_copy = solve_fold_in_step(&mut copy, a, b, fold.after, &opts).unwrap();
+    let later = solve_fold_in_step(&mut prob, a, b, fold.after, &opts).unwrap();
+    assert_eq!(on_copy, later, "the same solve on any copy");
+    assert_eq!(later.located_by, LocateMethod::FoldSolver);
+    let exact = SYS.p0 + SYS.c3 * SYS.c3 / (4.0 * SYS.c5);
+    assert!((later.p - exact).abs() < 1e-10, "{} vs {exact}", later.p);
+    let inline = &solved.special_points[0];
+    assert!(
+        (later.p - inline.p).abs() < 1e-12,
+        "{} vs {}",
+        later.p,
+        inline.p
+    );
+    let spectrum = later.spectrum.as_ref().expect("the fold's multipliers");
+    assert!(spectrum.values.iter().all(|m| (m - 1.0).norm() < 1e-6));
+
+    // The step after the fold's: both of its points lie past the turn, which the solve
+    // from there finds below both.
+    let (a, b) = (
+        &branch.points[fold.after + 1],
+        &branch.points[fold.after + 2],
+    );
+    match solve_fold_in_step(&mut prob, a, b, fold.after + 1, &opts) {
+        Err(Error::Fold(FoldError::NotInStep { p, .. })) => {
+            assert!((p - exact).abs() < 1e-9, "found the fold at {p}")
+        }
+        other => panic!("expected NotInStep, got {other:?}"),
+    }
+}

@@ -7,13 +7,15 @@ use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
 use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
 use crate::model::{Bogie, BogieParams};
+use continuation::IntegratorOptions;
 use continuation::branch::{
-    ContinuationParams, ContinuationProblem, FoldBorders, FoldOptions, LocateMethod, SpecialKind,
-    Spectrum, StopReason, continuation, solve_fold,
+    Branch, BranchPoint, Continuation, ContinuationParams, ContinuationProblem, Event, FoldBorders,
+    FoldLocation, FoldOptions, LocateMethod, SpecialKind, SpecialPoint, Spectrum, StopReason,
 };
-use continuation::periodic::{HopfKind, PeriodicOrbitProblem, start_at_hopf};
-use nalgebra::{DMatrix, DVector};
+use continuation::periodic::{HopfBranchStart, HopfKind, PeriodicOrbitProblem, start_at_hopf};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
+use std::sync::mpsc;
 
 /// One periodic orbit of the hunting branch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -229,60 +231,72 @@ pub(super) fn svd_borders(a: &DMatrix<f64>) -> Option<FoldBorders> {
     })
 }
 
-/// A fold located by the trace is accepted by its refinement only within this relative
-/// distance in speed (a fold solve that lands farther away has found another fold).
-/// Measured on the printed bogie: 7e-10 m/s (1e-11 relative) between the fold of the
-/// trace at [`super::options::TRACE_TOLERANCES`] and the refined one.
-const REFINEMENT_AGREEMENT: f64 = 1e-5;
+/// The folds of a two-tier trace, located at the accurate tier: the trace only brackets
+/// them (`FoldLocation::Bracket`), and each is located from the two orbits of its step
+/// as the trace would have located it (`Continuation::locate_fold`: solved for from the
+/// interpolated turn, which must land on the turn of that step, with Brent's method on
+/// the tangent along the step as the fallback), but with the refinement's integrator and
+/// Newton tolerance. The trace's own location of the same fold at its looser tolerances
+/// is not needed: it cost the printed bogie 1,051 of its 8,438 variational step attempts,
+/// and the refinement from it another 653.
+struct AccurateFolds {
+    integrator: IntegratorOptions,
+    /// The corrector of the Brent fallback: the trace's, at the refinement's tolerance.
+    continuation: ContinuationParams,
+    fold: FoldOptions,
+}
 
-/// The fold `sp` of the branch solved for again with `problem` (at the refinement's
-/// tolerances): from its orbit, with borders from the singular vectors of the shooting
-/// Jacobian there. Returns the unknowns, the speed and the multipliers at the refined
-/// fold, or why the refinement failed.
-fn refine_fold(
-    problem: &mut PeriodicOrbitProblem<Bogie>,
-    sp: &continuation::branch::SpecialPoint,
-    newton_tol: f64,
-    param_scale: f64,
-) -> CriticalResult<(Vec<f64>, f64, Option<Spectrum>)> {
-    let failed = |why: String| {
-        CriticalError::Uncertified(format!(
-            "the fold the branch turns at near v = {} m/s could not be refined: {why}",
-            sp.p
-        ))
-    };
-    let n = problem.dim();
-    let x0 = problem
-        .segment_start(&DVector::from_column_slice(&sp.u), 0)
-        .to_vec();
-    let period = sp.u[n - 1];
-    let u = problem
-        .initial_unknowns(&x0, period, sp.p)
-        .map_err(|e| failed(format!("{e}")))?;
-    let mut r = DVector::zeros(n);
-    let mut jac = DMatrix::zeros(n, n + 1);
-    problem
-        .residual_jacobian(&u, sp.p, &mut r, &mut jac)
-        .map_err(|e| failed(format!("{e}")))?;
-    let borders = svd_borders(&jac.columns(0, n).into_owned())
-        .ok_or_else(|| failed("no singular vectors of the shooting Jacobian".into()))?;
-    let opts = FoldOptions {
-        residual_tol: newton_tol,
-        param_scale,
-        ..FoldOptions::default()
-    };
-    let fold =
-        solve_fold(problem, &u, sp.p, &borders, &opts).map_err(|e| failed(format!("{e}")))?;
-    if (fold.p - sp.p).abs() > REFINEMENT_AGREEMENT * sp.p.abs() {
-        return Err(failed(format!(
-            "the refined fold lies at {} m/s, farther than {REFINEMENT_AGREEMENT:e} relative",
-            fold.p
-        )));
+/// A fold located at the accurate tier, with its orbit.
+type LocatedFold = (SpecialPoint, HuntingOrbit);
+
+/// The fold solver's steps are cut to this fraction of the bracketing step's length (the
+/// scaled max-norm of its chord): from the interpolated turn of a tight S of the branch
+/// (several folds within a few hundredths of a m/s on random bogies) the unguarded
+/// Newton iteration jumped to another fold or out of the admissible periods on 4 of the
+/// seed-15 wide box's 100 bogies.
+const FOLD_STEP_FRACTION: f64 = 0.5;
+
+/// The fold solved for at the accurate tier may lie this far (relative) beyond the ends
+/// of the trace's step that brackets it and still count as its turn: the trace's orbits
+/// are accurate to about its tolerance, not the refinement's (seed 15's bogie 7: 4.6e-8
+/// relative between the trace's step end and the accurate fold).
+const TIER_SLACK: f64 = 1e-6;
+
+impl AccurateFolds {
+    /// The fold of the step from `a` to `b` and its orbit, located with `problem` (a copy
+    /// of the trace's, whose integrator is replaced by the accurate one). The
+    /// result depends on `a`, `b` and the options alone, so it is the same on any thread.
+    fn locate(
+        &self,
+        problem: &mut PeriodicOrbitProblem<Bogie>,
+        a: &BranchPoint,
+        b: &BranchPoint,
+        after: usize,
+    ) -> CriticalResult<LocatedFold> {
+        problem.set_integrator_options(self.integrator.clone());
+        let chord = problem
+            .scales()
+            .iter()
+            .zip(a.u.iter().zip(&b.u))
+            .map(|(s, (x, y))| ((x - y) / s).abs())
+            .fold(((a.p - b.p) / self.fold.param_scale).abs(), f64::max);
+        let opts = FoldOptions {
+            max_step: FOLD_STEP_FRACTION * chord,
+            step_slack: TIER_SLACK,
+            ..self.fold.clone()
+        };
+        let failed = |e: continuation::Error| {
+            CriticalError::Uncertified(format!(
+                "the fold the branch turns at between v = {} and {} m/s could not be located at the accurate tier: {e}",
+                a.p, b.p
+            ))
+        };
+        let sp = Continuation::new(problem, self.continuation.clone())
+            .and_then(|mut cont| cont.locate_fold(a, b, after, &opts))
+            .map_err(failed)?;
+        let orbit = hunting_orbit(problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?;
+        Ok((sp, orbit))
     }
-    let spectrum = problem
-        .spectrum(&DVector::from_column_slice(&fold.u), fold.p)
-        .map_err(|e| failed(format!("{e}")))?;
-    Ok((fold.u, fold.p, spectrum))
 }
 
 /// The orbit `o` of the branch solved for again at its speed with `problem` (at the
@@ -406,27 +420,50 @@ pub fn hunting_branch(
             source,
         }
     })?;
+    // Two tiers: the trace only brackets its folds, and each is located at the accurate
+    // tier from its bracket (`AccurateFolds`), on a second thread while the trace goes on.
+    let accurate = opts.refinement.as_ref().map(|r| AccurateFolds {
+        integrator: r.integrator.clone(),
+        continuation: ContinuationParams {
+            p_min: v_min,
+            p_max: v_max,
+            newton_tol: r.newton_tol,
+            newton_step_tol: ContinuationParams::default().newton_step_tol,
+            ..opts.continuation.clone()
+        },
+        fold: FoldOptions {
+            residual_tol: r.newton_tol,
+            param_scale: opts.continuation.param_scale,
+            ..FoldOptions::default()
+        },
+    });
     let cp = ContinuationParams {
         p_min: v_min,
         p_max: v_max,
+        fold_location: match accurate {
+            Some(_) => FoldLocation::Bracket,
+            None => FoldLocation::Solve,
+        },
         ..opts.continuation.clone()
     };
-    let mut step = 0;
-    let mut branch = continuation(
-        &mut problem,
-        &start.u,
-        start.p,
-        Some(&start.direction),
-        cp.clone(),
-        &mut |pt| {
-            observer(step, pt.p);
-            step += 1;
-        },
-    )
-    .map_err(|source| CriticalError::Start {
-        v_linear: lin.v_linear,
-        source,
-    })?;
+    let (mut branch, located) =
+        trace_branch(&mut problem, &start, &cp, accurate.as_ref(), observer).map_err(|source| {
+            CriticalError::Start {
+                v_linear: lin.v_linear,
+                source,
+            }
+        })?;
+    // The accurate folds replace their brackets (the retraces below read their speeds).
+    let mut accurate_folds = Vec::with_capacity(located.len());
+    let brackets = branch
+        .special_points
+        .iter_mut()
+        .filter(|s| s.located_by == LocateMethod::Bracket);
+    for (sp, fold) in brackets.zip(located) {
+        let (solved, orbit) = fold?;
+        *sp = solved.clone();
+        accurate_folds.push((solved, orbit));
+    }
     if branch.stop_reason != StopReason::Failed {
         // Stretches the coarse steps cannot resolve, traced again finely
         // (`continuation::branch::retrace_unresolved_steps`, at an eighth of the step),
@@ -447,14 +484,30 @@ pub fn hunting_branch(
         // A step next to the branch's last point is left as it is; `lowest_stable_speed`
         // refuses a branch whose special points still share a step, or with a hidden
         // stretch that could reach below its v_NL.
+        // The folds that a fine stretch brackets are located before the next retrace
+        // reads their speeds.
+        let retrace_error = |branch: &Branch, source| CriticalError::Branch {
+            v_linear: lin.v_linear,
+            orbits: branch.points.len(),
+            last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
+            source,
+        };
         continuation::branch::retrace_unresolved_steps(&mut problem, &mut branch, &cp)
-            .and_then(|()| retrace_lowest_fold(&mut problem, &mut branch, &cp))
-            .map_err(|source| CriticalError::Branch {
-                v_linear: lin.v_linear,
-                orbits: branch.points.len(),
-                last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
-                source,
-            })?;
+            .map_err(|e| retrace_error(&branch, e))?;
+        locate_brackets(
+            &problem,
+            &mut branch,
+            accurate.as_ref(),
+            &mut accurate_folds,
+        )?;
+        retrace_lowest_fold(&mut problem, &mut branch, &cp)
+            .map_err(|e| retrace_error(&branch, e))?;
+        locate_brackets(
+            &problem,
+            &mut branch,
+            accurate.as_ref(),
+            &mut accurate_folds,
+        )?;
     }
     let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
     let hidden = branch.hidden_stretches();
@@ -500,27 +553,18 @@ pub fn hunting_branch(
     }
     let mut special_points = Vec::new();
     for sp in &branch.special_points {
-        let refined = match (&opts.refinement, sp.kind) {
-            (Some(accurate), SpecialKind::Fold) => Some(refine_fold(
-                &mut problem,
-                sp,
-                accurate.newton_tol,
-                opts.continuation.param_scale,
-            )?),
-            _ => None,
+        let same = |(s, _): &&LocatedFold| s.p == sp.p && s.u == sp.u;
+        let orbit = match accurate_folds.iter().find(same) {
+            Some((_, orbit)) => orbit.clone(),
+            None => hunting_orbit(&mut problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?,
         };
-        let (u, v, spectrum, located_by) = match &refined {
-            Some((u, v, s)) => (u, *v, s.as_ref(), LocateMethod::FoldSolver),
-            None => (&sp.u, sp.p, sp.spectrum.as_ref(), sp.located_by),
-        };
-        let orbit = hunting_orbit(&mut problem, u, v, spectrum, 0, 0.0)?;
         let side = |i: usize| orbits.get(i).is_some_and(|o: &HuntingOrbit| o.stable);
         special_points.push(BranchSpecialPoint {
             kind: sp.kind,
             orbit,
             after: sp.after,
             stable_sides: (side(sp.after), side(sp.after + 1)),
-            located_by,
+            located_by: sp.located_by,
         });
     }
     let folds = special_points
@@ -559,5 +603,93 @@ pub fn hunting_branch(
         trace_rtol: opts.shooting.integrator.rtol,
         refinement_rtol: opts.refinement.as_ref().map(|r| r.integrator.rtol),
         hidden_stretches: hidden,
+    })
+}
+
+/// Every fold of `branch` that its trace only bracketed, located at the accurate tier
+/// with a copy of `problem` (`AccurateFolds::locate`) and put in the bracket's place,
+/// its orbit in `located`.
+fn locate_brackets(
+    problem: &PeriodicOrbitProblem<Bogie>,
+    branch: &mut Branch,
+    accurate: Option<&AccurateFolds>,
+    located: &mut Vec<LocatedFold>,
+) -> CriticalResult<()> {
+    let Some(acc) = accurate else { return Ok(()) };
+    for k in 0..branch.special_points.len() {
+        let sp = &branch.special_points[k];
+        if sp.located_by == LocateMethod::Bracket {
+            let after = sp.after;
+            let (a, b) = (&branch.points[after], &branch.points[after + 1]);
+            // A copy: the trace's problem keeps its own integrator for the retraces.
+            let (solved, orbit) = acc.locate(&mut problem.clone(), a, b, after)?;
+            branch.special_points[k] = solved.clone();
+            located.push((solved, orbit));
+        }
+    }
+    Ok(())
+}
+
+/// The branch of `problem` from the Hopf start `start` with `cp`, `observer` seeing
+/// each accepted orbit. With `accurate` (a trace that only brackets its folds), each
+/// fold it brackets is located at the accurate tier on one helper thread while the trace
+/// goes on (a copy of the problem as it stood at the fold, so the result is the one a
+/// later location from the same step gives); returns those folds in the order of their
+/// brackets among the branch's special points.
+fn trace_branch(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    start: &HopfBranchStart,
+    cp: &ContinuationParams,
+    accurate: Option<&AccurateFolds>,
+    observer: &mut dyn FnMut(usize, f64),
+) -> continuation::Result<(Branch, Vec<CriticalResult<LocatedFold>>)> {
+    type Job = (PeriodicOrbitProblem<Bogie>, BranchPoint, BranchPoint, usize);
+    std::thread::scope(|scope| {
+        let mut helper = None;
+        let mut cont = Continuation::new(problem, cp.clone())?;
+        let first = cont.start(&start.u, start.p, Some(&start.direction))?;
+        observer(0, first.p);
+        let mut step = 1;
+        loop {
+            match cont.step() {
+                Event::Accepted(i) => {
+                    observer(step, cont.points()[i].p);
+                    step += 1;
+                }
+                Event::Special(k) => {
+                    let sp = &cont.special_points()[k];
+                    if let (Some(acc), LocateMethod::Bracket) = (accurate, sp.located_by) {
+                        let (jobs, _) = helper.get_or_insert_with(|| {
+                            let (jobs, todo) = mpsc::channel::<Job>();
+                            let solving = scope.spawn(move || {
+                                todo.into_iter()
+                                    .map(|(mut copy, a, b, after)| {
+                                        acc.locate(&mut copy, &a, &b, after)
+                                    })
+                                    .collect::<Vec<_>>()
+                            });
+                            (jobs, solving)
+                        });
+                        let (a, b) = (&cont.points()[sp.after], &cont.points()[sp.after + 1]);
+                        let job = (cont.problem().clone(), a.clone(), b.clone(), sp.after);
+                        jobs.send(job)
+                            .expect("the helper takes jobs until the trace ends");
+                    }
+                }
+                Event::Rejected { .. } => {}
+                Event::Finished(_) => break,
+            }
+        }
+        let branch = cont.into_branch();
+        let located = match helper {
+            Some((jobs, solving)) => {
+                drop(jobs);
+                solving
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            }
+            None => Vec::new(),
+        };
+        Ok((branch, located))
     })
 }

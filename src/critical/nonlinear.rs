@@ -381,6 +381,12 @@ pub fn lowest_stable_speed(
                             }
                         },
                         LocateMethod::Brent => "located by Brent's method on the branch".into(),
+                        LocateMethod::Bracket => {
+                            return Err(CriticalError::Uncertified(format!(
+                                "the lowest turn of the branch, near v = {} m/s, was bracketed by its steps and never solved for",
+                                sp.orbit.v
+                            )));
+                        }
                     }
                 ),
             ))

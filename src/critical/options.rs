@@ -61,11 +61,13 @@ pub struct BranchOptions {
     pub start_amplitude_q1: f64,
     /// Newton options of the first orbits.
     pub newton: NewtonOptions,
-    /// The accurate tier of a two-tier analysis (None: one tier, the trace's). Every
-    /// fold found on the branch is solved for again at it (the fold system, from the
-    /// fold the trace located), so the branch only has to be accurate enough to show
-    /// where it turns and which orbits are stable, and the fold that is v_NL gets the
-    /// last digits. An orbit whose trivial eigenpair defect (`HuntingOrbit::trivial_defect`)
+    /// The accurate tier of a two-tier analysis (None: one tier, the trace's). The
+    /// trace only brackets its folds (`continuation::branch::FoldLocation::Bracket`),
+    /// and every fold is located at this tier from the two orbits of its step (the fold
+    /// system from the interpolated turn, Brent's method on the tangent where that
+    /// fails), on a second thread while the trace goes on, so the branch only has to be
+    /// accurate enough to show where it turns and which orbits are stable, and the fold
+    /// that is v_NL gets the last digits. An orbit whose trivial eigenpair defect (`HuntingOrbit::trivial_defect`)
     /// exceeds [`TRACE_TRIVIAL_TOL`] is solved again at it; when the trace fails, or
     /// such an orbit stays inaccurate, the whole branch is traced again at it (see
     /// `critical::analyze`).

@@ -73,6 +73,10 @@ pub enum LocateMethod {
     /// Brent's method in the arclength on the test function.
     #[default]
     Brent,
+    /// Bracketed by the two points only, at the linear interpolation of the test
+    /// function (a fold with `FoldLocation::Bracket`): not on the branch, to be solved
+    /// for by the caller.
+    Bracket,
 }
 
 /// Why a continuation ended.

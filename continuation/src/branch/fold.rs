@@ -20,21 +20,28 @@
 //! The Newton matrix needs the gradient of g, g_z = -w*^T (dA/dz) w for z in (u, p). By
 //! the symmetry of second derivatives, the row vector w*^T (dA/dz) w over all z is the
 //! derivative of w*^T [dR/du | dR/dp] in the direction (w, 0), which this module takes by
-//! a central difference of the problem's own Jacobian: two more Jacobian evaluations per
-//! iteration. For shooting that is two more integrations of the variational equations,
-//! which is what "differencing the variational flow" costs; analytic second-order
-//! variational equations would add N^2 (N + 1) components to every integration for the
-//! same row vector. The difference step is `fd_step` in the scaled norm of the problem's
-//! unknowns: the truncation error is O(fd_step^2) and the rounding error O(tol /
-//! fd_step) for an integrator of tolerance tol, so 1e-4 puts both near 1e-7 relative.
-//! An error in the gradient only slows Newton down (to linear convergence with that
-//! rate); it does not move the solution, which R = 0 and g = 0 alone define.
+//! a forward difference of the problem's own Jacobian, from the iterate's Jacobian to one
+//! more evaluation at u + e w: two Jacobian evaluations per iteration. For shooting that
+//! is one more integration of the variational equations, which is what "differencing the
+//! variational flow" costs; analytic second-order variational equations would add
+//! N^2 (N + 1) components to every integration for the same row vector. The difference
+//! step is `fd_step` in the scaled norm of the problem's unknowns: the truncation error
+//! is O(fd_step) and the rounding error O(tol / fd_step) for an integrator of tolerance
+//! tol, so 1e-4 puts both near 1e-4 relative for the bogie's traces (tol 1e-9). An error
+//! in the gradient only slows Newton down (to linear convergence with that rate: four
+//! digits per iteration on top of the quadratic term); it does not move the solution,
+//! which R = 0 and g = 0 alone define. A central difference (one evaluation more per
+//! iteration, the gradient to 1e-7) took the same iterations on the printed bogie and
+//! five wide boxes of 100 random bogies, and 4-6 % more integration steps in all, for
+//! the same v_NL to 1e-8 m/s (1e-12 on the printed bogie).
 //!
-//! The same directional derivative gives the curvature of the branch at the fold,
+//! The same directional derivative gives the curvature of the branch at the fold (to
+//! the difference's O(fd_step) relative),
 //! p'' = -w*^T R_uu[w, w] / (w*^T R_p) for the unit null vector w: a fold with p'' > 0 is
 //! a local minimum of p along the branch, one with p'' < 0 a local maximum, and a
 //! nonzero p'' is what makes it a fold (the branch turns there) rather than an inflection.
 
+use super::data::{BranchPoint, LocateMethod, SpecialKind, SpecialPoint};
 use super::problem::ContinuationProblem;
 use crate::error::{Error, FoldError, Result};
 use nalgebra::{DMatrix, DVector};
@@ -54,7 +61,7 @@ pub struct FoldOptions {
     pub u_tol: f64,
     /// Largest number of Newton iterations.
     pub max_iter: usize,
-    /// Step of the central difference for the gradient of g, in the scaled norm.
+    /// Step of the forward difference for the gradient of g, in the scaled norm.
     pub fd_step: f64,
     /// An update larger than this in the scaled max-norm of (u, p) (p scaled by
     /// `param_scale`) is cut to this length: a guard against a wild first step from a
@@ -62,6 +69,10 @@ pub struct FoldOptions {
     pub max_step: f64,
     /// The parameter's scale in that norm.
     pub param_scale: f64,
+    /// [`solve_fold_in_step`]: how far beyond the step's ends in p (relative to |p|) the
+    /// fold may lie and still count as the step's extreme: the accuracy of the step's
+    /// points, which may come from a looser trace than the solve.
+    pub step_slack: f64,
 }
 
 impl Default for FoldOptions {
@@ -74,6 +85,7 @@ impl Default for FoldOptions {
             fd_step: 1e-4,
             max_step: f64::MAX,
             param_scale: 1.0,
+            step_slack: 1e-9,
         }
     }
 }
@@ -182,7 +194,7 @@ fn null_vectors(
 }
 
 /// Solves for the fold of `problem` from the guess (u, p), with `borders` (from
-/// [`initial_borders`] or a previous [`FoldSolution`]). Each iteration costs three
+/// [`initial_borders`] or a previous [`FoldSolution`]). Each iteration costs two
 /// evaluations of the problem's Jacobian (see the module documentation). The problem's
 /// `check_iterate` guards every iterate.
 pub fn solve_fold<P: ContinuationProblem>(
@@ -213,7 +225,7 @@ pub fn solve_fold<P: ContinuationProblem>(
     let (mut u, mut p) = (u.clone(), p);
     let mut r = DVector::zeros(n);
     let mut jac = DMatrix::zeros(n, n + 1);
-    let (mut jp, mut jm) = (jac.clone(), jac.clone());
+    let mut jp = jac.clone();
     let mut rp = r.clone();
     let mut history: Vec<FoldIteration> = Vec::new();
     let mut curvature = f64::NAN;
@@ -289,12 +301,21 @@ pub fn solve_fold<P: ContinuationProblem>(
                 fold_function: g,
             }));
         }
-        // The gradient of g: -w*^T d/de [dR/du | dR/dp](u + e w, p) by central differences.
+        // The gradient of g: -w*^T d/de [dR/du | dR/dp](u + e w, p) by a forward
+        // difference from the iterate's Jacobian.
         let w_norm = scaled_norm(&w);
-        let eps = opts.fd_step / w_norm;
+        // The step follows the error Newton is expected to leave (the last update times
+        // the last contraction), so that the difference's O(step) error shrinks with the
+        // updates and the convergence stays quadratic.
+        let size = |h: &FoldIteration| h.dp.max(h.du);
+        let expected = match history.as_slice() {
+            [.., g, h] => size(h) * (size(h) / size(g)).min(1.0),
+            _ => opts.fd_step,
+        };
+        let step = expected.clamp(opts.fd_step * 1e-2, opts.fd_step);
+        let eps = step / w_norm;
         problem.residual_jacobian(&(&u + &w * eps), p, &mut rp, &mut jp)?;
-        problem.residual_jacobian(&(&u - &w * eps), p, &mut rp, &mut jm)?;
-        let dj = (&jp - &jm) / (2.0 * eps);
+        let dj = (&jp - &jac) / eps;
         let grad = -(dj.transpose() * &w_left);
         // p'' = -w*^T R_uu[w, w] / (w*^T R_p) = (grad_u . w) / (w*^T R_p) for unit w.
         let rp_dot = w_left.dot(&jac.column(n));
@@ -347,6 +368,130 @@ pub fn solve_fold<P: ContinuationProblem>(
         };
     }
     unreachable!("the loop returns at its last iteration")
+}
+
+/// The fold that the step from `a` to `b` of a branch brackets (their tangents' p
+/// components have opposite signs), located at the linear interpolation only: where the
+/// interpolated p component vanishes, with (u, p) interpolated alike. It is not on the
+/// branch (`LocateMethod::Bracket`, no spectrum; `p_uncertainty` is the step's width in
+/// p); [`solve_fold_in_step`] solves for the fold from the same two points.
+pub fn fold_bracket(a: &BranchPoint, b: &BranchPoint, after: usize) -> SpecialPoint {
+    let (_, u, p, _) = interpolate(a, b);
+    SpecialPoint {
+        kind: SpecialKind::Fold,
+        p,
+        u,
+        spectrum: None,
+        after,
+        test_value: 0.0,
+        p_uncertainty: (b.p - a.p).abs(),
+        located_by: LocateMethod::Bracket,
+    }
+}
+
+/// (theta, u, p, tangent) at the zero of the linearly interpolated p component of the
+/// tangents of `a` and `b`.
+fn interpolate(a: &BranchPoint, b: &BranchPoint) -> (f64, Vec<f64>, f64, Vec<f64>) {
+    let (ta, tb) = (a.tangent[a.u.len()], b.tangent[b.u.len()]);
+    let theta = ta / (ta - tb);
+    let mix = |x: &[f64], y: &[f64]| -> Vec<f64> {
+        x.iter()
+            .zip(y)
+            .map(|(x, y)| x * (1.0 - theta) + y * theta)
+            .collect()
+    };
+    (
+        theta,
+        mix(&a.u, &b.u),
+        a.p * (1.0 - theta) + b.p * theta,
+        mix(&a.tangent, &b.tangent),
+    )
+}
+
+/// The fold that the step from `a` to `b` of a branch of `problem` brackets (accepted
+/// neighbours whose tangents' p components have opposite signs), solved for directly
+/// ([`solve_fold`]) from the point where the interpolated p component vanishes, with
+/// the borders dR/dp and the interpolated tangent there. The problem's equations are
+/// first set to those the branch had at `b` (`ContinuationProblem::accept`, e.g. the
+/// phase reference of a periodic orbit), so that the result depends on the two points
+/// and `opts` alone, whichever copy of the problem solves it and when.
+///
+/// The solution must be the turn the step brackets: within the chord's length of the
+/// chord's midpoint (in the scaled norm, p scaled by `opts.param_scale`) and the extreme
+/// of p on the step (below both ends where p turns from falling to rising, above both
+/// where it turns from rising to falling); a solve that lands on another fold nearby
+/// (a tight S of the branch next to the bracketed turn, 0.02 m/s away on a random bogie)
+/// is a [`FoldError::NotInStep`].
+pub fn solve_fold_in_step<P: ContinuationProblem>(
+    problem: &mut P,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    after: usize,
+    opts: &FoldOptions,
+) -> Result<SpecialPoint> {
+    let n = problem.dim();
+    if a.u.len() != n || b.u.len() != n || a.tangent.len() != n + 1 || b.tangent.len() != n + 1 {
+        return Err(Error::InvalidArgument(format!(
+            "solve_fold_in_step: points of {} and {} unknowns for a problem of {n}",
+            a.u.len(),
+            b.u.len()
+        )));
+    }
+    problem.accept(&DVector::from_column_slice(&b.u), b.p)?;
+    let (_, u0, p0, t0) = interpolate(a, b);
+    let u0 = DVector::from_vec(u0);
+    let borders = initial_borders(problem, &u0, p0, &t0)?;
+    let fold = solve_fold(problem, &u0, p0, &borders, opts)?;
+    let not_in_step = |why| {
+        Error::Fold(FoldError::NotInStep {
+            pa: a.p,
+            pb: b.p,
+            p: fold.p,
+            why,
+        })
+    };
+    let scales = problem.scales();
+    let weight = |i: usize| if i < n { scales[i] } else { opts.param_scale };
+    let y = |u: &[f64], p: f64| {
+        u.iter()
+            .copied()
+            .chain(std::iter::once(p))
+            .collect::<Vec<f64>>()
+    };
+    let (ya, yb, yf) = (y(&a.u, a.p), y(&b.u, b.p), y(&fold.u, fold.p));
+    let norm = |f: &dyn Fn(usize) -> f64| {
+        (0..=n)
+            .map(|i| (f(i) / weight(i)).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let from_mid = norm(&|i| yf[i] - 0.5 * (ya[i] + yb[i]));
+    let chord = norm(&|i| yb[i] - ya[i]);
+    if from_mid > chord {
+        return Err(not_in_step(
+            "farther from the step's midpoint than its length",
+        ));
+    }
+    let slack = opts.step_slack * a.p.abs().max(b.p.abs()).max(opts.param_scale);
+    let extreme = if a.tangent[n] < 0.0 {
+        fold.p <= a.p.min(b.p) + slack
+    } else {
+        fold.p >= a.p.max(b.p) - slack
+    };
+    if !extreme {
+        return Err(not_in_step("not the extreme of p on the step"));
+    }
+    let spectrum = problem.spectrum(&DVector::from_column_slice(&fold.u), fold.p)?;
+    Ok(SpecialPoint {
+        kind: SpecialKind::Fold,
+        p: fold.p,
+        u: fold.u.clone(),
+        spectrum,
+        after,
+        test_value: fold.fold_function,
+        p_uncertainty: fold.history.last().map_or(f64::NAN, |h| h.dp),
+        located_by: LocateMethod::FoldSolver,
+    })
 }
 
 #[cfg(test)]

@@ -13,9 +13,10 @@ mod solver;
 pub use data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
 pub use detect::SpectralTest;
 pub use fold::{
-    FoldBorders, FoldIteration, FoldOptions, FoldSolution, initial_borders, solve_fold,
+    FoldBorders, FoldIteration, FoldOptions, FoldSolution, fold_bracket, initial_borders,
+    solve_fold, solve_fold_in_step,
 };
-pub use params::ContinuationParams;
+pub use params::{ContinuationParams, FoldLocation};
 pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};
 pub use retrace::{retrace_finely, retrace_stretch, retrace_unresolved_steps, unresolved_steps};
 pub use solver::{Continuation, Event, TestFunction, continuation};

@@ -56,6 +56,9 @@ pub struct ContinuationParams {
     /// by O(ds^2)). A coarse residual at or below it is evaluated again accurately at the
     /// same iterate. None: every evaluation is accurate.
     pub coarse_first_above: Option<f64>,
+    /// How a fold the steps bracket (the tangent's p component changes sign) is
+    /// located.
+    pub fold_location: FoldLocation,
 }
 
 impl Default for ContinuationParams {
@@ -79,6 +82,22 @@ impl Default for ContinuationParams {
             detect: true,
             locate_tol: 1e-10,
             coarse_first_above: None,
+            fold_location: FoldLocation::Solve,
         }
     }
+}
+
+/// How the continuation locates a fold between two accepted points.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FoldLocation {
+    /// Solved for ([`super::solve_fold_in_step`], the minimally augmented system), with
+    /// Brent's method on the tangent's p component as the fallback.
+    #[default]
+    Solve,
+    /// Only bracketed: reported where the linear interpolation of the tangent's p
+    /// component between the two points vanishes (`LocateMethod::Bracket`, no spectrum),
+    /// for a caller that solves for it itself, at other tolerances or on another thread
+    /// ([`super::solve_fold_in_step`] with the two points).
+    Bracket,
 }

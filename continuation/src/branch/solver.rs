@@ -20,8 +20,8 @@
 
 use super::data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
 use super::detect::spectral_tests;
-use super::fold::{FoldOptions, initial_borders, solve_fold};
-use super::params::ContinuationParams;
+use super::fold::{FoldOptions, fold_bracket, solve_fold_in_step};
+use super::params::{ContinuationParams, FoldLocation};
 use super::problem::{ContinuationProblem, Spectrum};
 use crate::error::{ContinuationError, Error, NewtonError, Result};
 use crate::roots::brent;
@@ -625,6 +625,13 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         Ok(self.into_branch())
     }
 
+    /// The problem, with the equations of the last accepted point (e.g. its phase
+    /// reference): a copy can solve for a bracketed fold elsewhere
+    /// ([`super::solve_fold_in_step`]).
+    pub fn problem(&self) -> &P {
+        self.problem
+    }
+
     /// The branch computed so far.
     pub fn into_branch(self) -> Branch {
         Branch {
@@ -648,19 +655,17 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let n = self.n;
         let mut found = Vec::new();
         if a.t[n].signum() != b.t[n].signum() && a.t[n] != 0.0 {
-            let sp = match self.solve_fold_between(a, b, after) {
-                Some(sp) => sp,
-                None => self.locate(
-                    a,
-                    ds,
-                    a.t[n],
-                    b.t[n],
-                    SpecialKind::Fold,
-                    &|_, t, _| t[t.len() - 1],
-                    after,
-                )?,
-            };
-            found.push(sp);
+            found.push(match self.params.fold_location {
+                FoldLocation::Bracket => fold_bracket(pa, pb, after),
+                FoldLocation::Solve => {
+                    let opts = FoldOptions {
+                        residual_tol: self.params.newton_tol,
+                        param_scale: self.params.param_scale,
+                        ..FoldOptions::default()
+                    };
+                    self.locate_fold(pa, pb, after, &opts)?
+                }
+            });
         }
         if let (Some(sa), Some(sb)) = (&pa.spectrum, &pb.spectrum) {
             for test in spectral_tests(sa.kind) {
@@ -679,62 +684,46 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         Ok(found)
     }
 
-    /// A fold between the accepted points `a` and `b` (whose tangents' p components have
-    /// opposite signs), solved for directly ([`solve_fold`]) from the point where the
-    /// interpolated p component vanishes, with the borders dR/dp and the tangent there.
-    /// None when the solver fails or lands outside the stretch between `a` and `b`
-    /// (then the caller falls back to Brent's method on the tangent).
-    fn solve_fold_between(&mut self, a: &State, b: &State, after: usize) -> Option<SpecialPoint> {
+    /// The fold that the step from `a` to `b` (neighbours on a branch of this
+    /// continuation's problem, whose tangents' p components have opposite signs; `after`
+    /// is the index of `a`) brackets, located as the continuation locates its folds with
+    /// `FoldLocation::Solve`: solved for with `opts` ([`super::solve_fold_in_step`]), or,
+    /// where that fails or lands outside the step, by Brent's method on the tangent's p
+    /// component in the arclength from `a`, which stays on the step (its corrector at
+    /// this continuation's parameters). The points may come from another trace of the
+    /// same branch, e.g. at looser tolerances: this is how a caller locates a fold that
+    /// a trace only bracketed (`FoldLocation::Bracket`).
+    pub fn locate_fold(
+        &mut self,
+        a: &BranchPoint,
+        b: &BranchPoint,
+        after: usize,
+        opts: &FoldOptions,
+    ) -> Result<SpecialPoint> {
         let n = self.n;
-        let theta = a.t[n] / (a.t[n] - b.t[n]);
-        let y0 = &a.y * (1.0 - theta) + &b.y * theta;
-        let t0 = &a.t * (1.0 - theta) + &b.t * theta;
-        let (u0, p0) = self.split(&y0);
-        let borders = initial_borders(self.problem, &u0, p0, t0.as_slice()).ok()?;
-        let opts = FoldOptions {
-            residual_tol: self.params.newton_tol,
-            param_scale: self.params.param_scale,
-            ..FoldOptions::default()
-        };
-        let fold = solve_fold(self.problem, &u0, p0, &borders, &opts).ok()?;
-        // The fold must lie on the stretch between a and b: within the chord's length of
-        // its midpoint in the scaled norm.
-        let mut y = DVector::zeros(n + 1);
-        y.rows_mut(0, n).copy_from_slice(&fold.u);
-        y[n] = fold.p;
-        let mid = (&a.y + &b.y) * 0.5;
-        let chord = &b.y - &a.y;
-        if self.dot(&(&y - &mid), &(&y - &mid)).sqrt() > self.dot(&chord, &chord).sqrt() {
-            return None;
+        match solve_fold_in_step(self.problem, a, b, after, opts) {
+            Ok(sp) => Ok(sp),
+            Err(_) => {
+                let mut y = DVector::zeros(n + 1);
+                y.rows_mut(0, n).copy_from_slice(&a.u);
+                y[n] = a.p;
+                let state = State {
+                    y,
+                    t: DVector::from_column_slice(&a.tangent),
+                    iterations: a.newton_iterations,
+                };
+                let fold_test = |_: &DVector<f64>, t: &DVector<f64>, _: &Option<Spectrum>| t[n];
+                self.locate(
+                    &state,
+                    b.step_size,
+                    a.tangent[n],
+                    b.tangent[n],
+                    SpecialKind::Fold,
+                    &fold_test,
+                    after,
+                )
+            }
         }
-        // ... and be the extreme of p on that stretch: where p turns from falling to
-        // rising, the fold lies below both ends, and above both where it turns from
-        // rising to falling. A solve that lands on another fold of the branch nearby (a
-        // tight S of the branch next to the turn that was bracketed, 0.02 m/s away on a
-        // random bogie) breaks this, and the caller's Brent's method, which stays on the
-        // stretch, locates the bracketed turn instead.
-        let (pa, pb) = (a.y[n], b.y[n]);
-        let slack = 1e-9 * pa.abs().max(pb.abs()).max(self.params.param_scale);
-        let extreme = if a.t[n] < 0.0 {
-            fold.p <= pa.min(pb) + slack
-        } else {
-            fold.p >= pa.max(pb) - slack
-        };
-        if !extreme {
-            return None;
-        }
-        let u = DVector::from_column_slice(&fold.u);
-        let spectrum = self.problem.spectrum(&u, fold.p).ok()?;
-        Some(SpecialPoint {
-            kind: SpecialKind::Fold,
-            p: fold.p,
-            u: fold.u.clone(),
-            spectrum,
-            after,
-            test_value: fold.fold_function,
-            p_uncertainty: fold.history.last().map_or(f64::NAN, |h| h.dp),
-            located_by: LocateMethod::FoldSolver,
-        })
     }
 
     /// Brent's method in the arclength from `a` for a zero of the test function `g`.
