@@ -606,6 +606,46 @@ pub fn hunting_branch(
     })
 }
 
+/// The CPU the calling thread runs on (Linux; None elsewhere or when unknown).
+fn current_cpu() -> Option<usize> {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: sched_getcpu takes no arguments and only reads the calling thread's
+        // state.
+        usize::try_from(unsafe { libc::sched_getcpu() }).ok()
+    }
+    #[cfg(not(target_os = "linux"))]
+    None
+}
+
+/// Keeps the calling thread off CPU `cpu` where it may run on another one (Linux; a
+/// no-op elsewhere). The fold helper calls it with the trace's CPU: Linux often started
+/// the freshly spawned helper on the trace's own CPU and left it there for the few
+/// milliseconds of the trace, which then shared one CPU with it (in 3 of 10 fresh
+/// `critical` processes measured; the first analysis of a process took 13.7 ms then,
+/// 11.6 ms with the helper kept off, 13.75 ms with no helper).
+fn keep_off_cpu(cpu: Option<usize>) {
+    #[cfg(target_os = "linux")]
+    if let Some(cpu) = cpu.filter(|&c| c < libc::CPU_SETSIZE as usize) {
+        let size = std::mem::size_of::<libc::cpu_set_t>();
+        // SAFETY: the set is a plain bit mask, zeroed and then filled by the kernel
+        // (pid 0: the calling thread); CPU_ISSET and CPU_CLR index within
+        // CPU_SETSIZE, checked above. A failure leaves the affinity as it was.
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            if libc::sched_getaffinity(0, size, &mut set) == 0
+                && libc::CPU_COUNT(&set) > 1
+                && libc::CPU_ISSET(cpu, &set)
+            {
+                libc::CPU_CLR(cpu, &mut set);
+                libc::sched_setaffinity(0, size, &set);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = cpu;
+}
+
 /// Every fold of `branch` that its trace only bracketed, located at the accurate tier
 /// with a copy of `problem` (`AccurateFolds::locate`) and put in the bracket's place,
 /// its orbit in `located`.
@@ -661,7 +701,9 @@ fn trace_branch(
                     if let (Some(acc), LocateMethod::Bracket) = (accurate, sp.located_by) {
                         let (jobs, _) = helper.get_or_insert_with(|| {
                             let (jobs, todo) = mpsc::channel::<Job>();
+                            let trace_cpu = current_cpu();
                             let solving = scope.spawn(move || {
+                                keep_off_cpu(trace_cpu);
                                 todo.into_iter()
                                     .map(|(mut copy, a, b, after)| {
                                         acc.locate(&mut copy, &a, &b, after)
