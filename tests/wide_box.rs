@@ -553,3 +553,40 @@ fn a_fold_pair_split_by_the_integration_error_is_a_fold() {
         reference.v_nonlinear
     );
 }
+
+/// Bogie 80 of the seed-13 box: its v_NL fold is bracketed by a long step from which the
+/// fold system lands on the branch's other fold (78.61 m/s), so Brent's method on the
+/// tangent locates it. Brent's point read 77.786311208887 m/s, 1.5e-8 from the fold the
+/// fold system gives at rtol 1e-11, 1e-12 and 1e-13 alike (77.78631119365 +- 1e-11): its
+/// corrector accepts a residual stalled at the noise. Solved again from Brent's point by
+/// the fold system (`polish_fold_in_step`), v_NL agrees with a one-tier trace at rtol
+/// 1e-12 to 1e-10 m/s, at the default options and at the UQ options.
+#[test]
+fn a_fold_located_by_brent_gets_the_fold_systems_digits() {
+    let p = with(&[
+        ("m", 3.382164299619508e3),
+        ("I", 2.056897553061536e3),
+        ("k4", 7.686312992238451e4),
+        ("k6", 1.795849508392232e6),
+        ("D2", 7.812761488371644e4),
+        ("muN", 3.069315577767193e3),
+        ("Gpiab", 2.127423813584344e7),
+        ("lambda", 4.3110326204465955e-2),
+        ("a", 2.5198626853972432e0),
+    ]);
+    let mut reference = BranchOptions::default().retrace().expect("two tiers");
+    reference.shooting.integrator.rtol = 1e-12;
+    reference.shooting.integrator.atol = 1e-15;
+    reference.continuation.newton_tol = 1e-11;
+    let reference = nonlinear_at(&p, &reference);
+    for opts in [BranchOptions::default(), BranchOptions::fold_search()] {
+        let nl = nonlinear_at(&p, &opts);
+        assert_eq!(nl.case, NonlinearCase::Fold, "{nl:?}");
+        assert!(
+            (nl.v_nonlinear - reference.v_nonlinear).abs() < 1e-10,
+            "{} against {}",
+            nl.v_nonlinear,
+            reference.v_nonlinear
+        );
+    }
+}

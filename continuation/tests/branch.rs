@@ -265,8 +265,9 @@ fn quartic() -> Graph {
 /// system solved from the bracket's interpolated point converges to the turn at
 /// u = -1/sqrt(2), within the bracket's chord of its midpoint: it lies below both ends
 /// where p turns from rising to falling, so it is not the bracket's turn, and Brent's
-/// method on the tangent locates the right one. Without the check the branch would
-/// report the fold at p = -1/4 twice and none at p = 0.
+/// method on the tangent locates the right one (which the fold system, solved again from
+/// Brent's point, then polishes: every fold is the fold solver's). Without the check the
+/// branch would report the fold at p = -1/4 twice and none at p = 0.
 #[test]
 fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
     let x0 = -1.6f64;
@@ -302,6 +303,9 @@ fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
             f.p
         );
     }
-    assert_eq!(folds[1].located_by, LocateMethod::Brent);
-    assert_eq!(folds[0].located_by, LocateMethod::FoldSolver);
+    assert!(
+        folds
+            .iter()
+            .all(|f| f.located_by == LocateMethod::FoldSolver)
+    );
 }

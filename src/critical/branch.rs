@@ -9,7 +9,7 @@ use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
 use crate::model::{Bogie, BogieParams};
 use continuation::IntegratorOptions;
 use continuation::branch::{
-    Branch, BranchPoint, Continuation, ContinuationParams, ContinuationProblem, Event, FoldBorders,
+    Branch, BranchPoint, Continuation, ContinuationParams, ContinuationProblem, Event,
     FoldLocation, FoldOptions, LocateMethod, SpecialKind, SpecialPoint, Spectrum, StopReason,
 };
 use continuation::periodic::{HopfBranchStart, HopfKind, PeriodicOrbitProblem, start_at_hopf};
@@ -217,17 +217,6 @@ fn hunting_orbit(
         newton_iterations,
         step_size,
         x0: orbit.segment_starts.first().cloned().unwrap_or_default(),
-    })
-}
-
-/// Borders from the singular vectors of the smallest singular value of dR/du.
-pub(super) fn svd_borders(a: &DMatrix<f64>) -> Option<FoldBorders> {
-    let svd = a.clone().svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let k = svd.singular_values.imin();
-    Some(FoldBorders {
-        b: u.column(k).iter().copied().collect(),
-        c: vt.row(k).iter().copied().collect(),
     })
 }
 
@@ -492,22 +481,13 @@ pub fn hunting_branch(
             last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
             source,
         };
+        let acc = accurate.as_ref();
         continuation::branch::retrace_unresolved_steps(&mut problem, &mut branch, &cp)
             .map_err(|e| retrace_error(&branch, e))?;
-        locate_brackets(
-            &problem,
-            &mut branch,
-            accurate.as_ref(),
-            &mut accurate_folds,
-        )?;
+        locate_brackets(&problem, &mut branch, acc, &mut accurate_folds)?;
         retrace_lowest_fold(&mut problem, &mut branch, &cp)
             .map_err(|e| retrace_error(&branch, e))?;
-        locate_brackets(
-            &problem,
-            &mut branch,
-            accurate.as_ref(),
-            &mut accurate_folds,
-        )?;
+        locate_brackets(&problem, &mut branch, acc, &mut accurate_folds)?;
     }
     let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
     let hidden = branch.hidden_stretches();

@@ -28,7 +28,7 @@
 //! the way is harmless: the stable stretch it creates starts at v_L, and v_NL < v_L is
 //! required.
 
-use super::branch::{HuntingBranch, bogie_orbit_problem, svd_borders};
+use super::branch::{HuntingBranch, bogie_orbit_problem};
 use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
 use super::nonlinear::{
@@ -39,7 +39,7 @@ use super::options::{BranchOptions, amplitude_scale};
 use crate::model::BogieParams;
 use continuation::Error as LibError;
 use continuation::branch::{
-    ContinuationProblem, FoldBorders, FoldOptions, SpecialKind, solve_fold,
+    ContinuationProblem, FoldBorders, FoldOptions, SpecialKind, singular_borders, solve_fold,
 };
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -237,7 +237,7 @@ pub fn seed_from_branch(
         let mut r = DVector::zeros(n);
         let mut jac = DMatrix::zeros(n, n + 1);
         problem.residual_jacobian(&u, o.v, &mut r, &mut jac).ok()?;
-        let borders = svd_borders(&jac.columns(0, n).into_owned())?;
+        let borders = singular_borders(&jac.columns(0, n).into_owned())?;
         // One solve at the fold itself gives the curvature and the spectrum.
         let solved = solve_one(
             &mut problem,

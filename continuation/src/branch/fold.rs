@@ -442,6 +442,43 @@ pub fn solve_fold_in_step<P: ContinuationProblem>(
     let u0 = DVector::from_vec(u0);
     let borders = initial_borders(problem, &u0, p0, &t0)?;
     let fold = solve_fold(problem, &u0, p0, &borders, opts)?;
+    fold_of_step(problem, a, b, after, fold, opts)
+}
+
+/// `fold`, solved for from the step from `a` to `b`, as that step's special point, once
+/// it is checked to be the step's turn ([`in_step`]), with the spectrum there.
+fn fold_of_step<P: ContinuationProblem>(
+    problem: &mut P,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    after: usize,
+    fold: FoldSolution,
+    opts: &FoldOptions,
+) -> Result<SpecialPoint> {
+    in_step(problem.scales().as_slice(), a, b, &fold, opts)?;
+    let spectrum = problem.spectrum(&DVector::from_column_slice(&fold.u), fold.p)?;
+    Ok(SpecialPoint {
+        kind: SpecialKind::Fold,
+        p: fold.p,
+        u: fold.u,
+        spectrum,
+        after,
+        test_value: fold.fold_function,
+        p_uncertainty: fold.history.last().map_or(f64::NAN, |h| h.dp),
+        located_by: LocateMethod::FoldSolver,
+    })
+}
+
+/// Whether `fold` is the turn that the step from `a` to `b` brackets (see
+/// [`solve_fold_in_step`]); `scales` are the problem's.
+fn in_step(
+    scales: &[f64],
+    a: &BranchPoint,
+    b: &BranchPoint,
+    fold: &FoldSolution,
+    opts: &FoldOptions,
+) -> Result<()> {
+    let n = a.u.len();
     let not_in_step = |why| {
         Error::Fold(FoldError::NotInStep {
             pa: a.p,
@@ -450,7 +487,6 @@ pub fn solve_fold_in_step<P: ContinuationProblem>(
             why,
         })
     };
-    let scales = problem.scales();
     let weight = |i: usize| if i < n { scales[i] } else { opts.param_scale };
     let y = |u: &[f64], p: f64| {
         u.iter()
@@ -481,17 +517,49 @@ pub fn solve_fold_in_step<P: ContinuationProblem>(
     if !extreme {
         return Err(not_in_step("not the extreme of p on the step"));
     }
-    let spectrum = problem.spectrum(&DVector::from_column_slice(&fold.u), fold.p)?;
-    Ok(SpecialPoint {
-        kind: SpecialKind::Fold,
-        p: fold.p,
-        u: fold.u.clone(),
-        spectrum,
-        after,
-        test_value: fold.fold_function,
-        p_uncertainty: fold.history.last().map_or(f64::NAN, |h| h.dp),
-        located_by: LocateMethod::FoldSolver,
+    Ok(())
+}
+
+/// Borders from the singular vectors of the smallest singular value of `a` = dR/du
+/// (None where the SVD fails): the best borders at a point close to the fold.
+pub fn singular_borders(a: &DMatrix<f64>) -> Option<FoldBorders> {
+    let svd = a.clone().svd(true, true);
+    let (u, vt) = (svd.u?, svd.v_t?);
+    let k = svd.singular_values.imin();
+    Some(FoldBorders {
+        b: u.column(k).iter().copied().collect(),
+        c: vt.row(k).iter().copied().collect(),
     })
+}
+
+/// The fold `near` (located on the step from `a` to `b` some other way, e.g. by Brent's
+/// method on the tangent) solved for from there ([`solve_fold`], borders from the
+/// singular vectors of dR/du at `near`) and checked to be the step's turn like
+/// [`solve_fold_in_step`]. Brent's zero of the tangent's p component is only as accurate
+/// as the corrector that puts its points on the branch, which may accept a residual
+/// stalled at the integration noise: on a random bogie it lay 1.5e-8 m/s from the fold
+/// that the fold system gives at three integration tolerances to 1e-11.
+pub fn polish_fold_in_step<P: ContinuationProblem>(
+    problem: &mut P,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    near: &SpecialPoint,
+    opts: &FoldOptions,
+) -> Result<SpecialPoint> {
+    let n = problem.dim();
+    let u0 = DVector::from_column_slice(&near.u);
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, n + 1);
+    problem.residual_jacobian(&u0, near.p, &mut r, &mut jac)?;
+    let borders = singular_borders(&jac.columns(0, n).into_owned()).ok_or(Error::Fold(
+        FoldError::Singular {
+            iteration: 0,
+            p: near.p,
+            what: "SVD of the shooting Jacobian",
+        },
+    ))?;
+    let fold = solve_fold(problem, &u0, near.p, &borders, opts)?;
+    fold_of_step(problem, a, b, near.after, fold, opts)
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ pub use data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, Sto
 pub use detect::SpectralTest;
 pub use fold::{
     FoldBorders, FoldIteration, FoldOptions, FoldSolution, fold_bracket, initial_borders,
-    solve_fold, solve_fold_in_step,
+    polish_fold_in_step, singular_borders, solve_fold, solve_fold_in_step,
 };
 pub use params::{ContinuationParams, FoldLocation};
 pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};

@@ -20,7 +20,7 @@
 
 use super::data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
 use super::detect::spectral_tests;
-use super::fold::{FoldOptions, fold_bracket, solve_fold_in_step};
+use super::fold::{FoldOptions, fold_bracket, polish_fold_in_step, solve_fold_in_step};
 use super::params::{ContinuationParams, FoldLocation};
 use super::problem::{ContinuationProblem, Spectrum};
 use crate::error::{ContinuationError, Error, NewtonError, Result};
@@ -713,7 +713,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                     iterations: a.newton_iterations,
                 };
                 let fold_test = |_: &DVector<f64>, t: &DVector<f64>, _: &Option<Spectrum>| t[n];
-                self.locate(
+                let brent = self.locate(
                     &state,
                     b.step_size,
                     a.tangent[n],
@@ -721,7 +721,10 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                     SpecialKind::Fold,
                     &fold_test,
                     after,
-                )
+                )?;
+                // Brent's point is as accurate as its corrector; the fold system from there
+                // gives the fold's last digits where it stays on the step.
+                Ok(polish_fold_in_step(self.problem, a, b, &brent, opts).unwrap_or(brent))
             }
         }
     }
