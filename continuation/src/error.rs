@@ -1,7 +1,7 @@
 //! The library's errors: one enum per algorithm (integration, Newton, Hopf location,
 //! continuation), each variant carrying the numbers a user needs to see where and why a
 //! computation failed, and the cause it came from ([`std::error::Error::source`]).
-//! [`Error`] gathers them, so that one `?` serves a whole computation and a caller can
+//! [`Error`](enum@Error) gathers them, so that one `?` serves a whole computation and a caller can
 //! still match on the algorithm that failed.
 
 use thiserror::Error;

@@ -6,8 +6,8 @@
 //! The layers, bottom up:
 //! - [`system`]: the [`VectorField`] trait (f, df/dx, df/dp);
 //! - [`ode`]: the Dormand-Prince 8(5,3) integrator with dense output and events;
-//! - [`flow`]: the flow map with its state-transition matrix and parameter sensitivity;
-//! - [`newton`], [`eigen`], [`roots`]: the dense linear algebra and scalar solvers;
+//! - [`flow`](mod@flow): the flow map with its state-transition matrix and parameter sensitivity;
+//! - [`newton`](mod@newton), [`eigen`], [`roots`]: the dense linear algebra and scalar solvers;
 //! - [`equilibrium`], [`hopf`]: equilibria, their stability and Hopf points;
 //! - [`periodic`]: periodic orbits by shooting, Floquet multipliers, start at a Hopf point;
 //! - [`branch`]: pseudo-arclength continuation with special points;

@@ -41,7 +41,7 @@ pub struct ContinuationParams {
     pub easy_iterations: usize,
     /// The step shrinks by this factor after a failure.
     pub shrink: f64,
-    /// A step whose tangent turns by more than this angle [rad] is cut (keeps the
+    /// A step whose tangent turns by more than this angle (rad) is cut (keeps the
     /// continuation from cutting corners or jumping branches).
     pub max_turn: f64,
     /// Locate special points (folds; Hopf for equilibria; period doubling and
@@ -92,7 +92,8 @@ impl Default for ContinuationParams {
 #[serde(rename_all = "snake_case")]
 pub enum FoldLocation {
     /// Solved for ([`super::solve_fold_in_step`], the minimally augmented system), with
-    /// Brent's method on the tangent's p component as the fallback.
+    /// Brent's method on the tangent's p component as the fallback, whose point the
+    /// fold system then polishes (`Continuation::locate_fold`).
     #[default]
     Solve,
     /// Only bracketed: reported where the linear interpolation of the tangent's p

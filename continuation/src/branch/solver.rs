@@ -690,7 +690,9 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
     /// `FoldLocation::Solve`: solved for with `opts` ([`super::solve_fold_in_step`]), or,
     /// where that fails or lands outside the step, by Brent's method on the tangent's p
     /// component in the arclength from `a`, which stays on the step (its corrector at
-    /// this continuation's parameters). The points may come from another trace of the
+    /// this continuation's parameters), and the fold system solved again from Brent's
+    /// point ([`super::polish_fold_in_step`]; Brent's own point where that fails or
+    /// leaves the step). The points may come from another trace of the
     /// same branch, e.g. at looser tolerances: this is how a caller locates a fold that
     /// a trace only bracketed (`FoldLocation::Bracket`).
     pub fn locate_fold(

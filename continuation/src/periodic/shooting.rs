@@ -459,7 +459,7 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     }
 
     /// Floquet multipliers of the full orbit at a solution (u, p), from the segments'
-    /// transition matrices without forming their product (see [`super::floquet`]).
+    /// transition matrices without forming their product (see the `floquet` module).
     pub fn multipliers(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<Complex<f64>>> {
         Ok(self.multipliers_and_half_period(u, p)?.0)
     }
