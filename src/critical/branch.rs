@@ -602,8 +602,9 @@ fn current_cpu() -> Option<usize> {
 /// no-op elsewhere). The fold helper calls it with the trace's CPU: Linux often started
 /// the freshly spawned helper on the trace's own CPU and left it there for the few
 /// milliseconds of the trace, which then shared one CPU with it (in 3 of 10 fresh
-/// `critical` processes measured; the first analysis of a process took 13.7 ms then,
-/// 11.6 ms with the helper kept off, 13.75 ms with no helper).
+/// `critical` processes measured; the first analysis of a process took 13.7 ms then;
+/// medians of 25: 12.3 ms with the helper left alone, 11.6 ms with it kept off, 13.75 ms
+/// with the code before the helper).
 fn keep_off_cpu(cpu: Option<usize>) {
     #[cfg(target_os = "linux")]
     if let Some(cpu) = cpu.filter(|&c| c < libc::CPU_SETSIZE as usize) {
