@@ -252,6 +252,26 @@ const FOLD_STEP_FRACTION: f64 = 0.5;
 const TIER_SLACK: f64 = 1e-6;
 
 impl AccurateFolds {
+    /// The accurate tier of `opts` (None for one-tier options) over [v_min, v_max].
+    fn of(opts: &BranchOptions, v_min: f64, v_max: f64) -> Option<Self> {
+        let r = opts.refinement.as_ref()?;
+        Some(Self {
+            integrator: r.integrator.clone(),
+            continuation: ContinuationParams {
+                p_min: v_min,
+                p_max: v_max,
+                newton_tol: r.newton_tol,
+                newton_step_tol: ContinuationParams::default().newton_step_tol,
+                ..opts.continuation.clone()
+            },
+            fold: FoldOptions {
+                residual_tol: r.newton_tol,
+                param_scale: opts.continuation.param_scale,
+                ..FoldOptions::default()
+            },
+        })
+    }
+
     /// The fold of the step from `a` to `b` and its orbit, located with `problem` (a copy
     /// of the trace's, whose integrator is replaced by the accurate one). The
     /// result depends on `a`, `b` and the options alone, so it is the same on any thread.
@@ -411,21 +431,7 @@ pub fn hunting_branch(
     })?;
     // Two tiers: the trace only brackets its folds, and each is located at the accurate
     // tier from its bracket (`AccurateFolds`), on a second thread while the trace goes on.
-    let accurate = opts.refinement.as_ref().map(|r| AccurateFolds {
-        integrator: r.integrator.clone(),
-        continuation: ContinuationParams {
-            p_min: v_min,
-            p_max: v_max,
-            newton_tol: r.newton_tol,
-            newton_step_tol: ContinuationParams::default().newton_step_tol,
-            ..opts.continuation.clone()
-        },
-        fold: FoldOptions {
-            residual_tol: r.newton_tol,
-            param_scale: opts.continuation.param_scale,
-            ..FoldOptions::default()
-        },
-    });
+    let accurate = AccurateFolds::of(&opts, v_min, v_max);
     let cp = ContinuationParams {
         p_min: v_min,
         p_max: v_max,
