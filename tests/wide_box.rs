@@ -504,17 +504,19 @@ fn a_stable_stretch_inside_one_step_is_found() {
     assert_the_fold_of_the_defaults(&p, &long, 40.4111);
 }
 
-/// Bogie 40 of the seed-15 box at the UQ options: its lowest fold's two multipliers at +1
-/// are split by the integration error into a pair 1.3e-3 from +1 (their mean 2.2e-6 from
-/// of it), and the earlier gate of 1e-3 on the second multiplier alone refused the fold
-/// (`critical` then retried at finer steps and found the same fold to 3e-12 m/s). The
-/// fold is accepted on the pair's mean, at the speed the finer steps give to 1e-8 m/s.
-/// (How far the pair is split depends on where the fold solver's last iterate lands in
-/// the noise: since its gradient is a forward difference the second multiplier of this
-/// fold reads 9e-6 from +1, not 1.3e-3; `nonlinear.rs` holds the gate's own test with a
-/// pair split by 5e-3.)
+/// Bogie 40 of the seed-15 box at the UQ options, a fold once refused for its pair of
+/// multipliers at +1: with the fold solver of that time they were split by the
+/// integration error into a pair 1.3e-3 from +1 (their mean 2.2e-6 from it), and the
+/// earlier gate of 1e-3 on the second multiplier alone refused the fold (`critical` then
+/// retried at finer steps and found the same fold to 3e-12 m/s). How far the pair is
+/// split depends on where the solver's last iterate lands in the noise: with today's
+/// (forward-difference) solver the second multiplier reads 9e-6 from +1, and no fold of
+/// the five wide boxes reads more than 3.6e-4, so this test no longer sees a split pair;
+/// it checks that this fold is accepted, on a pair mean within 1e-5 of +1, at the speed
+/// the finer steps give to 1e-8 m/s. The gate's own test with a pair split by 5e-3 is
+/// `tests/nonlinear.rs::a_fold_is_verified_by_its_pair_of_multipliers`.
 #[test]
-fn a_fold_pair_split_by_the_integration_error_is_a_fold() {
+fn the_fold_once_refused_for_its_split_pair_is_accepted() {
     let p = with(&[
         ("m", 8.847761110750522e3),
         ("I", 1.969862121668947e4),

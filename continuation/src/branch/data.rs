@@ -1,6 +1,7 @@
 //! Branches as plain data: points, special points and why the continuation stopped.
 
 use super::problem::Spectrum;
+use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 /// One accepted point of a branch.
@@ -20,6 +21,13 @@ pub struct BranchPoint {
     pub newton_iterations: usize,
     /// The arclength step that reached this point.
     pub step_size: f64,
+}
+
+impl BranchPoint {
+    /// (u, p) as one vector, the continuation's unknowns y.
+    pub fn joined(&self) -> DVector<f64> {
+        DVector::from_iterator(self.u.len() + 1, self.u.iter().copied().chain([self.p]))
+    }
 }
 
 /// The kind of a special point.

@@ -25,12 +25,14 @@
 //! is one more integration of the variational equations, which is what "differencing the
 //! variational flow" costs; analytic second-order variational equations would add
 //! N^2 (N + 1) components to every integration for the same row vector. The difference
-//! step is `fd_step` in the scaled norm of the problem's unknowns: the truncation error
-//! is O(fd_step) and the rounding error O(tol / fd_step) for an integrator of tolerance
-//! tol, so 1e-4 puts both near 1e-4 relative for the bogie's traces (tol 1e-9). An error
-//! in the gradient only slows Newton down (to linear convergence with that rate: four
-//! digits per iteration on top of the quadratic term); it does not move the solution,
-//! which R = 0 and g = 0 alone define. A central difference (one evaluation more per
+//! step h is at most `fd_step` in the scaled norm of the problem's unknowns: the
+//! truncation error is O(h) and the rounding error O(tol / h) for an integrator of
+//! tolerance tol, so the first step, `fd_step` = 1e-4, puts both near 1e-4 relative for
+//! the bogie's traces (tol 1e-9). From the second iteration on h follows the error Newton
+//! is expected to leave (the last update times the last contraction, down to
+//! fd_step / 100), so that the gradient's error shrinks with the updates and the
+//! convergence stays quadratic. An error in the gradient only slows Newton down; it does
+//! not move the solution, which R = 0 and g = 0 alone define. A central difference (one evaluation more per
 //! iteration, the gradient to 1e-7) took the same iterations on the printed bogie and
 //! five wide boxes of 100 random bogies, and 4-6 % more integration steps in all, for
 //! the same v_NL to 1e-8 m/s (1e-12 on the printed bogie).
@@ -61,7 +63,9 @@ pub struct FoldOptions {
     pub u_tol: f64,
     /// Largest number of Newton iterations.
     pub max_iter: usize,
-    /// Step of the forward difference for the gradient of g, in the scaled norm.
+    /// Largest step of the forward difference for the gradient of g, in the scaled norm
+    /// (the first iteration's; later ones follow Newton's expected error down to a
+    /// hundredth of it).
     pub fd_step: f64,
     /// An update larger than this in the scaled max-norm of (u, p) (p scaled by
     /// `param_scale`) is cut to this length: a guard against a wild first step from a
@@ -376,7 +380,7 @@ pub fn solve_fold<P: ContinuationProblem>(
 /// branch (`LocateMethod::Bracket`, no spectrum; `p_uncertainty` is the step's width in
 /// p); [`solve_fold_in_step`] solves for the fold from the same two points.
 pub fn fold_bracket(a: &BranchPoint, b: &BranchPoint, after: usize) -> SpecialPoint {
-    let (_, u, p, _) = interpolate(a, b);
+    let (u, p, _) = interpolate(a, b);
     SpecialPoint {
         kind: SpecialKind::Fold,
         p,
@@ -389,9 +393,9 @@ pub fn fold_bracket(a: &BranchPoint, b: &BranchPoint, after: usize) -> SpecialPo
     }
 }
 
-/// (theta, u, p, tangent) at the zero of the linearly interpolated p component of the
+/// (u, p, tangent) at the zero of the linearly interpolated p component of the
 /// tangents of `a` and `b`.
-fn interpolate(a: &BranchPoint, b: &BranchPoint) -> (f64, Vec<f64>, f64, Vec<f64>) {
+fn interpolate(a: &BranchPoint, b: &BranchPoint) -> (Vec<f64>, f64, Vec<f64>) {
     let (ta, tb) = (a.tangent[a.u.len()], b.tangent[b.u.len()]);
     let theta = ta / (ta - tb);
     let mix = |x: &[f64], y: &[f64]| -> Vec<f64> {
@@ -401,7 +405,6 @@ fn interpolate(a: &BranchPoint, b: &BranchPoint) -> (f64, Vec<f64>, f64, Vec<f64
             .collect()
     };
     (
-        theta,
         mix(&a.u, &b.u),
         a.p * (1.0 - theta) + b.p * theta,
         mix(&a.tangent, &b.tangent),
@@ -438,7 +441,7 @@ pub fn solve_fold_in_step<P: ContinuationProblem>(
         )));
     }
     problem.accept(&DVector::from_column_slice(&b.u), b.p)?;
-    let (_, u0, p0, t0) = interpolate(a, b);
+    let (u0, p0, t0) = interpolate(a, b);
     let u0 = DVector::from_vec(u0);
     let borders = initial_borders(problem, &u0, p0, &t0)?;
     let fold = solve_fold(problem, &u0, p0, &borders, opts)?;
@@ -488,13 +491,8 @@ fn in_step(
         })
     };
     let weight = |i: usize| if i < n { scales[i] } else { opts.param_scale };
-    let y = |u: &[f64], p: f64| {
-        u.iter()
-            .copied()
-            .chain(std::iter::once(p))
-            .collect::<Vec<f64>>()
-    };
-    let (ya, yb, yf) = (y(&a.u, a.p), y(&b.u, b.p), y(&fold.u, fold.p));
+    let (ya, yb) = (a.joined(), b.joined());
+    let yf = DVector::from_iterator(n + 1, fold.u.iter().copied().chain([fold.p]));
     let norm = |f: &dyn Fn(usize) -> f64| {
         (0..=n)
             .map(|i| (f(i) / weight(i)).powi(2))
@@ -555,7 +553,7 @@ pub fn polish_fold_in_step<P: ContinuationProblem>(
         FoldError::Singular {
             iteration: 0,
             p: near.p,
-            what: "SVD of the shooting Jacobian",
+            what: "SVD of dR/du",
         },
     ))?;
     let fold = solve_fold(problem, &u0, near.p, &borders, opts)?;

@@ -7,7 +7,7 @@
 //! again at steps small enough to resolve such structure, and the finer points and special
 //! points replace the coarse ones there.
 
-use super::data::{Branch, BranchPoint};
+use super::data::Branch;
 use super::params::ContinuationParams;
 use super::problem::ContinuationProblem;
 use super::solver::{Continuation, Event};
@@ -42,7 +42,7 @@ pub fn retrace_stretch<P: ContinuationProblem>(
     let target = &branch.points[to];
     let (u0, p0) = (DVector::from_column_slice(&start.u), start.p);
     let direction = DVector::from_column_slice(&start.tangent);
-    let y_to = joined(target);
+    let y_to = target.joined();
     let t_to = DVector::from_column_slice(&target.tangent);
     // The start is a solution of the problem as it stood when it was accepted: tell the
     // problem again (for periodic orbits this moves the phase reference back to it).
@@ -53,7 +53,7 @@ pub fn retrace_stretch<P: ContinuationProblem>(
     loop {
         match cont.step() {
             Event::Accepted(i) => {
-                if cont.scaled_dot(&(joined(&cont.points()[i]) - &y_to), &t_to) > 0.0 {
+                if cont.scaled_dot(&(cont.points()[i].joined() - &y_to), &t_to) > 0.0 {
                     passed = Some(i);
                     cont.stop();
                 }
@@ -180,9 +180,4 @@ pub fn retrace_unresolved_steps<P: ContinuationProblem>(
         retrace_finely(problem, branch, from, from + 1, params, ds, ds)?;
     }
     Ok(())
-}
-
-/// A branch point as one (u, p) vector, the continuation's unknowns.
-fn joined(pt: &BranchPoint) -> DVector<f64> {
-    DVector::from_iterator(pt.u.len() + 1, pt.u.iter().copied().chain([pt.p]))
 }

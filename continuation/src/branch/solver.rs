@@ -706,11 +706,8 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         match solve_fold_in_step(self.problem, a, b, after, opts) {
             Ok(sp) => Ok(sp),
             Err(_) => {
-                let mut y = DVector::zeros(n + 1);
-                y.rows_mut(0, n).copy_from_slice(&a.u);
-                y[n] = a.p;
                 let state = State {
-                    y,
+                    y: a.joined(),
                     t: DVector::from_column_slice(&a.tangent),
                     iterations: a.newton_iterations,
                 };

@@ -448,16 +448,6 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         })
     }
 
-    /// With a symmetry S, the eigenvalues of the half-period map S Phi(T/2) at a
-    /// solution (u, p) (whose squares are the multipliers); None without one.
-    pub fn half_period_multipliers(
-        &mut self,
-        u: &DVector<f64>,
-        p: f64,
-    ) -> Result<Option<Vec<Complex<f64>>>> {
-        Ok(self.multipliers_and_half_period(u, p)?.1)
-    }
-
     /// Floquet multipliers of the full orbit at a solution (u, p), from the segments'
     /// transition matrices without forming their product (see the `floquet` module).
     pub fn multipliers(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<Complex<f64>>> {
