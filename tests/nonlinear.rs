@@ -251,6 +251,73 @@ fn two_tiers_give_the_fold_of_one_accurate_tier() {
     assert!(fast.method.contains("rtol 1e-9") && fast.method.contains("at rtol 1e-11"));
 }
 
+/// The stretch above v_meet, traced down from the window's top on the helper thread
+/// (`BranchOptions::upper_split`), is the branch the trace alone traces there: every
+/// orbit of it, solved for again at its speed from the trace-alone branch's nearest
+/// orbit, has its period and its amplitude to 1e-8 (the trace's accuracy); it is
+/// stable, it ends on the window's top, and the folds and v_NL below are those of the
+/// trace alone.
+#[test]
+fn the_stretch_from_the_top_is_the_trace_s_own_branch() {
+    let p = BogieParams::default();
+    let copts = CriticalOptions::default();
+    let split = BranchOptions::default();
+    let alone = BranchOptions {
+        upper_split: None,
+        ..split.clone()
+    };
+    let lin = linear_critical_speed(&p, &copts).unwrap();
+    let top = copts.branch_top(lin.v_linear);
+    let joined = hunting_branch(&p, &lin, &split, copts.v_min, top, &mut |_, _| {}).unwrap();
+    let solo = hunting_branch(&p, &lin, &alone, copts.v_min, top, &mut |_, _| {}).unwrap();
+    let share = split.upper_split.expect("the default splits");
+    let v_meet = lin.v_linear + share * (top - lin.v_linear);
+    assert_eq!(joined.joined_at, Some(v_meet));
+    assert_eq!(solo.joined_at, None);
+    assert_eq!(joined.orbits.last().unwrap().v, top);
+    let fold_speeds = |b: &HuntingBranch| b.folds.iter().map(|f| f.v).collect::<Vec<_>>();
+    assert_eq!(fold_speeds(&joined), fold_speeds(&solo));
+    assert_eq!(
+        lowest_stable_speed(&lin, &joined).unwrap().v_nonlinear,
+        lowest_stable_speed(&lin, &solo).unwrap().v_nonlinear
+    );
+    let stretch: Vec<_> = joined.orbits.iter().filter(|o| o.v > v_meet).collect();
+    assert!(stretch.len() >= 3, "{} orbits above v_meet", stretch.len());
+    assert!(stretch.windows(2).all(|w| w[0].v < w[1].v));
+    let mut problem = bifur::critical::bogie_orbit_problem(&p, &split).unwrap();
+    for o in stretch {
+        assert!(o.stable, "at {} m/s", o.v);
+        let near = solo
+            .orbits
+            .iter()
+            .min_by(|a, b| (a.v - o.v).abs().total_cmp(&(b.v - o.v).abs()))
+            .unwrap();
+        let mut u = problem
+            .initial_unknowns(&near.x0, near.period, o.v)
+            .unwrap();
+        let newton = continuation::NewtonOptions {
+            residual_tol: 1e-10,
+            ..Default::default()
+        };
+        problem.solve(&mut u, o.v, &newton).unwrap();
+        let again = problem.orbit(&u, o.v).unwrap();
+        assert!(
+            (again.period - o.period).abs() < 1e-8 * o.period,
+            "at {} m/s: period {} vs {}",
+            o.v,
+            again.period,
+            o.period
+        );
+        assert!(
+            (again.max_abs[0] - o.amplitude_q1).abs() < 1e-8 * o.amplitude_q1,
+            "at {} m/s: max |q1| {} vs {}",
+            o.v,
+            again.max_abs[0],
+            o.amplitude_q1
+        );
+    }
+}
+
 /// A trace too coarse to trust (rtol 1e-5: it fails, or its trivial eigenpair defect
 /// strays past TRACE_TRIVIAL_TOL; at rtol 1e-6 the defect still stays below it, 9.7e-7 on
 /// this bogie, because an explicit Runge-Kutta flow keeps M f = f to high order: the

@@ -592,3 +592,55 @@ fn a_fold_located_by_brent_gets_the_fold_systems_digits() {
         );
     }
 }
+
+/// The stretch above v_meet traced down from the window's top (`BranchOptions::
+/// upper_split`, the default of `bifur critical`) changes no result: on the seed-12 box
+/// every bogie's outcome and v_NL are those of the trace alone (to 1e-8 m/s; measured
+/// equal to that on the seeds 12-16, 500 bogies), and both paths are taken: the stretch
+/// joins on about half of the bogies and is refused or not found on the others (a fold
+/// or a stability change above v_meet, a different orbit at the top, no settled orbit).
+#[test]
+#[ignore = "about ten seconds in release: cargo test --release --test wide_box -- --ignored"]
+fn the_stretch_from_the_top_changes_no_critical_speed() {
+    let split = BranchOptions::default();
+    let alone = BranchOptions {
+        upper_split: None,
+        ..split.clone()
+    };
+    let (mut joined, mut not_joined) = (0, 0);
+    for (label, p) in random_bogies(12, 100) {
+        let copts = CriticalOptions::default();
+        let a = analyze(&p, &copts, &split, None, &mut |_, _| {});
+        let b = analyze(&p, &copts, &alone, None, &mut |_, _| {});
+        match (a, b) {
+            (
+                Ok(CriticalAnalysis::Found {
+                    nonlinear: x,
+                    branch,
+                    ..
+                }),
+                Ok(CriticalAnalysis::Found { nonlinear: y, .. }),
+            ) => {
+                assert_eq!(x.case, y.case, "{label}");
+                assert!(
+                    (x.v_nonlinear - y.v_nonlinear).abs() < 1e-8,
+                    "{label}: {} with the stretch, {} without",
+                    x.v_nonlinear,
+                    y.v_nonlinear
+                );
+                match branch.joined_at {
+                    Some(_) => joined += 1,
+                    None => not_joined += 1,
+                }
+            }
+            (Ok(CriticalAnalysis::NoHopf(_)), Ok(CriticalAnalysis::NoHopf(_))) => {}
+            (Err(x), Err(y)) => assert_eq!(x.to_string(), y.to_string(), "{label}"),
+            (x, y) => panic!("{label}: {x:?} with the stretch, {y:?} without"),
+        }
+    }
+    eprintln!("the stretch joined on {joined} bogies, not on {not_joined}");
+    assert!(
+        joined >= 20 && not_joined >= 20,
+        "{joined} joined, {not_joined} not"
+    );
+}

@@ -309,3 +309,47 @@ fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
             .all(|f| f.located_by == LocateMethod::FoldSolver)
     );
 }
+
+#[test]
+fn a_step_that_would_pass_a_parameter_value_lands_on_it() {
+    use continuation::branch::{Continuation, Event};
+    // Up the parabola's left half p = 1 - u^2 from u = -0.8: the step that would pass
+    // p = 0.6 ends on it, at u = -sqrt(0.4) (the closed form), and the steps before it
+    // are the regular ones.
+    let params = ContinuationParams {
+        ds: 0.1,
+        max_steps: 60,
+        ..Default::default()
+    };
+    let (u0, p0) = (DVector::from_vec(vec![-0.8]), 1.0 - 0.64);
+    let mut problem = parabola();
+    let mut cont = Continuation::new(&mut problem, params.clone()).unwrap();
+    cont.start(&u0, p0, None).unwrap();
+    let landed = loop {
+        match cont.step_landing_at(0.6) {
+            Event::Accepted(i) => {
+                let pt = &cont.points()[i];
+                assert!(pt.p <= 0.6, "passed 0.6 at {}", pt.p);
+                if pt.p == 0.6 {
+                    break pt.clone();
+                }
+            }
+            Event::Finished(r) => panic!("finished ({r:?}) before landing"),
+            _ => {}
+        }
+    };
+    assert!(
+        (landed.u[0] + 0.4f64.sqrt()).abs() < 1e-10,
+        "u = {}",
+        landed.u[0]
+    );
+    assert!(landed.step_size < params.ds_max && landed.step_size > 0.0);
+    // Beyond the landing the steps are regular again: the branch goes on over the fold.
+    let mut passed = false;
+    for _ in 0..40 {
+        if let Event::Accepted(i) = cont.step_landing_at(0.6) {
+            passed |= cont.points()[i].u[0] > 0.0;
+        }
+    }
+    assert!(passed, "the branch did not go on past the landing point");
+}

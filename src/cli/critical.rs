@@ -19,7 +19,9 @@ use serde_json::json;
     v_NL, the nonlinear critical speed: the lowest speed at which a stable periodic orbit of the \
     branch from the Hopf point exists. The branch is followed by pseudo-arclength continuation \
     (half-period shooting with the variational equations) from a first orbit verified to sit next \
-    to the Hopf point, past every fold, over [LO, min(HI, 1.5 v_L)]; every fold met is reported. \
+    to the Hopf point, past every fold, over [LO, min(HI, 1.5 v_L)]; every fold met is reported \
+    (a second thread locates the folds and traces the branch down from a stable orbit at the \
+    window's top, found by simulation, to meet the trace where both compute one orbit). \
     The cases: a fold where the stable hunting orbits begin (subcritical Hopf point, or a later \
     fold at a lower speed, or a supercritical branch that folds back below v_L), or v_NL = v_L \
     for a supercritical Hopf point with no stable orbit below v_L. The output names the case. \

@@ -6,6 +6,7 @@
 use super::error::{CriticalError, CriticalResult, numerical};
 use super::linear::LinearCritical;
 use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
+use super::upper::{self, UpperStart, UpperStretch};
 use crate::model::{Bogie, BogieParams};
 use continuation::IntegratorOptions;
 use continuation::branch::{
@@ -139,6 +140,12 @@ pub struct HuntingBranch {
     /// for (`continuation::branch::Branch::hidden_stretches`).
     #[serde(default)]
     pub hidden_stretches: Vec<usize>,
+    /// The speed [m/s] above which the orbits were traced down from a stable orbit at the
+    /// window's top (found by simulation) on a second thread and joined to the trace
+    /// there, where both computed one orbit (`BranchOptions::upper_split`); None when
+    /// the trace went all the way.
+    #[serde(default)]
+    pub joined_at: Option<f64>,
 }
 
 impl HuntingBranch {
@@ -194,7 +201,7 @@ pub fn bogie_orbit_problem(
 /// The orbit data of a branch point or special point; `spectrum` (the multipliers the
 /// continuation already computed there) avoids integrating the orbit's variational
 /// equations again.
-fn hunting_orbit(
+pub(super) fn hunting_orbit(
     problem: &mut PeriodicOrbitProblem<Bogie>,
     u: &[f64],
     v: f64,
@@ -441,13 +448,37 @@ pub fn hunting_branch(
         },
         ..opts.continuation.clone()
     };
-    let (mut branch, located) =
-        trace_branch(&mut problem, &start, &cp, accurate.as_ref(), observer).map_err(|source| {
-            CriticalError::Start {
-                v_linear: lin.v_linear,
-                source,
-            }
-        })?;
+    // The upper stretch from the window's top, on the helper (two tiers only: one-tier
+    // analyses, the UQ studies', already keep the cores busy with their nodes).
+    let upper = match (opts.upper_split, &accurate) {
+        (Some(share), Some(_)) if v_max > lin.v_linear && share > 0.0 && share < 1.0 => {
+            let e = &lin.hopf.eigenvector;
+            let size = 400.0 * opts.start_amplitude_q1 / e[0].norm().max(f64::MIN_POSITIVE);
+            Some(UpperStart {
+                v_meet: lin.v_linear + share * (v_max - lin.v_linear),
+                v_top: v_max,
+                x_start: e.iter().map(|c| size * c.re).collect(),
+                hopf_period: lin.hopf_period,
+                newton: continuation::NewtonOptions {
+                    residual_tol: cp.newton_tol,
+                    ..opts.newton.clone()
+                },
+            })
+        }
+        _ => None,
+    };
+    let (mut branch, located, joined) = trace_branch(
+        &mut problem,
+        &start,
+        &cp,
+        accurate.as_ref(),
+        upper.as_ref(),
+        observer,
+    )
+    .map_err(|source| CriticalError::Start {
+        v_linear: lin.v_linear,
+        source,
+    })?;
     // The accurate folds replace their brackets (the retraces below read their speeds).
     let mut accurate_folds = Vec::with_capacity(located.len());
     let brackets = branch
@@ -526,6 +557,13 @@ pub fn hunting_branch(
             pt.step_size,
         )?);
     }
+    let joined_at = joined.as_ref().map(|stretch| stretch.meet.p);
+    if let Some(stretch) = joined {
+        for orbit in stretch.orbits {
+            observer(orbits.len(), orbit.v);
+            orbits.push(orbit);
+        }
+    }
     if let Some(accurate) = &opts.refinement {
         problem.set_integrator_options(accurate.integrator.clone());
         for orbit in orbits
@@ -589,6 +627,7 @@ pub fn hunting_branch(
         trace_rtol: opts.shooting.integrator.rtol,
         refinement_rtol: opts.refinement.as_ref().map(|r| r.integrator.rtol),
         hidden_stretches: hidden,
+        joined_at,
     })
 }
 
@@ -633,6 +672,70 @@ fn keep_off_cpu(cpu: Option<usize>) {
     let _ = cpu;
 }
 
+/// The calling thread held on its current CPU until dropped, when its former affinity is
+/// restored (Linux; a no-op elsewhere). The trace holds itself on its CPU while the
+/// helper, kept off that CPU, works beside it: otherwise Linux moved the trace onto the
+/// helper's CPU in 4 of 6 fresh `critical` processes measured, and the trace ran at half
+/// speed beside the helper (its fold bracketed after 7.2 ms instead of 3.3 ms).
+struct HeldOnCpu {
+    #[cfg(target_os = "linux")]
+    former: Option<libc::cpu_set_t>,
+    /// Not Send: the guard restores the affinity of the thread that made it.
+    _here: std::marker::PhantomData<*const ()>,
+}
+
+impl HeldOnCpu {
+    fn here(cpu: Option<usize>) -> Self {
+        #[cfg(target_os = "linux")]
+        {
+            let former = cpu
+                .filter(|&c| c < libc::CPU_SETSIZE as usize)
+                .and_then(|cpu| {
+                    let size = std::mem::size_of::<libc::cpu_set_t>();
+                    // SAFETY: as in `keep_off_cpu`: plain bit masks, indices checked
+                    // above, pid 0 the calling thread; a failure leaves the affinity as
+                    // it was and nothing to restore.
+                    unsafe {
+                        let mut former: libc::cpu_set_t = std::mem::zeroed();
+                        if libc::sched_getaffinity(0, size, &mut former) != 0
+                            || libc::CPU_COUNT(&former) < 2
+                            || !libc::CPU_ISSET(cpu, &former)
+                        {
+                            return None;
+                        }
+                        let mut only: libc::cpu_set_t = std::mem::zeroed();
+                        libc::CPU_SET(cpu, &mut only);
+                        (libc::sched_setaffinity(0, size, &only) == 0).then_some(former)
+                    }
+                });
+            Self {
+                former,
+                _here: std::marker::PhantomData,
+            }
+        }
+        #[cfg(not(target_os = "linux"))]
+        {
+            let _ = cpu;
+            Self {
+                _here: std::marker::PhantomData,
+            }
+        }
+    }
+}
+
+impl Drop for HeldOnCpu {
+    fn drop(&mut self) {
+        #[cfg(target_os = "linux")]
+        if let Some(former) = &self.former {
+            // SAFETY: restores the mask read in `here` for the calling thread, the one
+            // that made the guard (it is not Send).
+            unsafe {
+                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), former);
+            }
+        }
+    }
+}
+
 /// Every fold of `branch` that its trace only bracketed, located at the accurate tier
 /// with a copy of `problem` (`AccurateFolds::locate`) and put in the bracket's place,
 /// its orbit in `located`.
@@ -657,68 +760,236 @@ fn locate_brackets(
     Ok(())
 }
 
+/// The helper thread of a two-tier trace: the upper stretch first, if asked for, then
+/// the folds the trace brackets. A fold bracketed while the helper is still tracing the
+/// stretch is kept, and handed to the helper after the trace's next step once it is
+/// free, or located on the trace's thread when the trace waits for the stretch at v_meet
+/// or ends first. A fold's location does not depend on the thread it ran on.
+struct Helper<'scope, 'env> {
+    accurate: Option<&'env AccurateFolds>,
+    jobs: mpsc::Sender<(usize, FoldJob)>,
+    /// The stretch, until it is received.
+    upper: Option<mpsc::Receiver<Option<UpperStretch>>>,
+    /// The stretch as received (None inside: not found, or not plain).
+    stretch: Option<Option<UpperStretch>>,
+    /// Folds kept for the trace's thread while the helper traces the stretch.
+    deferred: Vec<(usize, FoldJob)>,
+    /// Folds located on the trace's thread.
+    located_here: Vec<(usize, CriticalResult<LocatedFold>)>,
+    /// The number of folds submitted.
+    submitted: usize,
+    solving: std::thread::ScopedJoinHandle<'scope, Vec<(usize, CriticalResult<LocatedFold>)>>,
+}
+
+/// A fold to locate: a copy of the trace's problem as it stood at the fold, and the
+/// bracket (the step's two points and the index of the first).
+type FoldJob = (PeriodicOrbitProblem<Bogie>, BranchPoint, BranchPoint, usize);
+
+impl<'scope, 'env> Helper<'scope, 'env> {
+    /// Starts the helper on a CPU other than the trace's `trace_cpu`.
+    fn spawn(
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        accurate: Option<&'env AccurateFolds>,
+        cp: &'env ContinuationParams,
+        upper: Option<(PeriodicOrbitProblem<Bogie>, &'env UpperStart)>,
+        trace_cpu: Option<usize>,
+    ) -> Self {
+        let (jobs, todo) = mpsc::channel::<(usize, FoldJob)>();
+        let (sent, received) = mpsc::channel();
+        let wanted = upper.is_some();
+        let solving = scope.spawn(move || {
+            keep_off_cpu(trace_cpu);
+            if let Some((copy, start)) = upper {
+                // The trace may have gone on alone and dropped the receiver.
+                let _ = sent.send(upper::trace_down(copy, start, cp));
+            }
+            let Some(acc) = accurate else {
+                return Vec::new();
+            };
+            todo.into_iter()
+                .map(|(k, (mut copy, a, b, after))| (k, acc.locate(&mut copy, &a, &b, after)))
+                .collect::<Vec<_>>()
+        });
+        Self {
+            accurate,
+            jobs,
+            upper: wanted.then_some(received),
+            stretch: None,
+            deferred: Vec::new(),
+            located_here: Vec::new(),
+            submitted: 0,
+            solving,
+        }
+    }
+
+    /// Whether the helper is still tracing the stretch (its result is kept when not).
+    fn tracing_stretch(&mut self) -> bool {
+        let Some(received) = &self.upper else {
+            return false;
+        };
+        let stretch = match received.try_recv() {
+            Ok(stretch) => stretch,
+            Err(mpsc::TryRecvError::Empty) => return true,
+            Err(mpsc::TryRecvError::Disconnected) => None,
+        };
+        self.stretch = Some(stretch);
+        self.upper = None;
+        false
+    }
+
+    /// Hands a bracketed fold to the helper, or keeps it for the trace's thread while
+    /// the helper traces the stretch.
+    fn submit(&mut self, job: FoldJob) {
+        let k = self.submitted;
+        self.submitted += 1;
+        if self.tracing_stretch() {
+            self.deferred.push((k, job));
+        } else {
+            self.jobs
+                .send((k, job))
+                .expect("the helper takes jobs until the trace ends");
+        }
+    }
+
+    /// Hands the kept folds to the helper once it has finished the stretch.
+    fn hand_over_deferred(&mut self) {
+        if !self.deferred.is_empty() && !self.tracing_stretch() {
+            for job in self.deferred.drain(..) {
+                self.jobs
+                    .send(job)
+                    .expect("the helper takes jobs until the trace ends");
+            }
+        }
+    }
+
+    /// Locates the kept folds on the calling (the trace's) thread.
+    fn locate_deferred(&mut self) {
+        let Some(acc) = self.accurate else { return };
+        for (k, (mut copy, a, b, after)) in self.deferred.drain(..) {
+            self.located_here
+                .push((k, acc.locate(&mut copy, &a, &b, after)));
+        }
+    }
+
+    /// The stretch from the top, waiting for it (after locating the kept folds).
+    fn stretch(&mut self) -> Option<UpperStretch> {
+        self.locate_deferred();
+        if let Some(received) = self.upper.take() {
+            self.stretch = Some(received.recv().ok().flatten());
+        }
+        self.stretch.take().flatten()
+    }
+
+    /// The located folds, in the order they were submitted.
+    fn finish(mut self) -> Vec<CriticalResult<LocatedFold>> {
+        self.locate_deferred();
+        drop(self.jobs);
+        let mut all = self
+            .solving
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        all.append(&mut self.located_here);
+        all.sort_by_key(|(k, _)| *k);
+        all.into_iter().map(|(_, located)| located).collect()
+    }
+}
+
+/// The trace's side of the join at v_meet: whether the trace's point `i` (landed on
+/// v_meet) continues into `stretch`. It must climb there on a stable orbit, with no
+/// special point in the step that landed, and be the stretch's orbit at v_meet.
+fn joins(
+    cont: &Continuation<'_, PeriodicOrbitProblem<Bogie>>,
+    i: usize,
+    stretch: &UpperStretch,
+) -> bool {
+    let pt = &cont.points()[i];
+    let climbing = pt.tangent.last().is_some_and(|&dp| dp > 0.0);
+    let landed_plainly = cont.special_points().iter().all(|s| s.after + 1 < i);
+    climbing
+        && landed_plainly
+        && pt.stable == Some(true)
+        && upper::same_orbit(cont.problem(), &pt.u, &stretch.meet.u, pt.p)
+}
+
 /// The branch of `problem` from the Hopf start `start` with `cp`, `observer` seeing
 /// each accepted orbit. With `accurate` (a trace that only brackets its folds), each
 /// fold it brackets is located at the accurate tier on one helper thread while the trace
 /// goes on (a copy of the problem as it stood at the fold, so the result is the one a
 /// later location from the same step gives); returns those folds in the order of their
-/// brackets among the branch's special points.
+/// brackets among the branch's special points. With `upper`, the helper first traces
+/// the branch down from the window's top to v_meet (`critical::upper`), and the trace
+/// ends at v_meet when that stretch joins it there; the stretch is returned then.
 fn trace_branch(
     problem: &mut PeriodicOrbitProblem<Bogie>,
     start: &HopfBranchStart,
     cp: &ContinuationParams,
     accurate: Option<&AccurateFolds>,
+    upper: Option<&UpperStart>,
     observer: &mut dyn FnMut(usize, f64),
-) -> continuation::Result<(Branch, Vec<CriticalResult<LocatedFold>>)> {
-    type Job = (PeriodicOrbitProblem<Bogie>, BranchPoint, BranchPoint, usize);
+) -> continuation::Result<(
+    Branch,
+    Vec<CriticalResult<LocatedFold>>,
+    Option<UpperStretch>,
+)> {
     std::thread::scope(|scope| {
-        let mut helper = None;
+        let trace_cpu = current_cpu();
+        let mut helper = upper
+            .map(|u| Helper::spawn(scope, accurate, cp, Some((problem.clone(), u)), trace_cpu));
+        // The trace is held on its CPU whenever a helper works beside it (from the start
+        // with the stretch, or from the first fold), after the helper was spawned: a
+        // thread inherits its parent's affinity.
+        let mut held = helper.as_ref().map(|_| HeldOnCpu::here(trace_cpu));
         let mut cont = Continuation::new(problem, cp.clone())?;
         let first = cont.start(&start.u, start.p, Some(&start.direction))?;
         observer(0, first.p);
         let mut step = 1;
+        let mut meet = upper.map(|u| u.v_meet);
+        let mut joined = None;
         loop {
-            match cont.step() {
+            let event = match meet {
+                Some(v_meet) => cont.step_landing_at(v_meet),
+                None => cont.step(),
+            };
+            match event {
                 Event::Accepted(i) => {
                     observer(step, cont.points()[i].p);
                     step += 1;
+                    if let Some(h) = helper.as_mut() {
+                        h.hand_over_deferred();
+                    }
+                    if meet == Some(cont.points()[i].p) {
+                        // Landed on v_meet: the stretch from the top joins here, or the
+                        // trace goes on alone (and lands nowhere again).
+                        meet = None;
+                        let stretch = helper.as_mut().and_then(Helper::stretch);
+                        if let Some(stretch) = stretch.filter(|s| joins(&cont, i, s)) {
+                            joined = Some(stretch);
+                            break;
+                        }
+                    }
                 }
                 Event::Special(k) => {
                     let sp = &cont.special_points()[k];
-                    if let (Some(acc), LocateMethod::Bracket) = (accurate, sp.located_by) {
-                        let (jobs, _) = helper.get_or_insert_with(|| {
-                            let (jobs, todo) = mpsc::channel::<Job>();
-                            let trace_cpu = current_cpu();
-                            let solving = scope.spawn(move || {
-                                keep_off_cpu(trace_cpu);
-                                todo.into_iter()
-                                    .map(|(mut copy, a, b, after)| {
-                                        acc.locate(&mut copy, &a, &b, after)
-                                    })
-                                    .collect::<Vec<_>>()
-                            });
-                            (jobs, solving)
+                    if let (Some(_), LocateMethod::Bracket) = (accurate, sp.located_by) {
+                        let h = helper.get_or_insert_with(|| {
+                            Helper::spawn(scope, accurate, cp, None, trace_cpu)
                         });
+                        held.get_or_insert_with(|| HeldOnCpu::here(trace_cpu));
                         let (a, b) = (&cont.points()[sp.after], &cont.points()[sp.after + 1]);
-                        let job = (cont.problem().clone(), a.clone(), b.clone(), sp.after);
-                        jobs.send(job)
-                            .expect("the helper takes jobs until the trace ends");
+                        h.submit((cont.problem().clone(), a.clone(), b.clone(), sp.after));
                     }
                 }
                 Event::Rejected { .. } => {}
                 Event::Finished(_) => break,
             }
         }
-        let branch = cont.into_branch();
-        let located = match helper {
-            Some((jobs, solving)) => {
-                drop(jobs);
-                solving
-                    .join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-            }
-            None => Vec::new(),
-        };
-        Ok((branch, located))
+        let mut branch = cont.into_branch();
+        if joined.is_some() {
+            // The joined stretch takes the branch to the window's top.
+            branch.stop_reason = StopReason::ParameterBound;
+        }
+        let located = helper.map(Helper::finish).unwrap_or_default();
+        drop(held);
+        Ok((branch, located, joined))
     })
 }

@@ -10,6 +10,7 @@ pub mod error;
 pub mod linear;
 pub mod nonlinear;
 pub mod options;
+mod upper;
 pub mod verify;
 pub mod warm;
 

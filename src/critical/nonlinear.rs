@@ -324,8 +324,13 @@ pub fn lowest_stable_speed(
             orbits_computed: orbits.len(),
         }
     };
+    let joined = branch.joined_at.map_or_else(String::new, |v| {
+        format!(
+            "; above {v:.4} m/s traced down from a stable orbit at {v_hi:.4} m/s (found by simulation) on a second thread and joined to the trace there"
+        )
+    });
     let window = format!(
-        "continuation of the periodic orbits from the Hopf point over [{v_lo}, {v_hi:.4}] m/s ({} orbits, {} folds; half-period shooting with the variational equations, rtol {:e})",
+        "continuation of the periodic orbits from the Hopf point over [{v_lo}, {v_hi:.4}] m/s ({} orbits, {} folds; half-period shooting with the variational equations, rtol {:e}{joined})",
         orbits.len(),
         folds.len(),
         branch.trace_rtol

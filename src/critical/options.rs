@@ -72,6 +72,14 @@ pub struct BranchOptions {
     /// such an orbit stays inaccurate, the whole branch is traced again at it (see
     /// `critical::analyze`).
     pub refinement: Option<Refinement>,
+    /// Two-tier traces only: the branch above v_meet = v_L + upper_split (v_top - v_L)
+    /// (v_top the window's top) is traced down from a stable orbit at v_top, found by a
+    /// short simulation, on the helper thread while the trace climbs to v_meet, and
+    /// joined to the trace where both land on v_meet with one orbit (see
+    /// `critical::upper`); where it cannot be joined the trace goes on alone. None: the
+    /// trace alone. Absent from options written before it existed, and so off there.
+    #[serde(default)]
+    pub upper_split: Option<f64>,
 }
 
 /// The accurate tier of a two-tier analysis.
@@ -154,9 +162,15 @@ impl Default for BranchOptions {
                 integrator: bogie_integrator(FOLD_TOLERANCES),
                 newton_tol: 1e-10,
             }),
+            upper_split: Some(UPPER_SPLIT),
         }
     }
 }
+
+/// Where the trace of a two-tier analysis hands the branch over to the stretch traced
+/// down from the window's top ([`BranchOptions::upper_split`]): a tenth of the way from
+/// v_L to the top, where the printed bogie's two threads finish about together.
+pub const UPPER_SPLIT: f64 = 0.15;
 
 /// (rtol, atol) of the branch trace. Measured on the printed bogie against tracing at
 /// `FOLD_TOLERANCES` throughout: the trivial eigenpair's defect stays within 2.9e-7 and
@@ -223,6 +237,7 @@ impl BranchOptions {
         o.continuation.param_scale = 1.0;
         o.continuation.max_turn = ContinuationParams::default().max_turn;
         o.refinement = None;
+        o.upper_split = None;
         o
     }
 
@@ -235,6 +250,7 @@ impl BranchOptions {
         o.continuation.newton_tol = accurate.newton_tol;
         o.continuation.newton_step_tol = ContinuationParams::default().newton_step_tol;
         o.refinement = None;
+        o.upper_split = None;
         Some(o)
     }
 

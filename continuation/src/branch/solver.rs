@@ -179,7 +179,9 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         (y.rows(0, self.n).into_owned(), y[self.n])
     }
 
-    /// Newton on R(u, p) = 0, <y - base, t_base>_W = s, from `guess`. `max_turn` is given
+    /// Newton on R(u, p) = 0, <y - base, t_base>_W = s, from `guess`; with `landing`,
+    /// p = landing instead of the arclength equation (a step that ends on a given
+    /// parameter value, [`Continuation::step_landing_at`]). `max_turn` is given
     /// for a regular step of the branch (its first update is checked against it, and its
     /// predictor may be evaluated coarsely, see `ContinuationParams::coarse_first_above`);
     /// the returned iterate and Jacobian are always from an accurate evaluation.
@@ -190,19 +192,26 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         t_base: &DVector<f64>,
         s: f64,
         max_turn: Option<f64>,
+        landing: Option<f64>,
     ) -> Result<(DVector<f64>, DMatrix<f64>, usize)> {
         let n = self.n;
         let mut y = guess;
         let mut r = DVector::zeros(n);
         let mut jac = DMatrix::zeros(n, n + 1);
-        let wt = t_base.component_mul(&self.w);
+        let wt = match landing {
+            Some(_) => DVector::from_fn(n + 1, |i, _| if i == n { 1.0 } else { 0.0 }),
+            None => t_base.component_mul(&self.w),
+        };
         let mut last_res = f64::INFINITY;
         for it in 0..=self.params.newton_max_iter {
             let (u, p) = self.split(&y);
             self.problem
                 .check_iterate(&u, p)
                 .map_err(|rejection| ContinuationError::IterateRejected { p, rejection })?;
-            let arc = self.dot(&(&y - base), t_base) - s;
+            let arc = match landing {
+                Some(p_end) => p - p_end,
+                None => self.dot(&(&y - base), t_base) - s,
+            };
             // A regular step's predictor expected far from the branch is evaluated
             // coarsely; a coarse residual that is small after all is not used.
             let expected_far = |above: f64| {
@@ -269,6 +278,11 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 residual: res,
             })?;
             y -= &dy;
+            if let Some(p_end) = landing {
+                // The constraint is linear: p = p_end exactly, not up to the rounding of
+                // the solve (the caller compares the point's parameter with p_end).
+                y[n] = p_end;
+            }
             if let (0, Some(max_turn)) = (it, max_turn) {
                 // The first update already shows how far the branch turns over this step:
                 // the secant from the base to the corrected point makes half the tangent's
@@ -388,7 +402,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let mut e_p = DVector::zeros(n + 1);
         e_p[n] = self.params.param_scale * self.params.param_scale;
         let (y, jac, iterations) = self
-            .correct(y0.clone(), &y0, &e_p, 0.0, None)
+            .correct(y0.clone(), &y0, &e_p, 0.0, None, None)
             .map_err(|e| ContinuationError::InitialPoint {
                 p: p0,
                 source: Box::new(e),
@@ -464,6 +478,20 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
     /// Advances by one event (see [`Event`]). Before [`Continuation::start`] it returns
     /// `Finished(Failed)`.
     pub fn step(&mut self) -> Event {
+        self.advance_to(None)
+    }
+
+    /// [`Continuation::step`], except that a step whose predictor would pass `p_end` (from
+    /// the last point's side) is shortened to end on it: its corrector solves R(u, p) = 0
+    /// at p = p_end (as AUTO-07p's user points), from the predictor along the tangent to
+    /// p_end, with the regular step's checks (turn, special points, bounds). Where two
+    /// computations of one branch are to meet at a given parameter value, both land on
+    /// it. A step that does not reach p_end is a regular one.
+    pub fn step_landing_at(&mut self, p_end: f64) -> Event {
+        self.advance_to(Some(p_end))
+    }
+
+    fn advance_to(&mut self, p_end: Option<f64>) -> Event {
         if let Some(e) = self.pending.pop_front() {
             return e;
         }
@@ -481,11 +509,26 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             return self.step();
         }
         let n = self.n;
-        let ds = self.ds;
+        // A step that would pass p_end lands on it: the predictor's length to p_end.
+        let landing = p_end.and_then(|p_end| {
+            let to_end = (p_end - cur.y[n]) / cur.t[n];
+            (to_end > 0.0 && to_end < self.ds).then_some((p_end, to_end))
+        });
+        let ds = landing.map_or(self.ds, |(_, to_end)| to_end);
         let step = self.step;
-        let guess = &cur.y + &cur.t * ds;
+        let mut guess = &cur.y + &cur.t * ds;
+        if let Some((p_end, _)) = landing {
+            guess[n] = p_end;
+        }
         let attempt = self
-            .correct(guess, &cur.y, &cur.t, ds, Some(self.params.max_turn))
+            .correct(
+                guess,
+                &cur.y,
+                &cur.t,
+                ds,
+                Some(self.params.max_turn),
+                landing.map(|(p_end, _)| p_end),
+            )
             .and_then(|(y, jac, it)| {
                 let t = self.tangent(&jac, &cur.t)?;
                 let turn = self.dot(&t, &cur.t).clamp(-1.0, 1.0).acos();
@@ -510,13 +553,15 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 // A turn too large is cut by about the factor it exceeds max_turn by
                 // (the turn grows like the step), between shrink and shrink^2; any other
                 // failure by shrink.
-                self.ds *= match &e {
-                    Error::Continuation(ContinuationError::TangentTurned { turn, .. }) => {
-                        (self.params.max_turn / turn)
-                            .clamp(self.params.shrink.powi(2), self.params.shrink)
-                    }
-                    _ => self.params.shrink,
-                };
+                // (`ds` is the step tried: shorter than self.ds where it landed.)
+                self.ds = ds
+                    * match &e {
+                        Error::Continuation(ContinuationError::TangentTurned { turn, .. }) => {
+                            (self.params.max_turn / turn)
+                                .clamp(self.params.shrink.powi(2), self.params.shrink)
+                        }
+                        _ => self.params.shrink,
+                    };
                 if self.ds < self.params.ds_min {
                     self.fail(
                         ContinuationError::StepBelowMinimum {
@@ -745,7 +790,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let mut history: Vec<f64> = Vec::new();
         let s_star = brent(
             |s| {
-                let (y, jac, _) = self.correct(&a.y + &a.t * s, &a.y, &a.t, s, None)?;
+                let (y, jac, _) = self.correct(&a.y + &a.t * s, &a.y, &a.t, s, None, None)?;
                 let t = self.tangent(&jac, &a.t)?;
                 let spectrum = if needs_spectrum {
                     let (u, p) = self.split(&y);
@@ -770,7 +815,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             source: Box::new(e),
         })?;
         // Make sure the returned data belong to s_star (Brent's last evaluation may not).
-        let (y, jac, _) = self.correct(&a.y + &a.t * s_star, &a.y, &a.t, s_star, None)?;
+        let (y, jac, _) = self.correct(&a.y + &a.t * s_star, &a.y, &a.t, s_star, None, None)?;
         let (u, p) = self.split(&y);
         let spectrum = self.problem.spectrum(&u, p)?;
         let t = self.tangent(&jac, &a.t)?;

@@ -1,0 +1,400 @@
+//! The upper stretch of a two-tier branch, traced down from the window's top on the
+//! trace's helper thread while the trace climbs from the Hopf point, and joined to the
+//! trace where both land on one speed.
+//!
+//! The trace of the printed bogie spends about half of its step attempts above v_L, on
+//! a stretch that is smooth, strongly stable (nontrivial multipliers below 1e-2) and
+//! only has to be shown to stay so up to the window's top. Its top end needs no branch
+//! to reach it: a stable orbit attracts, so a short simulation at the top speed lands on
+//! it and Newton's method finishes it. The helper traces from there down to the meeting
+//! speed `v_meet` while the trace climbs to it; both steps land on v_meet exactly
+//! (`Continuation::step_landing_at`), and the stretch is joined only when its orbit
+//! there is the trace's orbit (the same period, and the trace's orbit passes through
+//! the stretch's start point, [`same_orbit`]) and the stretch is plain: every orbit
+//! stable, no special point. Otherwise the trace goes on alone, as without a helper.
+//! Both computations are deterministic, so the joined branch is the same on every run.
+
+use super::branch::{HuntingOrbit, hunting_orbit};
+use crate::model::Bogie;
+use continuation::branch::{
+    BranchPoint, Continuation, ContinuationParams, Event, FoldLocation, StopReason,
+};
+use continuation::flow::{FieldOde, StateTrace, flow, flow_traced};
+use continuation::periodic::PeriodicOrbitProblem;
+use continuation::{Dop853, IntegratorOptions, NewtonOptions, VectorField};
+use nalgebra::DVector;
+
+/// Where and how the upper stretch starts.
+#[derive(Debug, Clone)]
+pub(super) struct UpperStart {
+    /// The speed the trace and the stretch meet at [m/s].
+    pub v_meet: f64,
+    /// The window's top, where the stretch starts [m/s].
+    pub v_top: f64,
+    /// The simulation's initial state: a small multiple of the Hopf mode.
+    pub x_start: Vec<f64>,
+    /// The Hopf period [s], the simulation's time unit.
+    pub hopf_period: f64,
+    /// The Newton options of the first orbit (its residual tolerance: the trace's).
+    pub newton: NewtonOptions,
+}
+
+/// A plain stretch of stable orbits from `v_meet` to the window's top.
+#[derive(Debug, Clone)]
+pub(super) struct UpperStretch {
+    /// The orbits above v_meet, in increasing speed.
+    pub orbits: Vec<HuntingOrbit>,
+    /// The stretch's orbit at v_meet, which the trace's must be.
+    pub meet: BranchPoint,
+}
+
+/// Continuation steps before the stretch gives up (the printed bogie's takes 5): a
+/// stretch that needs more is not the easy one this is for, and the trace goes there
+/// alone.
+const MAX_STRETCH_STEPS: usize = 60;
+
+/// Simulated Hopf periods before the search for the top orbit gives up.
+const MAX_SIMULATED_PERIODS: usize = 64;
+
+/// Samples per Hopf period of the simulation (the crossing states are interpolated
+/// linearly between them, to about 3e-4 of the amplitude: Newton's method does the rest).
+const SAMPLES_PER_PERIOD: usize = 128;
+
+/// Two crossings of the simulation agree (scaled max-norm of the states, relative
+/// change of the period) to this when the trajectory has settled on the orbit.
+const SETTLED: f64 = 1e-3;
+
+/// The stretch's orbit at v_meet is the trace's when their periods agree to this
+/// (relative) and the trace's orbit passes within [`SAME_POINT`] of the stretch's start
+/// point (scaled max-norm: 1e-4 is 0.1 um of q1 at the printed bogie's scales). Measured
+/// where the two met on the five wide boxes of 100 random bogies (seeds 12-16): one
+/// orbit computed twice at the trace's tolerances agreed to 1.4e-7 in the period and to
+/// 6.7e-5 in the point (most to 1e-6; the printed bogie to 4.6e-12 and 3.3e-9), while
+/// the different orbits met there differed by 4 % or more in the period.
+const SAME_PERIOD: f64 = 1e-6;
+/// See [`SAME_PERIOD`].
+const SAME_POINT: f64 = 1e-4;
+
+/// The upper stretch of the branch of `problem` from `start.v_top` down to
+/// `start.v_meet` with the trace's continuation parameters `cp`, or None when it cannot
+/// be found or is not plain (see the module's documentation).
+pub(super) fn trace_down(
+    mut problem: PeriodicOrbitProblem<Bogie>,
+    start: &UpperStart,
+    cp: &ContinuationParams,
+) -> Option<UpperStretch> {
+    let (x0, period) = settled_orbit(&problem, start)?;
+    let v_top = start.v_top;
+    let mut u = problem.initial_unknowns(&x0, period, v_top).ok()?;
+    problem.solve(&mut u, v_top, &start.newton).ok()?;
+    let n = u.len();
+    let mut down = DVector::zeros(n + 1);
+    down[n] = -1.0;
+    let params = ContinuationParams {
+        // The stretch is smooth: the steps start as long as they may be.
+        ds: cp.ds_max,
+        max_steps: MAX_STRETCH_STEPS.min(cp.max_steps),
+        fold_location: FoldLocation::Bracket,
+        ..cp.clone()
+    };
+    let mut cont = Continuation::new(&mut problem, params).ok()?;
+    if cont.start(&u, v_top, Some(&down)).ok()?.stable != Some(true) {
+        return None;
+    }
+    loop {
+        match cont.step_landing_at(start.v_meet) {
+            Event::Accepted(i) => {
+                let pt = &cont.points()[i];
+                if pt.stable != Some(true) {
+                    return None;
+                }
+                if pt.p == start.v_meet {
+                    break;
+                }
+            }
+            Event::Rejected { .. } => {}
+            Event::Special(_) | Event::Finished(_) => return None,
+        }
+    }
+    let branch = cont.into_branch();
+    if branch.stop_reason != StopReason::Stopped || !branch.special_points.is_empty() {
+        return None;
+    }
+    let mut points = branch.points;
+    let meet = points.pop()?;
+    // In increasing speed; the step that reaches an orbit from below is the one the
+    // descent took from it to its lower neighbour.
+    let mut orbits = Vec::with_capacity(points.len());
+    for (k, pt) in points.iter().enumerate().rev() {
+        let below = points.get(k + 1).unwrap_or(&meet);
+        let orbit = hunting_orbit(
+            &mut problem,
+            &pt.u,
+            pt.p,
+            pt.spectrum.as_ref(),
+            pt.newton_iterations,
+            below.step_size,
+        )
+        .ok()?;
+        orbits.push(orbit);
+    }
+    Some(UpperStretch { orbits, meet })
+}
+
+/// A point of the attracting orbit at `start.v_top` and its period, from a simulation
+/// from `start.x_start` that has settled: two successive upward zero crossings of q1
+/// agree to [`SETTLED`]. None when it does not settle within [`MAX_SIMULATED_PERIODS`]
+/// Hopf periods (decays to the trivial solution, or wanders).
+fn settled_orbit(
+    problem: &PeriodicOrbitProblem<Bogie>,
+    start: &UpperStart,
+) -> Option<(Vec<f64>, f64)> {
+    let field = problem.field().clone();
+    let scales = &problem.options().state_scales;
+    let scale = |i: usize| scales.get(i).copied().unwrap_or(1.0);
+    let mut ode = FieldOde {
+        field,
+        p: start.v_top,
+    };
+    // The simulation only has to reach the orbit's neighbourhood: looser than the trace.
+    let mut integrator = Dop853::new(IntegratorOptions {
+        max_steps: 200_000,
+        ..IntegratorOptions::with_tolerances(1e-6, 1e-9)
+    });
+    let chunk = 4;
+    let dt = start.hopf_period / SAMPLES_PER_PERIOD as f64;
+    let times: Vec<f64> = (1..=chunk * SAMPLES_PER_PERIOD)
+        .map(|i| i as f64 * dt)
+        .collect();
+    let mut x = start.x_start.clone();
+    let mut t0 = 0.0;
+    // (time, interpolated state) of the last upward crossing.
+    let mut last: Option<(f64, Vec<f64>)> = None;
+    let mut last_period: Option<f64> = None;
+    for _ in 0..MAX_SIMULATED_PERIODS / chunk {
+        let samples = integrator.sample(&mut ode, 0.0, &x, &times).ok()?;
+        let mut prev = x.clone();
+        for (i, s) in samples.iter().enumerate() {
+            if prev[0] < 0.0 && s[0] >= 0.0 {
+                let theta = -prev[0] / (s[0] - prev[0]);
+                let t = t0 + (i as f64 + theta) * dt;
+                let xc: Vec<f64> = prev
+                    .iter()
+                    .zip(s)
+                    .map(|(a, b)| a + theta * (b - a))
+                    .collect();
+                if let Some((tl, xl)) = &last {
+                    let period = t - tl;
+                    let size = (0..xc.len())
+                        .map(|c| xc[c].abs() / scale(c))
+                        .fold(0.0, f64::max);
+                    let moved = (0..xc.len())
+                        .map(|c| (xc[c] - xl[c]).abs() / scale(c))
+                        .fold(0.0, f64::max);
+                    let settled = last_period
+                        .is_some_and(|tp| (period - tp).abs() <= SETTLED * period)
+                        && moved <= SETTLED * size.max(f64::MIN_POSITIVE);
+                    if settled {
+                        // A state of the trajectory itself (not an interpolation) starts
+                        // Newton's method.
+                        return Some((s.clone(), period));
+                    }
+                    last_period = Some(period);
+                }
+                last = Some((t, xc));
+            }
+            prev.clone_from(s);
+        }
+        x = samples.last()?.clone();
+        if !x.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        t0 += chunk as f64 * start.hopf_period;
+    }
+    None
+}
+
+/// Whether the orbit through `a` (unknowns: state, period) and the orbit through `b`
+/// at speed `v` are one orbit: their periods agree to [`SAME_PERIOD`], and the orbit
+/// through a, integrated over its period, passes within [`SAME_POINT`] (scaled) of b's
+/// start where it crosses the hyperplane through that point normal to the flow there
+/// (the phase conditions of two computations differ, so their start points are
+/// different points of one orbit).
+pub(super) fn same_orbit(
+    problem: &PeriodicOrbitProblem<Bogie>,
+    a: &[f64],
+    b: &[f64],
+    v: f64,
+) -> bool {
+    let nx = problem.field().dim();
+    let (ta, tb) = (a[nx], b[nx]);
+    // (A NaN period is no match either.)
+    let periods_agree = (ta - tb).abs() <= SAME_PERIOD * ta;
+    if !periods_agree {
+        return false;
+    }
+    let mut integrator = Dop853::new(problem.options().integrator.clone());
+    let Ok((_, trace)) = flow_traced(problem.field(), &a[..nx], v, ta, &mut integrator) else {
+        return false;
+    };
+    let xb = &b[..nx];
+    let fb = problem.field().eval_vec(xb, v);
+    let scales = &problem.options().state_scales;
+    let scale = |i: usize| scales.get(i).copied().unwrap_or(1.0);
+    let g = |x: &[f64]| -> f64 {
+        x.iter()
+            .zip(xb)
+            .zip(&fb)
+            .map(|((x, y), f)| (x - y) * f)
+            .sum()
+    };
+    let mut closest = f64::INFINITY;
+    for (k, theta) in section_crossings(&trace, &g) {
+        // The interpolant only finds the crossing; Newton's method in time on the flow
+        // from the step's start puts it on the hyperplane to the integration's accuracy.
+        let x_k = &trace.states[k * nx..(k + 1) * nx];
+        let mut dt = theta * (trace.times[k + 1] - trace.times[k]);
+        let mut x = x_k.to_vec();
+        for _ in 0..4 {
+            let Ok(at) = flow(problem.field(), x_k, v, dt, &mut integrator) else {
+                return false;
+            };
+            x = at;
+            let rate: f64 = problem
+                .field()
+                .eval_vec(&x, v)
+                .iter()
+                .zip(&fb)
+                .map(|(f, fb)| f * fb)
+                .sum();
+            if rate <= 0.0 {
+                break;
+            }
+            dt -= g(&x) / rate;
+        }
+        let distance = (0..nx)
+            .map(|c| (x[c] - xb[c]).abs() / scale(c))
+            .fold(0.0, f64::max);
+        closest = closest.min(distance);
+    }
+    closest <= SAME_POINT
+}
+
+/// The steps k of the traced trajectory where g (an affine function of the state)
+/// changes sign from negative to non-negative, with the fraction theta of the step
+/// where the step's cubic Hermite interpolant crosses (bisection).
+fn section_crossings(trace: &StateTrace, g: &dyn Fn(&[f64]) -> f64) -> Vec<(usize, f64)> {
+    let n = trace.dim;
+    let mut out = Vec::new();
+    for k in 0..trace.times.len().saturating_sub(1) {
+        let h = trace.times[k + 1] - trace.times[k];
+        let (x0, x1) = (
+            &trace.states[k * n..(k + 1) * n],
+            &trace.states[(k + 1) * n..(k + 2) * n],
+        );
+        if !(g(x0) < 0.0 && g(x1) >= 0.0) {
+            continue;
+        }
+        let (m0, m1) = (
+            &trace.rates[k * n..(k + 1) * n],
+            &trace.rates[(k + 1) * n..(k + 2) * n],
+        );
+        let at = |theta: f64| -> Vec<f64> {
+            let (t2, t3) = (theta * theta, theta * theta * theta);
+            let (h00, h10, h01, h11) = (
+                2.0 * t3 - 3.0 * t2 + 1.0,
+                t3 - 2.0 * t2 + theta,
+                -2.0 * t3 + 3.0 * t2,
+                t3 - t2,
+            );
+            (0..n)
+                .map(|c| h00 * x0[c] + h10 * h * m0[c] + h01 * x1[c] + h11 * h * m1[c])
+                .collect()
+        };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if g(&at(mid)) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        out.push((k, 0.5 * (lo + hi)));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::critical::linear_critical_speed;
+    use crate::critical::{BranchOptions, CriticalOptions, bogie_orbit_problem};
+    use crate::model::BogieParams;
+
+    /// The printed bogie's stable orbit at 80 m/s, found as the stretch finds its first
+    /// orbit (simulation, then Newton's method), as unknowns (x0, T).
+    fn orbit_at_80() -> (PeriodicOrbitProblem<Bogie>, Vec<f64>) {
+        let p = BogieParams::default();
+        let opts = BranchOptions::default();
+        let lin = linear_critical_speed(&p, &CriticalOptions::default()).unwrap();
+        let mut problem = bogie_orbit_problem(&p, &opts).unwrap();
+        let e = &lin.hopf.eigenvector;
+        let start = UpperStart {
+            v_meet: 70.0,
+            v_top: 80.0,
+            x_start: e.iter().map(|c| 8e-3 * c.re / e[0].norm()).collect(),
+            hopf_period: lin.hopf_period,
+            newton: NewtonOptions {
+                residual_tol: 1e-10,
+                ..NewtonOptions::default()
+            },
+        };
+        let (x0, period) = settled_orbit(&problem, &start).expect("the simulation settles");
+        let mut u = problem.initial_unknowns(&x0, period, 80.0).unwrap();
+        problem.solve(&mut u, 80.0, &start.newton).unwrap();
+        // Flange contact: the orbit is the large one, not the trivial solution.
+        assert!(u[0].abs() > 1e-3 || u[1].abs() > 1e-4, "{u:?}");
+        (problem, u.as_slice().to_vec())
+    }
+
+    /// The same orbit from another start point (0.3 and 0.8 periods on: the phase
+    /// conditions of two computations differ) is recognised; a start point 1 um off the
+    /// orbit, a period off by 1e-5 and the orbit at 80.5 m/s are not.
+    #[test]
+    fn one_orbit_is_recognised_in_any_phase_and_a_neighbour_is_not() {
+        let (mut problem, a) = orbit_at_80();
+        let period = a[4];
+        let mut integrator = Dop853::new(problem.options().integrator.clone());
+        for shift in [0.3, 0.8] {
+            let x = flow(
+                problem.field(),
+                &a[..4],
+                80.0,
+                shift * period,
+                &mut integrator,
+            )
+            .unwrap();
+            let b: Vec<f64> = x.iter().copied().chain([period]).collect();
+            assert!(same_orbit(&problem, &a, &b, 80.0), "shifted by {shift} T");
+        }
+        let mut off = a.clone();
+        off[0] += 1e-6;
+        off[2] += 1e-6 * 2.0 * std::f64::consts::PI / period;
+        assert!(!same_orbit(&problem, &a, &off, 80.0), "1 um off the orbit");
+        let mut slow = a.clone();
+        slow[4] *= 1.0 + 1e-5;
+        assert!(
+            !same_orbit(&problem, &a, &slow, 80.0),
+            "a period off by 1e-5"
+        );
+        let mut u = DVector::from_vec(a.clone());
+        problem
+            .solve(&mut u, 80.5, &NewtonOptions::default())
+            .unwrap();
+        assert!(
+            !same_orbit(&problem, &a, u.as_slice(), 80.0),
+            "the orbit at 80.5 m/s"
+        );
+    }
+}
