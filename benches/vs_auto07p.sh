@@ -81,7 +81,7 @@ awk -v runs="$RUNS" -v lp="$AUTO_LP" -v vnl="$BIFUR_VNL" -v near="$NEAR" '
         printf "| run | median wall time [s] | AUTO / run |\n|---|---|---|\n"
         printf "| AUTO-07p, Hopf point to first fold, NTST 100, OpenMP on both cores (fold at %s m/s) | %.4f | 1 |\n", lp, ma
         printf "| AUTO-07p, the same on one core (OMP_NUM_THREADS=1) | %.4f | %.2f |\n", mc, ma / mc
-        printf "| bifur critical (the trace and a fold helper thread): v_L, the whole branch to 1.5 v_L, v_NL = %.10f m/s | %.4f | %.2f |\n", vnl, mb, ma / mb
+        printf "| bifur critical (the trace, and a helper thread for the folds and the stretch from the top): v_L, the whole branch to 1.5 v_L, v_NL = %.10f m/s | %.4f | %.2f |\n", vnl, mb, ma / mb
         printf "| bifur critical --v-range %s: the scope of the AUTO-07p run (Hopf point to the fold, back up to v_L + 0.2 m/s) | %.4f | %.2f |\n", near, md, ma / md
         printf "\n%d alternating runs of each; bifur critical is %.1fx faster than AUTO-07p on both cores and %.1fx faster than AUTO-07p on one.\n", NR, ma / mb, mc / mb
     }' times.txt

@@ -450,12 +450,21 @@ pub fn hunting_branch(
     };
     // The upper stretch from the window's top, on the helper (two tiers only: one-tier
     // analyses, the UQ studies', already keep the cores busy with their nodes).
-    let upper = match (opts.upper_split, &accurate) {
-        (Some(share), Some(_)) if v_max > lin.v_linear && share > 0.0 && share < 1.0 => {
+    // A stretch shorter than two of the longest steps does not pay for its simulation.
+    let v_meet = opts
+        .upper_split
+        .filter(|share| *share > 0.0 && *share < 1.0)
+        .map(|share| lin.v_linear + share * (v_max - lin.v_linear))
+        .filter(|v_meet| v_max - v_meet >= 2.0 * cp.ds_max * cp.param_scale);
+    let upper = match (v_meet, &accurate) {
+        (Some(v_meet), Some(_)) => {
+            // The simulation starts from the Hopf mode at about the flange clearance's
+            // amplitude (8 mm for the printed bogie, whose orbits above v_L measure
+            // 8.9-10.1 mm; scaled with the start amplitude for other bogies).
             let e = &lin.hopf.eigenvector;
             let size = 400.0 * opts.start_amplitude_q1 / e[0].norm().max(f64::MIN_POSITIVE);
             Some(UpperStart {
-                v_meet: lin.v_linear + share * (v_max - lin.v_linear),
+                v_meet,
                 v_top: v_max,
                 x_start: e.iter().map(|c| size * c.re).collect(),
                 hopf_period: lin.hopf_period,
