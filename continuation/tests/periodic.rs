@@ -866,3 +866,53 @@ fn a_bracketed_fold_is_solved_from_its_step_anywhere() {
         other => panic!("expected NotInStep, got {other:?}"),
     }
 }
+
+/// One orbit from two start points, and two orbits with one period: the quintic normal
+/// form at mu = -0.1 (c3 = 1, c5 = -1, omega = 1) has two circles, r^2 = (1 +- sqrt(0.6)) / 2,
+/// both of period 2 pi. A point of the outer circle at any phase is its orbit; a point of
+/// the inner circle, or one 1e-3 off the outer, is not, nor the outer circle with a period
+/// off by 1e-5.
+#[test]
+fn one_orbit_is_told_from_another_of_the_same_period() {
+    use continuation::periodic::{OrbitMatch, same_orbit};
+    use continuation::{Dop853, IntegratorOptions};
+    let field = HopfNormalForm {
+        p0: 0.0,
+        omega: 1.0,
+        c3: 1.0,
+        c5: -1.0,
+    };
+    let p = -0.1;
+    let (outer, inner) = (
+        ((1.0 + 0.6f64.sqrt()) / 2.0).sqrt(),
+        ((1.0 - 0.6f64.sqrt()) / 2.0).sqrt(),
+    );
+    let period = 2.0 * std::f64::consts::PI;
+    let tol = OrbitMatch {
+        period: 1e-8,
+        point: 1e-8,
+    };
+    let mut integrator = Dop853::new(IntegratorOptions::with_tolerances(1e-12, 1e-14));
+    let mut same = |a: [f64; 2], b: [f64; 2], tb: f64| {
+        same_orbit(&field, p, (&a, period), (&b, tb), &[], &mut integrator, tol).unwrap()
+    };
+    let on = |r: f64, phase: f64| [r * phase.cos(), r * phase.sin()];
+    for phase in [0.0, 1.0, 2.5, -2.0] {
+        assert!(
+            same(on(outer, 0.3), on(outer, phase), period),
+            "phase {phase}"
+        );
+    }
+    assert!(
+        !same(on(outer, 0.3), on(inner, 1.0), period),
+        "the inner circle"
+    );
+    assert!(
+        !same(on(outer, 0.3), on(outer * (1.0 + 1e-3), 1.0), period),
+        "off the orbit"
+    );
+    assert!(
+        !same(on(outer, 0.3), on(outer, 1.0), period * (1.0 + 1e-5)),
+        "the period"
+    );
+}

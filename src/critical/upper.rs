@@ -19,8 +19,8 @@ use crate::model::Bogie;
 use continuation::branch::{
     BranchPoint, Continuation, ContinuationParams, Event, FoldLocation, StopReason,
 };
-use continuation::flow::{FieldOde, StateTrace, flow, flow_traced};
-use continuation::periodic::PeriodicOrbitProblem;
+use continuation::flow::FieldOde;
+use continuation::periodic::{OrbitMatch, PeriodicOrbitProblem};
 use continuation::{Dop853, IntegratorOptions, NewtonOptions, VectorField};
 use nalgebra::DVector;
 
@@ -214,12 +214,9 @@ fn settled_orbit(
     None
 }
 
-/// Whether the orbit through `a` (unknowns: state, period) and the orbit through `b`
-/// at speed `v` are one orbit: their periods agree to [`SAME_PERIOD`], and the orbit
-/// through a, integrated over its period, passes within [`SAME_POINT`] (scaled) of b's
-/// start where it crosses the hyperplane through that point normal to the flow there
-/// (the phase conditions of two computations differ, so their start points are
-/// different points of one orbit).
+/// Whether the orbit through `a` and the orbit through `b` (unknowns: state, period) at
+/// speed `v` are one orbit to [`SAME_PERIOD`] and [`SAME_POINT`]
+/// (`continuation::periodic::same_orbit`, at the trace's integrator and state scales).
 pub(super) fn same_orbit(
     problem: &PeriodicOrbitProblem<Bogie>,
     a: &[f64],
@@ -227,102 +224,21 @@ pub(super) fn same_orbit(
     v: f64,
 ) -> bool {
     let nx = problem.field().dim();
-    let (ta, tb) = (a[nx], b[nx]);
-    // (A NaN period is no match either.)
-    let periods_agree = (ta - tb).abs() <= SAME_PERIOD * ta;
-    if !periods_agree {
-        return false;
-    }
     let mut integrator = Dop853::new(problem.options().integrator.clone());
-    let Ok((_, trace)) = flow_traced(problem.field(), &a[..nx], v, ta, &mut integrator) else {
-        return false;
+    let tol = OrbitMatch {
+        period: SAME_PERIOD,
+        point: SAME_POINT,
     };
-    let xb = &b[..nx];
-    let fb = problem.field().eval_vec(xb, v);
-    let scales = &problem.options().state_scales;
-    let scale = |i: usize| scales.get(i).copied().unwrap_or(1.0);
-    let g = |x: &[f64]| -> f64 {
-        x.iter()
-            .zip(xb)
-            .zip(&fb)
-            .map(|((x, y), f)| (x - y) * f)
-            .sum()
-    };
-    let mut closest = f64::INFINITY;
-    for (k, theta) in section_crossings(&trace, &g) {
-        // The interpolant only finds the crossing; Newton's method in time on the flow
-        // from the step's start puts it on the hyperplane to the integration's accuracy.
-        let x_k = &trace.states[k * nx..(k + 1) * nx];
-        let mut dt = theta * (trace.times[k + 1] - trace.times[k]);
-        let mut x = x_k.to_vec();
-        for _ in 0..4 {
-            let Ok(at) = flow(problem.field(), x_k, v, dt, &mut integrator) else {
-                return false;
-            };
-            x = at;
-            let rate: f64 = problem
-                .field()
-                .eval_vec(&x, v)
-                .iter()
-                .zip(&fb)
-                .map(|(f, fb)| f * fb)
-                .sum();
-            if rate <= 0.0 {
-                break;
-            }
-            dt -= g(&x) / rate;
-        }
-        let distance = (0..nx)
-            .map(|c| (x[c] - xb[c]).abs() / scale(c))
-            .fold(0.0, f64::max);
-        closest = closest.min(distance);
-    }
-    closest <= SAME_POINT
-}
-
-/// The steps k of the traced trajectory where g (an affine function of the state)
-/// changes sign from negative to non-negative, with the fraction theta of the step
-/// where the step's cubic Hermite interpolant crosses (bisection).
-fn section_crossings(trace: &StateTrace, g: &dyn Fn(&[f64]) -> f64) -> Vec<(usize, f64)> {
-    let n = trace.dim;
-    let mut out = Vec::new();
-    for k in 0..trace.times.len().saturating_sub(1) {
-        let h = trace.times[k + 1] - trace.times[k];
-        let (x0, x1) = (
-            &trace.states[k * n..(k + 1) * n],
-            &trace.states[(k + 1) * n..(k + 2) * n],
-        );
-        if !(g(x0) < 0.0 && g(x1) >= 0.0) {
-            continue;
-        }
-        let (m0, m1) = (
-            &trace.rates[k * n..(k + 1) * n],
-            &trace.rates[(k + 1) * n..(k + 2) * n],
-        );
-        let at = |theta: f64| -> Vec<f64> {
-            let (t2, t3) = (theta * theta, theta * theta * theta);
-            let (h00, h10, h01, h11) = (
-                2.0 * t3 - 3.0 * t2 + 1.0,
-                t3 - 2.0 * t2 + theta,
-                -2.0 * t3 + 3.0 * t2,
-                t3 - t2,
-            );
-            (0..n)
-                .map(|c| h00 * x0[c] + h10 * h * m0[c] + h01 * x1[c] + h11 * h * m1[c])
-                .collect()
-        };
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..50 {
-            let mid = 0.5 * (lo + hi);
-            if g(&at(mid)) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        out.push((k, 0.5 * (lo + hi)));
-    }
-    out
+    continuation::periodic::same_orbit(
+        problem.field(),
+        v,
+        (&a[..nx], a[nx]),
+        (&b[..nx], b[nx]),
+        &problem.options().state_scales,
+        &mut integrator,
+        tol,
+    )
+    .unwrap_or(false)
 }
 
 #[cfg(test)]
@@ -331,6 +247,7 @@ mod tests {
     use crate::critical::linear_critical_speed;
     use crate::critical::{BranchOptions, CriticalOptions, bogie_orbit_problem};
     use crate::model::BogieParams;
+    use continuation::flow::flow;
 
     /// The printed bogie's stable orbit at 80 m/s, found as the stretch finds its first
     /// orbit (simulation, then Newton's method), as unknowns (x0, T).

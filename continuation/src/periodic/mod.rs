@@ -1,11 +1,14 @@
 //! Periodic orbits: shooting (single, multiple, half-period with a symmetry), Floquet
-//! multipliers, and the start of a periodic branch at a Hopf point.
+//! multipliers, the start of a periodic branch at a Hopf point, and whether two
+//! computations give one orbit.
 
+mod compare;
 mod extent;
 mod floquet;
 mod from_hopf;
 mod shooting;
 
+pub use compare::{OrbitMatch, same_orbit};
 pub use extent::extents;
 pub use floquet::{product_eigenvalues, trivial_multiplier};
 pub use from_hopf::{HopfBranchStart, HopfKind, HopfStartOptions, orbit_near_hopf, start_at_hopf};
