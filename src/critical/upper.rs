@@ -31,7 +31,8 @@ pub(super) struct UpperStart {
     pub v_meet: f64,
     /// The window's top, where the stretch starts [m/s].
     pub v_top: f64,
-    /// The simulation's initial state: a small multiple of the Hopf mode.
+    /// The simulation's initial state: the Hopf mode at about the flange clearance's
+    /// amplitude.
     pub x_start: Vec<f64>,
     /// The Hopf period [s], the simulation's time unit.
     pub hopf_period: f64,
@@ -52,6 +53,9 @@ pub(super) struct UpperStretch {
 /// stretch that needs more is not the easy one this is for, and the trace goes there
 /// alone.
 const MAX_STRETCH_STEPS: usize = 60;
+
+/// Integrator steps of the simulation per four Hopf periods before it gives up.
+const SIMULATION_STEPS: usize = 5000;
 
 /// Simulated Hopf periods before the search for the top orbit gives up.
 const MAX_SIMULATED_PERIODS: usize = 64;
@@ -157,8 +161,10 @@ fn settled_orbit(
         p: start.v_top,
     };
     // The simulation only has to reach the orbit's neighbourhood: looser than the trace.
+    // A stiff bogie that needs more than SIMULATION_STEPS per chunk of four Hopf periods
+    // (the printed bogie: about 150) gets no stretch: the trace would wait for it.
     let mut integrator = Dop853::new(IntegratorOptions {
-        max_steps: 200_000,
+        max_steps: SIMULATION_STEPS,
         ..IntegratorOptions::with_tolerances(1e-6, 1e-9)
     });
     let chunk = 4;
