@@ -903,21 +903,15 @@ impl<'scope, 'env> Helper<'scope, 'env> {
     }
 }
 
-/// The trace's side of the join at v_meet: whether the trace's point `i` (landed on
-/// v_meet) continues into `stretch`. It must climb there on a stable orbit, with no
-/// special point in the step that landed, and be the stretch's orbit at v_meet.
-fn joins(
-    cont: &Continuation<'_, PeriodicOrbitProblem<Bogie>>,
-    i: usize,
-    stretch: &UpperStretch,
-) -> bool {
+/// Whether the trace's point `i` (landed on v_meet) may continue into the stretch from
+/// the top: it climbs there on a stable orbit, with no special point in the step that
+/// landed. (Checked before the trace waits for the stretch; the stretch must then have
+/// the trace's orbit at v_meet, `upper::same_orbit`.)
+fn may_join(cont: &Continuation<'_, PeriodicOrbitProblem<Bogie>>, i: usize) -> bool {
     let pt = &cont.points()[i];
     let climbing = pt.tangent.last().is_some_and(|&dp| dp > 0.0);
     let landed_plainly = cont.special_points().iter().all(|s| s.after + 1 < i);
-    climbing
-        && landed_plainly
-        && pt.stable == Some(true)
-        && upper::same_orbit(cont.problem(), &pt.u, &stretch.meet.u, pt.p)
+    climbing && landed_plainly && pt.stable == Some(true)
 }
 
 /// The branch of `problem` from the Hopf start `start` with `cp`, `observer` seeing
@@ -970,10 +964,15 @@ fn trace_branch(
                         // Landed on v_meet: the stretch from the top joins here, or the
                         // trace goes on alone (and lands nowhere again).
                         meet = None;
-                        let stretch = helper.as_mut().and_then(Helper::stretch);
-                        if let Some(stretch) = stretch.filter(|s| joins(&cont, i, s)) {
-                            joined = Some(stretch);
-                            break;
+                        if may_join(&cont, i) {
+                            let pt = &cont.points()[i];
+                            let stretch = helper.as_mut().and_then(Helper::stretch).filter(|s| {
+                                upper::same_orbit(cont.problem(), &pt.u, &s.meet.u, pt.p)
+                            });
+                            if let Some(stretch) = stretch {
+                                joined = Some(stretch);
+                                break;
+                            }
                         }
                     }
                 }
