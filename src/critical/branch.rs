@@ -322,7 +322,7 @@ impl AccurateFolds {
 /// m/s on the printed bogie at the steps of that time, 2e-8 at its neighbours). Returned only when it is accurate now and keeps its
 /// stability verdict (the trace's special points rest on that verdict); otherwise the
 /// branch keeps the inaccurate orbit and `analyze` traces the whole branch again.
-fn resolve_orbit(
+pub(super) fn resolve_orbit(
     problem: &mut PeriodicOrbitProblem<Bogie>,
     o: &HuntingOrbit,
     newton: &continuation::NewtonOptions,
@@ -472,6 +472,10 @@ pub fn hunting_branch(
                     residual_tol: cp.newton_tol,
                     ..opts.newton.clone()
                 },
+                refinement: opts
+                    .refinement
+                    .as_ref()
+                    .map(|r| (r.integrator.clone(), opts.newton.clone())),
             })
         }
         _ => None,

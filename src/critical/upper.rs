@@ -14,7 +14,8 @@
 //! stable, no special point. Otherwise the trace goes on alone, as without a helper.
 //! Both computations are deterministic, so the joined branch is the same on every run.
 
-use super::branch::{HuntingOrbit, hunting_orbit};
+use super::branch::{HuntingOrbit, hunting_orbit, resolve_orbit};
+use super::options::TRACE_TRIVIAL_TOL;
 use crate::model::Bogie;
 use continuation::branch::{
     BranchPoint, Continuation, ContinuationParams, Event, FoldLocation, StopReason,
@@ -38,6 +39,10 @@ pub(super) struct UpperStart {
     pub hopf_period: f64,
     /// The Newton options of the first orbit (its residual tolerance: the trace's).
     pub newton: NewtonOptions,
+    /// The accurate tier's integrator and Newton options: an orbit of the stretch whose
+    /// trivial defect exceeds `TRACE_TRIVIAL_TOL` is solved again with them on the
+    /// helper (`branch::resolve_orbit`), as the trace's own orbits are after the trace.
+    pub refinement: Option<(IntegratorOptions, NewtonOptions)>,
 }
 
 /// A plain stretch of stable orbits from `v_meet` to the window's top.
@@ -141,6 +146,20 @@ pub(super) fn trace_down(
         )
         .ok()?;
         orbits.push(orbit);
+    }
+    // On the printed bogie one orbit of the stretch (at 92.6 m/s, its flange
+    // displacement grazing the clearance) has a trivial defect of 3.7e-6: solved again
+    // here, not on the trace's thread after the join (0.8 ms).
+    if let Some((integrator, newton)) = &start.refinement {
+        problem.set_integrator_options(integrator.clone());
+        for orbit in orbits
+            .iter_mut()
+            .filter(|o| o.trivial_defect > TRACE_TRIVIAL_TOL)
+        {
+            if let Some(better) = resolve_orbit(&mut problem, orbit, newton) {
+                *orbit = better;
+            }
+        }
     }
     Some(UpperStretch { orbits, meet })
 }
@@ -272,6 +291,7 @@ mod tests {
                 residual_tol: 1e-10,
                 ..NewtonOptions::default()
             },
+            refinement: None,
         };
         let (x0, period) = settled_orbit(&problem, &start).expect("the simulation settles");
         let mut u = problem.initial_unknowns(&x0, period, 80.0).unwrap();
