@@ -4,6 +4,7 @@
 //! every fold and other special point met on the way, as plain data.
 
 use super::error::{CriticalError, CriticalResult, numerical};
+use super::helper::{HeldOnCpu, Helper, current_cpu};
 use super::linear::LinearCritical;
 use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
 use super::upper::{self, UpperStart, UpperStretch};
@@ -16,7 +17,6 @@ use continuation::branch::{
 use continuation::periodic::{HopfBranchStart, HopfKind, PeriodicOrbitProblem, start_at_hopf};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
-use std::sync::mpsc;
 
 /// One periodic orbit of the hunting branch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -235,7 +235,7 @@ pub(super) fn hunting_orbit(
 /// Newton tolerance. The trace's own location of the same fold at its looser tolerances
 /// is not needed: it cost the printed bogie 1,051 of its 8,438 variational step attempts,
 /// and the refinement from it another 653.
-struct AccurateFolds {
+pub(super) struct AccurateFolds {
     integrator: IntegratorOptions,
     /// The corrector of the Brent fallback: the trace's, at the refinement's tolerance.
     continuation: ContinuationParams,
@@ -243,7 +243,7 @@ struct AccurateFolds {
 }
 
 /// A fold located at the accurate tier, with its orbit.
-type LocatedFold = (SpecialPoint, HuntingOrbit);
+pub(super) type LocatedFold = (SpecialPoint, HuntingOrbit);
 
 /// The fold solver's steps are cut to this fraction of the bracketing step's length (the
 /// scaled max-norm of its chord): from the interpolated turn of a tight S of the branch
@@ -282,7 +282,7 @@ impl AccurateFolds {
     /// The fold of the step from `a` to `b` and its orbit, located with `problem` (a copy
     /// of the trace's, whose integrator is replaced by the accurate one). The
     /// result depends on `a`, `b` and the options alone, so it is the same on any thread.
-    fn locate(
+    pub(super) fn locate(
         &self,
         problem: &mut PeriodicOrbitProblem<Bogie>,
         a: &BranchPoint,
@@ -644,111 +644,6 @@ pub fn hunting_branch(
     })
 }
 
-/// The CPU the calling thread runs on (Linux; None elsewhere or when unknown).
-fn current_cpu() -> Option<usize> {
-    #[cfg(target_os = "linux")]
-    {
-        // SAFETY: sched_getcpu takes no arguments and only reads the calling thread's
-        // state.
-        usize::try_from(unsafe { libc::sched_getcpu() }).ok()
-    }
-    #[cfg(not(target_os = "linux"))]
-    None
-}
-
-/// Keeps the calling thread off CPU `cpu` where it may run on another one (Linux; a
-/// no-op elsewhere). The fold helper calls it with the trace's CPU: Linux often started
-/// the freshly spawned helper on the trace's own CPU and left it there for the few
-/// milliseconds of the trace, which then shared one CPU with it (in 3 of 10 fresh
-/// `critical` processes measured; the first analysis of a process took 13.7 ms then;
-/// medians of 25: 12.3 ms with the helper left alone, 11.6 ms with it kept off, 13.75 ms
-/// with the code before the helper).
-fn keep_off_cpu(cpu: Option<usize>) {
-    #[cfg(target_os = "linux")]
-    if let Some(cpu) = cpu.filter(|&c| c < libc::CPU_SETSIZE as usize) {
-        let size = std::mem::size_of::<libc::cpu_set_t>();
-        // SAFETY: the set is a plain bit mask, zeroed and then filled by the kernel
-        // (pid 0: the calling thread); CPU_ISSET and CPU_CLR index within
-        // CPU_SETSIZE, checked above. A failure leaves the affinity as it was.
-        unsafe {
-            let mut set: libc::cpu_set_t = std::mem::zeroed();
-            if libc::sched_getaffinity(0, size, &mut set) == 0
-                && libc::CPU_COUNT(&set) > 1
-                && libc::CPU_ISSET(cpu, &set)
-            {
-                libc::CPU_CLR(cpu, &mut set);
-                libc::sched_setaffinity(0, size, &set);
-            }
-        }
-    }
-    #[cfg(not(target_os = "linux"))]
-    let _ = cpu;
-}
-
-/// The calling thread held on its current CPU until dropped, when its former affinity is
-/// restored (Linux; a no-op elsewhere). The trace holds itself on its CPU while the
-/// helper, kept off that CPU, works beside it: otherwise Linux moved the trace onto the
-/// helper's CPU in 4 of 6 fresh `critical` processes measured, and the trace ran at half
-/// speed beside the helper (its fold bracketed after 7.2 ms instead of 3.3 ms).
-struct HeldOnCpu {
-    #[cfg(target_os = "linux")]
-    former: Option<libc::cpu_set_t>,
-    /// Not Send: the guard restores the affinity of the thread that made it.
-    _here: std::marker::PhantomData<*const ()>,
-}
-
-impl HeldOnCpu {
-    fn here(cpu: Option<usize>) -> Self {
-        #[cfg(target_os = "linux")]
-        {
-            let former = cpu
-                .filter(|&c| c < libc::CPU_SETSIZE as usize)
-                .and_then(|cpu| {
-                    let size = std::mem::size_of::<libc::cpu_set_t>();
-                    // SAFETY: as in `keep_off_cpu`: plain bit masks, indices checked
-                    // above, pid 0 the calling thread; a failure leaves the affinity as
-                    // it was and nothing to restore.
-                    unsafe {
-                        let mut former: libc::cpu_set_t = std::mem::zeroed();
-                        if libc::sched_getaffinity(0, size, &mut former) != 0
-                            || libc::CPU_COUNT(&former) < 2
-                            || !libc::CPU_ISSET(cpu, &former)
-                        {
-                            return None;
-                        }
-                        let mut only: libc::cpu_set_t = std::mem::zeroed();
-                        libc::CPU_SET(cpu, &mut only);
-                        (libc::sched_setaffinity(0, size, &only) == 0).then_some(former)
-                    }
-                });
-            Self {
-                former,
-                _here: std::marker::PhantomData,
-            }
-        }
-        #[cfg(not(target_os = "linux"))]
-        {
-            let _ = cpu;
-            Self {
-                _here: std::marker::PhantomData,
-            }
-        }
-    }
-}
-
-impl Drop for HeldOnCpu {
-    fn drop(&mut self) {
-        #[cfg(target_os = "linux")]
-        if let Some(former) = &self.former {
-            // SAFETY: restores the mask read in `here` for the calling thread, the one
-            // that made the guard (it is not Send).
-            unsafe {
-                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), former);
-            }
-        }
-    }
-}
-
 /// Every fold of `branch` that its trace only bracketed, located at the accurate tier
 /// with a copy of `problem` (`AccurateFolds::locate`) and put in the bracket's place,
 /// its orbit in `located`.
@@ -771,140 +666,6 @@ fn locate_brackets(
         }
     }
     Ok(())
-}
-
-/// The helper thread of a two-tier trace: the upper stretch first, if asked for, then
-/// the folds the trace brackets. A fold bracketed while the helper is still tracing the
-/// stretch is kept, and handed to the helper after the trace's next step once it is
-/// free, or located on the trace's thread when the trace waits for the stretch at v_meet
-/// or ends first. A fold's location does not depend on the thread it ran on.
-struct Helper<'scope, 'env> {
-    accurate: Option<&'env AccurateFolds>,
-    jobs: mpsc::Sender<(usize, FoldJob)>,
-    /// The stretch, until it is received.
-    upper: Option<mpsc::Receiver<Option<UpperStretch>>>,
-    /// The stretch as received (None inside: not found, or not plain).
-    stretch: Option<Option<UpperStretch>>,
-    /// Folds kept for the trace's thread while the helper traces the stretch.
-    deferred: Vec<(usize, FoldJob)>,
-    /// Folds located on the trace's thread.
-    located_here: Vec<(usize, CriticalResult<LocatedFold>)>,
-    /// The number of folds submitted.
-    submitted: usize,
-    solving: std::thread::ScopedJoinHandle<'scope, Vec<(usize, CriticalResult<LocatedFold>)>>,
-}
-
-/// A fold to locate: a copy of the trace's problem as it stood at the fold, and the
-/// bracket (the step's two points and the index of the first).
-type FoldJob = (PeriodicOrbitProblem<Bogie>, BranchPoint, BranchPoint, usize);
-
-impl<'scope, 'env> Helper<'scope, 'env> {
-    /// Starts the helper on a CPU other than the trace's `trace_cpu`.
-    fn spawn(
-        scope: &'scope std::thread::Scope<'scope, 'env>,
-        accurate: Option<&'env AccurateFolds>,
-        cp: &'env ContinuationParams,
-        upper: Option<(PeriodicOrbitProblem<Bogie>, &'env UpperStart)>,
-        trace_cpu: Option<usize>,
-    ) -> Self {
-        let (jobs, todo) = mpsc::channel::<(usize, FoldJob)>();
-        let (sent, received) = mpsc::channel();
-        let wanted = upper.is_some();
-        let solving = scope.spawn(move || {
-            keep_off_cpu(trace_cpu);
-            if let Some((copy, start)) = upper {
-                // The trace may have gone on alone and dropped the receiver.
-                let _ = sent.send(upper::trace_down(copy, start, cp));
-            }
-            let Some(acc) = accurate else {
-                return Vec::new();
-            };
-            todo.into_iter()
-                .map(|(k, (mut copy, a, b, after))| (k, acc.locate(&mut copy, &a, &b, after)))
-                .collect::<Vec<_>>()
-        });
-        Self {
-            accurate,
-            jobs,
-            upper: wanted.then_some(received),
-            stretch: None,
-            deferred: Vec::new(),
-            located_here: Vec::new(),
-            submitted: 0,
-            solving,
-        }
-    }
-
-    /// Whether the helper is still tracing the stretch (its result is kept when not).
-    fn tracing_stretch(&mut self) -> bool {
-        let Some(received) = &self.upper else {
-            return false;
-        };
-        let stretch = match received.try_recv() {
-            Ok(stretch) => stretch,
-            Err(mpsc::TryRecvError::Empty) => return true,
-            Err(mpsc::TryRecvError::Disconnected) => None,
-        };
-        self.stretch = Some(stretch);
-        self.upper = None;
-        false
-    }
-
-    /// Hands a bracketed fold to the helper, or keeps it for the trace's thread while
-    /// the helper traces the stretch.
-    fn submit(&mut self, job: FoldJob) {
-        let k = self.submitted;
-        self.submitted += 1;
-        if self.tracing_stretch() {
-            self.deferred.push((k, job));
-        } else {
-            self.jobs
-                .send((k, job))
-                .expect("the helper takes jobs until the trace ends");
-        }
-    }
-
-    /// Hands the kept folds to the helper once it has finished the stretch.
-    fn hand_over_deferred(&mut self) {
-        if !self.deferred.is_empty() && !self.tracing_stretch() {
-            for job in self.deferred.drain(..) {
-                self.jobs
-                    .send(job)
-                    .expect("the helper takes jobs until the trace ends");
-            }
-        }
-    }
-
-    /// Locates the kept folds on the calling (the trace's) thread.
-    fn locate_deferred(&mut self) {
-        let Some(acc) = self.accurate else { return };
-        for (k, (mut copy, a, b, after)) in self.deferred.drain(..) {
-            self.located_here
-                .push((k, acc.locate(&mut copy, &a, &b, after)));
-        }
-    }
-
-    /// The stretch from the top, waiting for it (after locating the kept folds).
-    fn stretch(&mut self) -> Option<UpperStretch> {
-        self.locate_deferred();
-        if let Some(received) = self.upper.take() {
-            self.stretch = Some(received.recv().ok().flatten());
-        }
-        self.stretch.take().flatten()
-    }
-
-    /// The located folds, in the order they were submitted.
-    fn finish(mut self) -> Vec<CriticalResult<LocatedFold>> {
-        self.locate_deferred();
-        drop(self.jobs);
-        let mut all = self
-            .solving
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-        all.append(&mut self.located_here);
-        all.sort_by_key(|(k, _)| *k);
-        all.into_iter().map(|(_, located)| located).collect()
-    }
 }
 
 /// Whether the trace's point `i` (landed on v_meet) may continue into the stretch from

@@ -7,6 +7,7 @@
 
 pub mod branch;
 pub mod error;
+mod helper;
 pub mod linear;
 pub mod nonlinear;
 pub mod options;
