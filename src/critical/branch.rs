@@ -9,14 +9,18 @@ use super::linear::LinearCritical;
 use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
 use super::upper::{self, UpperStart, UpperStretch};
 use crate::model::{Bogie, BogieParams};
+use continuation::HopfPoint;
 use continuation::IntegratorOptions;
 use continuation::branch::{
     Branch, BranchPoint, Continuation, ContinuationParams, ContinuationProblem, Event,
     FoldLocation, FoldOptions, LocateMethod, SpecialKind, SpecialPoint, Spectrum, StopReason,
 };
-use continuation::periodic::{HopfBranchStart, HopfKind, PeriodicOrbitProblem, start_at_hopf};
+use continuation::periodic::{
+    HopfBranchStart, HopfKind, HopfStartOptions, PeriodicOrbitProblem, start_at_hopf,
+};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One periodic orbit of the hunting branch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -430,12 +434,6 @@ pub fn hunting_branch(
 ) -> CriticalResult<HuntingBranch> {
     let opts = opts.for_bogie(params);
     let mut problem = bogie_orbit_problem(params, &opts)?;
-    let start = start_at_hopf(&mut problem, &lin.hopf, &opts.hopf_start()).map_err(|source| {
-        CriticalError::Start {
-            v_linear: lin.v_linear,
-            source,
-        }
-    })?;
     // Two tiers: the trace only brackets its folds, and each is located at the accurate
     // tier from its bracket (`AccurateFolds`), on a second thread while the trace goes on.
     let accurate = AccurateFolds::of(&opts, v_min, v_max);
@@ -480,9 +478,10 @@ pub fn hunting_branch(
         }
         _ => None,
     };
-    let (mut branch, located, joined) = trace_branch(
+    let (start, mut branch, located, joined) = trace_branch(
         &mut problem,
-        &start,
+        &lin.hopf,
+        &opts.hopf_start(),
         &cp,
         accurate.as_ref(),
         upper.as_ref(),
@@ -668,6 +667,15 @@ fn locate_brackets(
     Ok(())
 }
 
+/// What `trace_branch` returns: the verified start at the Hopf point, the branch, its
+/// folds located at the accurate tier, and the stretch from the top where it joined.
+type Traced = (
+    HopfBranchStart,
+    Branch,
+    Vec<CriticalResult<LocatedFold>>,
+    Option<UpperStretch>,
+);
+
 /// Whether the trace's point `i` (landed on v_meet) may continue into the stretch from
 /// the top: it climbs there on a stable orbit, with no special point in the step that
 /// landed. (Checked before the trace waits for the stretch; the stretch must then have
@@ -689,24 +697,34 @@ fn may_join(cont: &Continuation<'_, PeriodicOrbitProblem<Bogie>>, i: usize) -> b
 /// ends at v_meet when that stretch joins it there; the stretch is returned then.
 fn trace_branch(
     problem: &mut PeriodicOrbitProblem<Bogie>,
-    start: &HopfBranchStart,
+    hopf: &HopfPoint,
+    hopf_start: &HopfStartOptions,
     cp: &ContinuationParams,
     accurate: Option<&AccurateFolds>,
     upper: Option<&UpperStart>,
     observer: &mut dyn FnMut(usize, f64),
-) -> continuation::Result<(
-    Branch,
-    Vec<CriticalResult<LocatedFold>>,
-    Option<UpperStretch>,
-)> {
+) -> continuation::Result<Traced> {
+    // Set when the trace no longer waits for the stretch: the helper then stops tracing it.
+    let unwanted = AtomicBool::new(false);
     std::thread::scope(|scope| {
         let trace_cpu = current_cpu();
-        let mut helper = upper
-            .map(|u| Helper::spawn(scope, accurate, cp, Some((problem.clone(), u)), trace_cpu));
+        // The helper starts before the branch's start at the Hopf point (0.6 ms on the
+        // printed bogie): its simulation needs the Hopf point alone.
+        let mut helper = upper.map(|u| {
+            let job = (problem.clone(), u, &unwanted);
+            Helper::spawn(scope, accurate, cp, Some(job), trace_cpu)
+        });
         // The trace is held on its CPU whenever a helper works beside it (from the start
         // with the stretch, or from the first fold), after the helper was spawned: a
         // thread inherits its parent's affinity.
         let mut held = helper.as_ref().map(|_| HeldOnCpu::here(trace_cpu));
+        let start = match start_at_hopf(problem, hopf, hopf_start) {
+            Ok(start) => start,
+            Err(e) => {
+                unwanted.store(true, Ordering::Relaxed);
+                return Err(e);
+            }
+        };
         let mut cont = Continuation::new(problem, cp.clone())?;
         let first = cont.start(&start.u, start.p, Some(&start.direction))?;
         observer(0, first.p);
@@ -729,7 +747,9 @@ fn trace_branch(
                         // Landed on v_meet: the stretch from the top joins here, or the
                         // trace goes on alone (and lands nowhere again).
                         meet = None;
-                        if may_join(&cont, i) {
+                        if !may_join(&cont, i) {
+                            unwanted.store(true, Ordering::Relaxed);
+                        } else {
                             let pt = &cont.points()[i];
                             let stretch = helper.as_mut().and_then(Helper::stretch).filter(|s| {
                                 upper::same_orbit(cont.problem(), &pt.u, &s.meet.u, pt.p)
@@ -756,6 +776,7 @@ fn trace_branch(
                 Event::Finished(_) => break,
             }
         }
+        unwanted.store(true, Ordering::Relaxed);
         let mut branch = cont.into_branch();
         if joined.is_some() {
             // The joined stretch takes the branch to the window's top.
@@ -763,6 +784,6 @@ fn trace_branch(
         }
         let located = helper.map(Helper::finish).unwrap_or_default();
         drop(held);
-        Ok((branch, located, joined))
+        Ok((start, branch, located, joined))
     })
 }

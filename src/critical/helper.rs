@@ -8,6 +8,7 @@ use super::upper::{self, UpperStart, UpperStretch};
 use crate::model::Bogie;
 use continuation::branch::{BranchPoint, ContinuationParams};
 use continuation::periodic::PeriodicOrbitProblem;
+use std::sync::atomic::AtomicBool;
 use std::sync::mpsc;
 
 /// The helper thread of a two-tier trace: the upper stretch first, if asked for, then
@@ -41,7 +42,11 @@ impl<'scope, 'env> Helper<'scope, 'env> {
         scope: &'scope std::thread::Scope<'scope, 'env>,
         accurate: Option<&'env AccurateFolds>,
         cp: &'env ContinuationParams,
-        upper: Option<(PeriodicOrbitProblem<Bogie>, &'env UpperStart)>,
+        upper: Option<(
+            PeriodicOrbitProblem<Bogie>,
+            &'env UpperStart,
+            &'env AtomicBool,
+        )>,
         trace_cpu: Option<usize>,
     ) -> Self {
         let (jobs, todo) = mpsc::channel::<(usize, FoldJob)>();
@@ -49,9 +54,9 @@ impl<'scope, 'env> Helper<'scope, 'env> {
         let wanted = upper.is_some();
         let solving = scope.spawn(move || {
             keep_off_cpu(trace_cpu);
-            if let Some((copy, start)) = upper {
+            if let Some((copy, start, unwanted)) = upper {
                 // The trace may have gone on alone and dropped the receiver.
-                let _ = sent.send(upper::trace_down(copy, start, cp));
+                let _ = sent.send(upper::trace_down(copy, start, cp, unwanted));
             }
             let Some(acc) = accurate else {
                 return Vec::new();

@@ -24,6 +24,7 @@ use continuation::flow::FieldOde;
 use continuation::periodic::{OrbitMatch, PeriodicOrbitProblem};
 use continuation::{Dop853, IntegratorOptions, NewtonOptions, VectorField};
 use nalgebra::DVector;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Where and how the upper stretch starts.
 #[derive(Debug, Clone)]
@@ -86,13 +87,16 @@ const SAME_POINT: f64 = 1e-4;
 
 /// The upper stretch of the branch of `problem` from `start.v_top` down to
 /// `start.v_meet` with the trace's continuation parameters `cp`, or None when it cannot
-/// be found or is not plain (see the module's documentation).
+/// be found or is not plain (see the module's documentation), or once `unwanted` is set
+/// (the trace went on alone, or failed).
 pub(super) fn trace_down(
     mut problem: PeriodicOrbitProblem<Bogie>,
     start: &UpperStart,
     cp: &ContinuationParams,
+    unwanted: &AtomicBool,
 ) -> Option<UpperStretch> {
-    let (x0, period) = settled_orbit(&problem, start)?;
+    let wanted = || !unwanted.load(Ordering::Relaxed);
+    let (x0, period) = settled_orbit(&problem, start, &wanted)?;
     let v_top = start.v_top;
     let mut u = problem.initial_unknowns(&x0, period, v_top).ok()?;
     problem.solve(&mut u, v_top, &start.newton).ok()?;
@@ -111,6 +115,9 @@ pub(super) fn trace_down(
         return None;
     }
     loop {
+        if !wanted() {
+            return None;
+        }
         match cont.step_landing_at(start.v_meet) {
             Event::Accepted(i) => {
                 let pt = &cont.points()[i];
@@ -171,6 +178,7 @@ pub(super) fn trace_down(
 fn settled_orbit(
     problem: &PeriodicOrbitProblem<Bogie>,
     start: &UpperStart,
+    wanted: &dyn Fn() -> bool,
 ) -> Option<(Vec<f64>, f64)> {
     let field = problem.field().clone();
     let scales = &problem.options().state_scales;
@@ -197,6 +205,9 @@ fn settled_orbit(
     let mut last: Option<(f64, Vec<f64>)> = None;
     let mut last_period: Option<f64> = None;
     for _ in 0..MAX_SIMULATED_PERIODS / chunk {
+        if !wanted() {
+            return None;
+        }
         let samples = integrator.sample(&mut ode, 0.0, &x, &times).ok()?;
         let mut prev = x.clone();
         for (i, s) in samples.iter().enumerate() {
@@ -293,7 +304,8 @@ mod tests {
             },
             refinement: None,
         };
-        let (x0, period) = settled_orbit(&problem, &start).expect("the simulation settles");
+        let (x0, period) =
+            settled_orbit(&problem, &start, &|| true).expect("the simulation settles");
         let mut u = problem.initial_unknowns(&x0, period, 80.0).unwrap();
         problem.solve(&mut u, 80.0, &start.newton).unwrap();
         // Flange contact: the orbit is the large one, not the trivial solution.
