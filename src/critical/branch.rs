@@ -687,8 +687,9 @@ fn may_join(cont: &Continuation<'_, PeriodicOrbitProblem<Bogie>>, i: usize) -> b
     climbing && landed_plainly && pt.stable == Some(true)
 }
 
-/// The branch of `problem` from the Hopf start `start` with `cp`, `observer` seeing
-/// each accepted orbit. With `accurate` (a trace that only brackets its folds), each
+/// The branch of `problem` from a verified start next to the Hopf point `hopf`
+/// (`start_at_hopf` with `hopf_start`) with `cp`, `observer` seeing each accepted
+/// orbit; returns the start too. With `accurate` (a trace that only brackets its folds), each
 /// fold it brackets is located at the accurate tier on one helper thread while the trace
 /// goes on (a copy of the problem as it stood at the fold, so the result is the one a
 /// later location from the same step gives); returns those folds in the order of their
