@@ -272,6 +272,11 @@ fn the_stretch_from_the_top_is_the_trace_s_own_branch() {
     let solo = hunting_branch(&p, &lin, &alone, copts.v_min, top, &mut |_, _| {}).unwrap();
     let share = split.upper_split.expect("the default splits");
     let v_meet = lin.v_linear + share * (top - lin.v_linear);
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) < 2 {
+        // One CPU: no stretch from the top, the trace alone.
+        assert_eq!(joined, solo);
+        return;
+    }
     assert_eq!(joined.joined_at, Some(v_meet));
     assert_eq!(solo.joined_at, None);
     assert_eq!(joined.orbits.last().unwrap().v, top);

@@ -448,10 +448,12 @@ pub fn hunting_branch(
     };
     // The upper stretch from the window's top, on the helper (two tiers only: one-tier
     // analyses, the UQ studies', already keep the cores busy with their nodes).
-    // A stretch shorter than two of the longest steps does not pay for its simulation.
+    // A stretch shorter than two of the longest steps does not pay for its simulation,
+    // and on one CPU the stretch would only add its work to the trace's.
+    let two_cpus = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
     let v_meet = opts
         .upper_split
-        .filter(|share| *share > 0.0 && *share < 1.0)
+        .filter(|share| two_cpus && *share > 0.0 && *share < 1.0)
         .map(|share| lin.v_linear + share * (v_max - lin.v_linear))
         .filter(|v_meet| v_max - v_meet >= 2.0 * cp.ds_max * cp.param_scale);
     let upper = match (v_meet, &accurate) {

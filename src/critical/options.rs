@@ -76,8 +76,9 @@ pub struct BranchOptions {
     /// (v_top the window's top) is traced down from a stable orbit at v_top, found by a
     /// short simulation, on the helper thread while the trace climbs to v_meet, and
     /// joined to the trace where both land on v_meet with one orbit (see
-    /// `critical::upper`); where it cannot be joined the trace goes on alone. None: the
-    /// trace alone. Absent from options written before it existed, and so off there.
+    /// `critical::upper`); where it cannot be joined, or only one CPU is available, the
+    /// trace goes on alone. None: the trace alone. Absent from options written before
+    /// it existed, and so off there.
     #[serde(default)]
     pub upper_split: Option<f64>,
 }
