@@ -38,11 +38,9 @@ use super::nonlinear::{
 use super::options::{BranchOptions, amplitude_scale};
 use crate::model::BogieParams;
 use continuation::Error as LibError;
-use continuation::branch::{
-    ContinuationProblem, FoldBorders, FoldOptions, SpecialKind, singular_borders, solve_fold,
-};
+use continuation::branch::{FoldBorders, FoldOptions, SpecialKind, singular_borders, solve_fold};
 use continuation::periodic::{HopfKind, PeriodicOrbitProblem};
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{Complex, DVector};
 use serde::{Deserialize, Serialize};
 
 /// How a point's v_NL was computed (in a study's node JSON and `bifur curve`'s).
@@ -233,11 +231,7 @@ pub fn seed_from_branch(
     for sp in &branch.special_points {
         let o = &sp.orbit;
         let u = problem.initial_unknowns(&o.x0, o.period, o.v).ok()?;
-        let n = u.len();
-        let mut r = DVector::zeros(n);
-        let mut jac = DMatrix::zeros(n, n + 1);
-        problem.residual_jacobian(&u, o.v, &mut r, &mut jac).ok()?;
-        let borders = singular_borders(&jac.columns(0, n).into_owned())?;
+        let borders = singular_borders(&mut problem, &u, o.v).ok()?;
         // One solve at the fold itself gives the curvature and the spectrum.
         let solved = solve_one(
             &mut problem,

@@ -518,15 +518,30 @@ fn in_step(
     Ok(())
 }
 
-/// Borders from the singular vectors of the smallest singular value of `a` = dR/du
-/// (None where the SVD fails): the best borders at a point close to the fold.
-pub fn singular_borders(a: &DMatrix<f64>) -> Option<FoldBorders> {
-    let svd = a.clone().svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
+/// Borders at (u, p) from the singular vectors of the smallest singular value of dR/du
+/// there: the best borders at a point close to the fold. One Jacobian evaluation.
+pub fn singular_borders<P: ContinuationProblem>(
+    problem: &mut P,
+    u: &DVector<f64>,
+    p: f64,
+) -> Result<FoldBorders> {
+    let n = problem.dim();
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, n + 1);
+    problem.residual_jacobian(u, p, &mut r, &mut jac)?;
+    let svd = jac.columns(0, n).into_owned().svd(true, true);
+    let singular = || {
+        Error::Fold(FoldError::Singular {
+            iteration: 0,
+            p,
+            what: "SVD of dR/du",
+        })
+    };
+    let (left, right) = (svd.u.ok_or_else(singular)?, svd.v_t.ok_or_else(singular)?);
     let k = svd.singular_values.imin();
-    Some(FoldBorders {
-        b: u.column(k).iter().copied().collect(),
-        c: vt.row(k).iter().copied().collect(),
+    Ok(FoldBorders {
+        b: left.column(k).iter().copied().collect(),
+        c: right.row(k).iter().copied().collect(),
     })
 }
 
@@ -544,18 +559,8 @@ pub fn polish_fold_in_step<P: ContinuationProblem>(
     near: &SpecialPoint,
     opts: &FoldOptions,
 ) -> Result<SpecialPoint> {
-    let n = problem.dim();
     let u0 = DVector::from_column_slice(&near.u);
-    let mut r = DVector::zeros(n);
-    let mut jac = DMatrix::zeros(n, n + 1);
-    problem.residual_jacobian(&u0, near.p, &mut r, &mut jac)?;
-    let borders = singular_borders(&jac.columns(0, n).into_owned()).ok_or(Error::Fold(
-        FoldError::Singular {
-            iteration: 0,
-            p: near.p,
-            what: "SVD of dR/du",
-        },
-    ))?;
+    let borders = singular_borders(problem, &u0, near.p)?;
     let fold = solve_fold(problem, &u0, near.p, &borders, opts)?;
     fold_of_step(problem, a, b, near.after, fold, opts)
 }
