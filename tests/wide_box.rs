@@ -597,7 +597,8 @@ fn a_fold_located_by_brent_gets_the_fold_systems_digits() {
 /// upper_split`, the default of `bifur critical`) changes no result: on the seed-12 box
 /// every bogie's outcome and v_NL are those of the trace alone (to 1e-8 m/s; measured
 /// equal to that on the seeds 12-16, 500 bogies), and both paths are taken: the stretch
-/// joins on about half of the bogies and is refused or not found on the others (a fold
+/// joins on 43 of the 100 and is not there or refused on the others (mostly a v_L below
+/// 57 m/s, where the stretch would be shorter than two of the longest steps; else a fold
 /// or a stability change above v_meet, a different orbit at the top, no settled orbit).
 #[test]
 #[ignore = "about ten seconds in release: cargo test --release --test wide_box -- --ignored"]

@@ -4,7 +4,7 @@
 //! every fold and other special point met on the way, as plain data.
 
 use super::error::{CriticalError, CriticalResult, numerical};
-use super::helper::{HeldOnCpu, Helper, current_cpu};
+use super::helper::{HeldOnCpu, Helper, StopsStretch, current_cpu};
 use super::linear::LinearCritical;
 use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
 use super::upper::{self, UpperStart, UpperStretch};
@@ -448,38 +448,9 @@ pub fn hunting_branch(
     };
     // The upper stretch from the window's top, on the helper (two tiers only: one-tier
     // analyses, the UQ studies', already keep the cores busy with their nodes).
-    // A stretch shorter than two of the longest steps does not pay for its simulation,
-    // and on one CPU the stretch would only add its work to the trace's.
-    let two_cpus = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
-    let v_meet = opts
-        .upper_split
-        .filter(|share| two_cpus && *share > 0.0 && *share < 1.0)
-        .map(|share| lin.v_linear + share * (v_max - lin.v_linear))
-        .filter(|v_meet| v_max - v_meet >= 2.0 * cp.ds_max * cp.param_scale);
-    let upper = match (v_meet, &accurate) {
-        (Some(v_meet), Some(_)) => {
-            // The simulation starts from the Hopf mode at about the flange clearance's
-            // amplitude (8 mm for the printed bogie, whose orbits above v_L measure
-            // 8.9-10.1 mm; scaled with the start amplitude for other bogies).
-            let e = &lin.hopf.eigenvector;
-            let size = 400.0 * opts.start_amplitude_q1 / e[0].norm().max(f64::MIN_POSITIVE);
-            Some(UpperStart {
-                v_meet,
-                v_top: v_max,
-                x_start: e.iter().map(|c| size * c.re).collect(),
-                hopf_period: lin.hopf_period,
-                newton: continuation::NewtonOptions {
-                    residual_tol: cp.newton_tol,
-                    ..opts.newton.clone()
-                },
-                refinement: opts
-                    .refinement
-                    .as_ref()
-                    .map(|r| (r.integrator.clone(), opts.newton.clone())),
-            })
-        }
-        _ => None,
-    };
+    let upper = accurate
+        .as_ref()
+        .and_then(|_| UpperStart::of(lin, &opts, &cp, v_max));
     let (start, mut branch, located, joined) = trace_branch(
         &mut problem,
         &lin.hopf,
@@ -721,13 +692,10 @@ fn trace_branch(
         // with the stretch, or from the first fold), after the helper was spawned: a
         // thread inherits its parent's affinity.
         let mut held = helper.as_ref().map(|_| HeldOnCpu::here(trace_cpu));
-        let start = match start_at_hopf(problem, hopf, hopf_start) {
-            Ok(start) => start,
-            Err(e) => {
-                unwanted.store(true, Ordering::Relaxed);
-                return Err(e);
-            }
-        };
+        // On every way out of the trace, an error's `?` included, the stretch is no
+        // longer wanted.
+        let stops_stretch = StopsStretch(&unwanted);
+        let start = start_at_hopf(problem, hopf, hopf_start)?;
         let mut cont = Continuation::new(problem, cp.clone())?;
         let first = cont.start(&start.u, start.p, Some(&start.direction))?;
         observer(0, first.p);
@@ -779,7 +747,7 @@ fn trace_branch(
                 Event::Finished(_) => break,
             }
         }
-        unwanted.store(true, Ordering::Relaxed);
+        drop(stops_stretch);
         let mut branch = cont.into_branch();
         if joined.is_some() {
             // The joined stretch takes the branch to the window's top.

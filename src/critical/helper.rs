@@ -8,7 +8,7 @@ use super::upper::{self, UpperStart, UpperStretch};
 use crate::model::Bogie;
 use continuation::branch::{BranchPoint, ContinuationParams};
 use continuation::periodic::PeriodicOrbitProblem;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
 /// The helper thread of a two-tier trace: the upper stretch first, if asked for, then
@@ -30,6 +30,15 @@ pub(super) struct Helper<'scope, 'env> {
     /// The number of folds submitted.
     submitted: usize,
     solving: std::thread::ScopedJoinHandle<'scope, Vec<(usize, CriticalResult<LocatedFold>)>>,
+}
+
+/// Sets the flag that stops the helper's stretch (`upper::trace_down`) when dropped.
+pub(super) struct StopsStretch<'a>(pub &'a AtomicBool);
+
+impl Drop for StopsStretch<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
 }
 
 /// A fold to locate: a copy of the trace's problem as it stood at the fold, and the

@@ -169,8 +169,9 @@ impl Default for BranchOptions {
 }
 
 /// Where the trace of a two-tier analysis hands the branch over to the stretch traced
-/// down from the window's top ([`BranchOptions::upper_split`]): a tenth of the way from
-/// v_L to the top, where the printed bogie's two threads finish about together.
+/// down from the window's top ([`BranchOptions::upper_split`]): 0.15 of the way from v_L
+/// to the top, where the printed bogie's two threads finish about together (0.1, 0.2 and
+/// 0.25 gave the same whole-process times within the noise).
 pub const UPPER_SPLIT: f64 = 0.15;
 
 /// (rtol, atol) of the branch trace. Measured on the printed bogie against tracing at

@@ -15,11 +15,11 @@
 //! Both computations are deterministic, so the joined branch is the same on every run.
 
 use super::branch::{HuntingOrbit, hunting_orbit, resolve_orbit};
+use super::linear::LinearCritical;
+use super::options::BranchOptions;
 use super::options::TRACE_TRIVIAL_TOL;
 use crate::model::Bogie;
-use continuation::branch::{
-    BranchPoint, Continuation, ContinuationParams, Event, FoldLocation, StopReason,
-};
+use continuation::branch::{BranchPoint, Continuation, ContinuationParams, Event, FoldLocation};
 use continuation::flow::FieldOde;
 use continuation::periodic::{OrbitMatch, PeriodicOrbitProblem};
 use continuation::{Dop853, IntegratorOptions, NewtonOptions, VectorField};
@@ -44,6 +44,47 @@ pub(super) struct UpperStart {
     /// trivial defect exceeds `TRACE_TRIVIAL_TOL` is solved again with them on the
     /// helper (`branch::resolve_orbit`), as the trace's own orbits are after the trace.
     pub refinement: Option<(IntegratorOptions, NewtonOptions)>,
+}
+
+impl UpperStart {
+    /// The stretch of a branch from the Hopf point `lin` traced with `opts` (already
+    /// for the bogie) and the trace's continuation parameters `cp` over a window that
+    /// ends at `v_top`, or None where there is to be none: `opts.upper_split` is off, only
+    /// one CPU is available (the stretch would only add its work to the trace's), or the
+    /// stretch would be shorter than two of the longest steps (it would not pay for its
+    /// simulation).
+    pub(super) fn of(
+        lin: &LinearCritical,
+        opts: &BranchOptions,
+        cp: &ContinuationParams,
+        v_top: f64,
+    ) -> Option<Self> {
+        let two_cpus = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
+        let v_meet = opts
+            .upper_split
+            .filter(|share| two_cpus && *share > 0.0 && *share < 1.0)
+            .map(|share| lin.v_linear + share * (v_top - lin.v_linear))
+            .filter(|v_meet| v_top - v_meet >= 2.0 * cp.ds_max * cp.param_scale)?;
+        // The simulation starts from the Hopf mode at about the flange clearance's
+        // amplitude (8 mm for the printed bogie, whose orbits above v_L measure 8.9-10.1
+        // mm; scaled with the start amplitude for other bogies).
+        let e = &lin.hopf.eigenvector;
+        let size = 400.0 * opts.start_amplitude_q1 / e[0].norm().max(f64::MIN_POSITIVE);
+        Some(Self {
+            v_meet,
+            v_top,
+            x_start: e.iter().map(|c| size * c.re).collect(),
+            hopf_period: lin.hopf_period,
+            newton: NewtonOptions {
+                residual_tol: cp.newton_tol,
+                ..opts.newton.clone()
+            },
+            refinement: opts
+                .refinement
+                .as_ref()
+                .map(|r| (r.integrator.clone(), opts.newton.clone())),
+        })
+    }
 }
 
 /// A plain stretch of stable orbits from `v_meet` to the window's top.
@@ -132,11 +173,8 @@ pub(super) fn trace_down(
             Event::Special(_) | Event::Finished(_) => return None,
         }
     }
-    let branch = cont.into_branch();
-    if branch.stop_reason != StopReason::Stopped || !branch.special_points.is_empty() {
-        return None;
-    }
-    let mut points = branch.points;
+    // Every special point and every end of the continuation returned above.
+    let mut points = cont.into_branch().points;
     let meet = points.pop()?;
     // In increasing speed; the step that reaches an orbit from below is the one the
     // descent took from it to its lower neighbour.
