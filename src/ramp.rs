@@ -88,10 +88,7 @@ impl Ode for RampOde {
 pub fn ramp(params: &BogieParams, opts: &RampOptions) -> Result<RampResult> {
     let bogie = Bogie::new(params.clone());
     let mut integrator = Dop853::new(IntegratorOptions::with_tolerances(1e-10, 1e-13));
-    let mut settle = FieldOde {
-        field: &bogie,
-        p: opts.v_start,
-    };
+    let mut settle = FieldOde::new(&bogie, opts.v_start);
     let x = integrator
         .integrate(&mut settle, 0.0, &opts.x0, opts.settle_time)
         .with_context(|| format!("settling at v_start = {} m/s", opts.v_start))?;

@@ -66,10 +66,7 @@ pub fn simulate_window(
         .filter(|&t| t < t_end)
         .collect();
     t.push(t_end);
-    let mut ode = FieldOde {
-        field: Bogie::new(params.clone()),
-        p: v,
-    };
+    let mut ode = FieldOde::new(Bogie::new(params.clone()), v);
     let ys = Dop853::new(IntegratorOptions {
         max_steps: step_budget(t_end),
         ..IntegratorOptions::with_tolerances(1e-10, 1e-13)

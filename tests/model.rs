@@ -4,6 +4,7 @@
 
 use bifur::model::{Bogie, BogieParams, flange_force};
 use continuation::VectorField;
+use nalgebra::DMatrix;
 use serde_json::Value;
 
 fn vectors() -> Value {
@@ -287,4 +288,60 @@ fn affine_parts_are_the_equations() {
             }
         }
     }
+}
+
+/// The pieces of the flange law (`VectorField::eval_on`): on its own piece each state
+/// gets the field itself, bit for bit (the switching functions mark flange contact of
+/// each wheelset on either side); held to the other piece beyond the clearance b, a state
+/// gets the other law extended: the linear spring k0 (|x| - delta) below b, the dead
+/// band's exp(-alpha / (|x| - x_f)) - beta - kappa |x| above it.
+#[test]
+fn each_piece_of_the_flange_law_is_its_side_s_law_extended() {
+    use continuation::Piece;
+    let p = BogieParams::default();
+    let bogie = Bogie::new(p.clone());
+    let ha = p.h * p.a;
+    let v = 70.0;
+    let mut s = [0.0; 4];
+    for (q1, q2) in [
+        (0.0, 0.0),
+        (p.b - 1e-6, 0.0),
+        (p.b + 1e-6, 0.0),
+        (-p.b - 2e-4, 1e-3),
+        (3e-3, 2.2e-3),
+    ] {
+        let x = [q1, q2, 0.05, -0.01];
+        bogie.switching(&x, v, &mut s);
+        let (w1, w2) = (q1 + ha * q2, q1 - ha * q2);
+        assert_eq!(s[0] >= 0.0 || s[1] >= 0.0, w1.abs() >= p.b, "{x:?}");
+        assert_eq!(s[2] >= 0.0 || s[3] >= 0.0, w2.abs() >= p.b, "{x:?}");
+        let own = Piece::of(&s);
+        let (mut f, mut g) = ([0.0; 4], [0.0; 4]);
+        bogie.eval(&x, v, &mut f);
+        bogie.eval_on(own, &x, v, &mut g);
+        assert_eq!(f, g, "{x:?}");
+        let (mut j1, mut j2) = (DMatrix::zeros(4, 4), DMatrix::zeros(4, 4));
+        let (mut fp1, mut fp2) = ([0.0; 4], [0.0; 4]);
+        bogie.eval_with_derivatives(&x, v, &mut f, &mut j1, &mut fp1);
+        bogie.eval_with_derivatives_on(own, &x, v, &mut g, &mut j2, &mut fp2);
+        assert_eq!((f, fp1), (g, fp2), "{x:?}");
+        assert_eq!(j1, j2, "{x:?}");
+    }
+    // Front wheelset 1 um inside the clearance, held to the contact piece: f differs from
+    // the field by the difference of the two laws there, through q1'' = -F_T / m and
+    // q2'' = -h a F_T / I (the rear wheelset lies at the same place here, q2 = 0).
+    let x = [p.b - 1e-6, 0.0, 0.0, 0.0];
+    let contact = Piece(0b0101);
+    let (mut f, mut g) = ([0.0; 4], [0.0; 4]);
+    bogie.eval(&x, v, &mut f);
+    bogie.eval_on(contact, &x, v, &mut g);
+    let dead = flange_force(x[0], &p).0;
+    let spring = p.k0 * (x[0] - p.delta);
+    let expected = -2.0 * (spring - dead) / p.m;
+    assert!(
+        (g[2] - f[2] - expected).abs() < 1e-9 * expected.abs(),
+        "q1'' {} against {} + {expected}",
+        g[2],
+        f[2]
+    );
 }

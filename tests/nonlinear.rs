@@ -487,3 +487,61 @@ fn a_fold_is_verified_by_its_pair_of_multipliers() {
         .to_string();
     assert!(err.contains("not a verified fold of cycles"), "{err}");
 }
+
+/// The flange passages of an orbit in flange contact (78.7 m/s, from the branch) are
+/// stepped onto, not shrunk onto: the half-period flow with its transition matrix and
+/// d/dv, at the trace's tolerances, lands on the clearance four times (each wheelset
+/// comes into and out of contact) and agrees with the flow at rtol 1e-13 integrated
+/// without pieces (the kinks left to the step size control) to 1e-7 relative, the trace
+/// tolerance's 1e-9 times the matrix's factor of 10 and a margin of 10; the orbit closes
+/// under the half-period symmetry x(T/2) = -x(0) to 1e-9 relative. Without the pieces the
+/// same flow costs 40 % more right-hand-side evaluations (measured: 2,000 against 1,430).
+#[test]
+fn flange_passages_are_landed_on_not_shrunk_onto() {
+    use continuation::flow::VariationalOde;
+    use continuation::{Dop853, IntegratorOptions};
+    let bogie = bifur::model::Bogie::new(BogieParams::default());
+    let (v, period) = (78.69631196774328, 0.3864196499276932);
+    let x0 = [
+        0.0010953477412402111,
+        0.002172099571266786,
+        0.15215702221224373,
+        -0.005532839472729892,
+    ];
+    let mut ode = VariationalOde::new(&bogie, v);
+    let y0 = ode.initial_value(&x0);
+    let flow = |piecewise: bool, rtol: f64, ode: &mut VariationalOde<_>| {
+        let mut integrator = Dop853::new(IntegratorOptions {
+            error_components: 4,
+            tail_tolerance_factor: Some(10.0),
+            piecewise,
+            ..IntegratorOptions::with_tolerances(rtol, rtol * 1e-3)
+        });
+        let y = integrator.integrate(ode, 0.0, &y0, 0.5 * period).unwrap();
+        (y, integrator.stats())
+    };
+    let (y, stats) = flow(true, 1e-9, &mut ode);
+    let (reference, _) = flow(false, 1e-13, &mut ode);
+    let (_, smooth_stats) = flow(false, 1e-9, &mut ode);
+    assert_eq!(stats.landings, 4, "{stats:?}");
+    let size = reference.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    for (i, (a, b)) in y.iter().zip(&reference).enumerate() {
+        assert!(
+            (a - b).abs() < 1e-7 * size,
+            "component {i}: {a} against {b}"
+        );
+    }
+    for i in 0..4 {
+        let scale = x0[i].abs().max(1e-3);
+        assert!(
+            (y[i] + x0[i]).abs() < 1e-9 * scale,
+            "x{i}: {} against {}",
+            y[i],
+            -x0[i]
+        );
+    }
+    assert!(
+        stats.evaluations * 5 < smooth_stats.evaluations * 4,
+        "pieces {stats:?} against smooth {smooth_stats:?}"
+    );
+}

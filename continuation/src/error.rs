@@ -24,6 +24,12 @@ pub enum IntegrationError {
     /// The state became NaN or infinite.
     #[error("integration produced a non-finite state at t = {t}")]
     NonFiniteState { t: f64 },
+    /// On a switching surface of a piecewise-smooth right-hand side, a step on either
+    /// piece ends on the other (a sliding motion, which a continuous field does not have).
+    #[error(
+        "integration cannot leave switching surface {surface} at t = {t}: steps on either side of it end on the other"
+    )]
+    StuckOnSurface { t: f64, surface: usize },
 }
 
 /// Failures of Newton's method.

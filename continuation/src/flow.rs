@@ -10,7 +10,7 @@
 
 use crate::error::Result;
 use crate::ode::{Dop853, Ode, Stats, StepEnds};
-use crate::system::VectorField;
+use crate::system::{Piece, VectorField};
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, DVectorView, DVectorViewMut};
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +21,19 @@ pub struct FieldOde<F> {
     pub field: F,
     /// The parameter value.
     pub p: f64,
+    /// The piece the integrator holds the field to (None: the state's own).
+    piece: Option<Piece>,
+}
+
+impl<F> FieldOde<F> {
+    /// The field at parameter `p` as an [`Ode`].
+    pub fn new(field: F, p: f64) -> Self {
+        Self {
+            field,
+            p,
+            piece: None,
+        }
+    }
 }
 
 impl<F: VectorField> Ode for FieldOde<F> {
@@ -28,7 +41,19 @@ impl<F: VectorField> Ode for FieldOde<F> {
         self.field.dim()
     }
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-        self.field.eval(y, self.p, dy);
+        match self.piece {
+            Some(piece) => self.field.eval_on(piece, y, self.p, dy),
+            None => self.field.eval(y, self.p, dy),
+        }
+    }
+    fn switching_count(&self) -> usize {
+        self.field.switching_count()
+    }
+    fn switching(&self, y: &[f64], s: &mut [f64]) {
+        self.field.switching(y, self.p, s)
+    }
+    fn set_piece(&mut self, piece: Option<Piece>) {
+        self.piece = piece;
     }
 }
 
@@ -40,6 +65,7 @@ pub struct VariationalOde<F> {
     p: f64,
     jac: DMatrix<f64>,
     fp: Vec<f64>,
+    piece: Option<Piece>,
 }
 
 impl<F: VectorField> VariationalOde<F> {
@@ -51,6 +77,7 @@ impl<F: VectorField> VariationalOde<F> {
             p,
             jac: DMatrix::zeros(n, n),
             fp: vec![0.0; n],
+            piece: None,
         }
     }
 
@@ -77,8 +104,19 @@ impl<F: VectorField> Ode for VariationalOde<F> {
         let x = &y[..n];
         let (dx, rest) = dy.split_at_mut(n);
         let (dphi, ds) = rest.split_at_mut(n2);
-        self.field
-            .eval_with_derivatives(x, self.p, dx, &mut self.jac, &mut self.fp);
+        match self.piece {
+            Some(piece) => self.field.eval_with_derivatives_on(
+                piece,
+                x,
+                self.p,
+                dx,
+                &mut self.jac,
+                &mut self.fp,
+            ),
+            None => self
+                .field
+                .eval_with_derivatives(x, self.p, dx, &mut self.jac, &mut self.fp),
+        }
         let products = Products {
             jac: self.jac.as_slice(),
             fp: &self.fp,
@@ -98,6 +136,15 @@ impl<F: VectorField> Ode for VariationalOde<F> {
             8 => products.small::<8>(),
             _ => products.general(n),
         }
+    }
+    fn switching_count(&self) -> usize {
+        self.field.switching_count()
+    }
+    fn switching(&self, y: &[f64], s: &mut [f64]) {
+        self.field.switching(&y[..self.field.dim()], self.p, s)
+    }
+    fn set_piece(&mut self, piece: Option<Piece>) {
+        self.piece = piece;
     }
 }
 
@@ -217,7 +264,7 @@ pub fn flow<F: VectorField>(
     t: f64,
     integrator: &mut Dop853,
 ) -> Result<Vec<f64>> {
-    let mut ode = FieldOde { field, p };
+    let mut ode = FieldOde::new(field, p);
     integrator.integrate(&mut ode, 0.0, x0, t)
 }
 
@@ -229,7 +276,7 @@ pub fn flow_traced<F: VectorField>(
     t: f64,
     integrator: &mut Dop853,
 ) -> Result<(Vec<f64>, StateTrace)> {
-    let mut ode = FieldOde { field, p };
+    let mut ode = FieldOde::new(field, p);
     let mut trace = StateTrace::starting_at(field.dim());
     let x = integrator.integrate_observed(&mut ode, 0.0, x0, t, &mut |s| trace.push(&s))?;
     Ok((x, trace))

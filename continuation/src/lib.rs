@@ -67,4 +67,4 @@ pub use flow::{
 pub use hopf::{HopfOptions, HopfPoint, locate_hopf};
 pub use newton::{NewtonOptions, NewtonReport, newton};
 pub use ode::{Crossing, Dop853, EventHit, IntegratorOptions, Ode, Stats, StepEnds};
-pub use system::{FiniteDifferences, VectorField};
+pub use system::{FiniteDifferences, Piece, VectorField};

@@ -35,6 +35,40 @@ pub trait VectorField {
         self.dfdp(x, p, fp);
     }
 
+    /// The number of switching functions of a piecewise-smooth field: 0 (the default)
+    /// for a smooth one. A piecewise-smooth field is smooth on each piece of state space
+    /// that the signs of its switching functions s_i(x, p) mark out, continuous across
+    /// their zero sets (the switching surfaces), and each piece's formula extends
+    /// smoothly a little beyond its piece. The integrator then evaluates one piece's
+    /// formula throughout a step and ends the step on the surface where the solution
+    /// leaves the piece ([`crate::ode::Dop853`]), instead of shrinking its steps onto
+    /// the kink. At most 64.
+    fn switching_count(&self) -> usize {
+        0
+    }
+
+    /// Writes the switching functions s_i(x, p) (`switching_count` of them) into `s`.
+    fn switching(&self, _x: &[f64], _p: f64, _s: &mut [f64]) {}
+
+    /// f on `piece`, whatever piece x lies on (the piece's formula extended). The
+    /// default, for smooth fields, is [`VectorField::eval`].
+    fn eval_on(&self, _piece: Piece, x: &[f64], p: f64, f: &mut [f64]) {
+        self.eval(x, p, f)
+    }
+
+    /// f, df/dx and df/dp on `piece` (see [`VectorField::eval_on`]).
+    fn eval_with_derivatives_on(
+        &self,
+        _piece: Piece,
+        x: &[f64],
+        p: f64,
+        f: &mut [f64],
+        jac: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) {
+        self.eval_with_derivatives(x, p, f, jac, fp)
+    }
+
     /// f(x, p) as a new vector (convenience for tests and set-up code).
     fn eval_vec(&self, x: &[f64], p: f64) -> Vec<f64> {
         let mut f = vec![0.0; self.dim()];
@@ -73,6 +107,52 @@ impl<F: VectorField + ?Sized> VectorField for &F {
         fp: &mut [f64],
     ) {
         (**self).eval_with_derivatives(x, p, f, jac, fp)
+    }
+    fn switching_count(&self) -> usize {
+        (**self).switching_count()
+    }
+    fn switching(&self, x: &[f64], p: f64, s: &mut [f64]) {
+        (**self).switching(x, p, s)
+    }
+    fn eval_on(&self, piece: Piece, x: &[f64], p: f64, f: &mut [f64]) {
+        (**self).eval_on(piece, x, p, f)
+    }
+    fn eval_with_derivatives_on(
+        &self,
+        piece: Piece,
+        x: &[f64],
+        p: f64,
+        f: &mut [f64],
+        jac: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) {
+        (**self).eval_with_derivatives_on(piece, x, p, f, jac, fp)
+    }
+}
+
+/// A piece of a piecewise-smooth field: bit i set where s_i >= 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Piece(pub u64);
+
+impl Piece {
+    /// The piece of the switching functions' values `s`.
+    pub fn of(s: &[f64]) -> Self {
+        Piece(
+            s.iter()
+                .enumerate()
+                .filter(|(_, v)| **v >= 0.0)
+                .fold(0, |bits, (i, _)| bits | 1 << i),
+        )
+    }
+
+    /// Whether the piece lies on the side s_i >= 0 of surface i.
+    pub fn side(self, i: usize) -> bool {
+        self.0 >> i & 1 == 1
+    }
+
+    /// The neighbouring piece across surface i.
+    pub fn across(self, i: usize) -> Self {
+        Piece(self.0 ^ 1 << i)
     }
 }
 

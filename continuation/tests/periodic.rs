@@ -184,7 +184,7 @@ fn rossler_period_doubling_is_detected_and_located() {
     let mut integ = Dop853::new(IntegratorOptions::with_tolerances(1e-11, 1e-13));
     // settle on the attracting orbit, then time two crossings of y = 0 for a period guess
     let x = flow(&sys, &[1.0, 1.0, 0.0], c0, 300.0, &mut integ).unwrap();
-    let mut ode = continuation::flow::FieldOde { field: sys, p: c0 };
+    let mut ode = continuation::flow::FieldOde::new(sys, c0);
     let first = integ
         .integrate_until(
             &mut ode,

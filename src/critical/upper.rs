@@ -221,10 +221,7 @@ fn settled_orbit(
     let field = problem.field().clone();
     let scales = &problem.options().state_scales;
     let scale = |i: usize| scales.get(i).copied().unwrap_or(1.0);
-    let mut ode = FieldOde {
-        field,
-        p: start.v_top,
-    };
+    let mut ode = FieldOde::new(field, start.v_top);
     // The simulation only has to reach the orbit's neighbourhood: looser than the trace.
     // A stiff bogie that needs more than SIMULATION_STEPS per chunk of four Hopf periods
     // (the printed bogie: about 150) gets no stretch: the trace would wait for it.

@@ -12,9 +12,9 @@
 //! z = (q1, q2, q1', q2', v) by the chain rule through the creepages.
 
 use super::creep::{CreepForce, CreepLaw};
-use super::flange::flange_force;
+use super::flange::{flange_force, flange_force_on};
 use super::params::BogieParams;
-use continuation::VectorField;
+use continuation::{Piece, VectorField};
 use nalgebra::DMatrix;
 
 /// Gradient with respect to z = (q1, q2, q1', q2', v).
@@ -146,16 +146,35 @@ impl Bogie {
         }
     }
 
-    /// f(x, v) and, if `grad` is given, its rows' gradients with respect to z.
-    fn evaluate(&self, x: &[f64], v: f64, f: &mut [f64], grad: Option<&mut [Grad; 4]>) {
+    /// Which wheelsets (front, rear) a piece puts in flange contact (the switching
+    /// functions of [`VectorField::switching`]).
+    fn contact_of(piece: Piece) -> [bool; 2] {
+        [
+            piece.side(0) || piece.side(1),
+            piece.side(2) || piece.side(3),
+        ]
+    }
+
+    /// f(x, v) and, if `grad` is given, its rows' gradients with respect to z; the
+    /// flange laws of the wheelsets in `contact` (None: of the state's own piece).
+    fn evaluate(
+        &self,
+        x: &[f64],
+        v: f64,
+        f: &mut [f64],
+        grad: Option<&mut [Grad; 4]>,
+        contact: Option<[bool; 2]>,
+    ) {
         let p = &self.params;
         let (ha, inv_m, inv_i) = (self.ha, self.inv_m, self.inv_i);
         let (q1, q2, q1d, q2d) = (x[0], x[1], x[2], x[3]);
         let (xi, dxi) = self.creepages(x, v);
         let c1 = self.creep.force(xi[0], xi[1]);
         let c2 = self.creep.force(xi[2], xi[3]);
-        let (ft1, dft1) = flange_force(q1 + ha * q2, p);
-        let (ft2, dft2) = flange_force(q1 - ha * q2, p);
+        let (w1, w2) = (q1 + ha * q2, q1 - ha * q2);
+        let [in1, in2] = contact.unwrap_or([w1.abs() >= p.b, w2.abs() >= p.b]);
+        let (ft1, dft1) = flange_force_on(in1, w1, p);
+        let (ft2, dft2) = flange_force_on(in2, w2, p);
         f[0] = q1d;
         f[1] = q2d;
         f[2] = (-2.0 * p.d2 * q1d - 2.0 * p.k4 * q1 - 2.0 * (c1.fx + c2.fx) - ft1 - ft2) * inv_m;
@@ -202,13 +221,13 @@ impl VectorField for Bogie {
     }
 
     fn eval(&self, x: &[f64], v: f64, f: &mut [f64]) {
-        self.evaluate(x, v, f, None);
+        self.evaluate(x, v, f, None, None);
     }
 
     fn jacobian(&self, x: &[f64], v: f64, jac: &mut DMatrix<f64>) {
         let mut f = [0.0; 4];
         let mut g = [[0.0; 5]; 4];
-        self.evaluate(x, v, &mut f, Some(&mut g));
+        self.evaluate(x, v, &mut f, Some(&mut g), None);
         for r in 0..4 {
             for c in 0..4 {
                 jac[(r, c)] = g[r][c];
@@ -219,7 +238,7 @@ impl VectorField for Bogie {
     fn dfdp(&self, x: &[f64], v: f64, fp: &mut [f64]) {
         let mut f = [0.0; 4];
         let mut g = [[0.0; 5]; 4];
-        self.evaluate(x, v, &mut f, Some(&mut g));
+        self.evaluate(x, v, &mut f, Some(&mut g), None);
         for r in 0..4 {
             fp[r] = g[r][4];
         }
@@ -233,8 +252,54 @@ impl VectorField for Bogie {
         jac: &mut DMatrix<f64>,
         fp: &mut [f64],
     ) {
+        self.eval_with_derivatives_in(None, x, v, f, jac, fp);
+    }
+
+    /// Four switching functions, linear in the state: x_w - b and -x_w - b for the
+    /// front and the rear wheelset's lateral displacement x_w = q1 +- h a q2, positive
+    /// in flange contact on either side.
+    fn switching_count(&self) -> usize {
+        4
+    }
+
+    fn switching(&self, x: &[f64], _v: f64, s: &mut [f64]) {
+        let b = self.params.b;
+        let (w1, w2) = (x[0] + self.ha * x[1], x[0] - self.ha * x[1]);
+        s[0] = w1 - b;
+        s[1] = -w1 - b;
+        s[2] = w2 - b;
+        s[3] = -w2 - b;
+    }
+
+    fn eval_on(&self, piece: Piece, x: &[f64], v: f64, f: &mut [f64]) {
+        self.evaluate(x, v, f, None, Some(Self::contact_of(piece)));
+    }
+
+    fn eval_with_derivatives_on(
+        &self,
+        piece: Piece,
+        x: &[f64],
+        v: f64,
+        f: &mut [f64],
+        jac: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) {
+        self.eval_with_derivatives_in(Some(Self::contact_of(piece)), x, v, f, jac, fp);
+    }
+}
+
+impl Bogie {
+    fn eval_with_derivatives_in(
+        &self,
+        contact: Option<[bool; 2]>,
+        x: &[f64],
+        v: f64,
+        f: &mut [f64],
+        jac: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) {
         let mut g = [[0.0; 5]; 4];
-        self.evaluate(x, v, f, Some(&mut g));
+        self.evaluate(x, v, f, Some(&mut g), contact);
         for r in 0..4 {
             for c in 0..4 {
                 jac[(r, c)] = g[r][c];

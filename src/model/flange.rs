@@ -14,8 +14,17 @@ use super::params::BogieParams;
 
 /// F_T(x) [N] and dF_T/dx [N/m] at lateral displacement x [m].
 pub fn flange_force(x: f64, p: &BogieParams) -> (f64, f64) {
+    flange_force_on(x.abs() >= p.b, x, p)
+}
+
+/// F_T(x) and dF_T/dx by the law of the flange contact (`contact`: the linear spring)
+/// or of the dead band, whichever side of the clearance b the displacement x lies on:
+/// the law of one piece extended past b, for an integrator that steps onto b
+/// ([`continuation::VectorField::eval_on`]). The dead band's law is smooth up to its
+/// pole at x_f, 0.032 mm beyond b.
+pub fn flange_force_on(contact: bool, x: f64, p: &BogieParams) -> (f64, f64) {
     let ax = x.abs();
-    let (f, df) = if ax < p.b {
+    let (f, df) = if !contact {
         let inv_d = 1.0 / (ax - p.x_f);
         let e = (-p.alpha * inv_d).exp();
         (

@@ -84,10 +84,7 @@ pub fn output_grid(t_end: f64, dt: f64) -> Vec<f64> {
 
 /// q1(t) for one parameter set.
 fn trajectory_q1(params: &BogieParams, opts: &TransientOptions, t: &[f64]) -> Result<Vec<f64>> {
-    let mut ode = FieldOde {
-        field: Bogie::new(params.clone()),
-        p: opts.v,
-    };
+    let mut ode = FieldOde::new(Bogie::new(params.clone()), opts.v);
     let ys = integrator().sample(&mut ode, 0.0, &opts.x0, t)?;
     Ok(ys.iter().map(|y| y[0]).collect())
 }
@@ -157,10 +154,7 @@ pub fn galerkin(
     let g = GalerkinBogie::new(base, inputs, opts.order, opts.quad_points)
         .map_err(anyhow::Error::msg)?;
     let x0 = g.deterministic_state(&opts.x0);
-    let mut ode = FieldOde {
-        field: &g,
-        p: opts.v,
-    };
+    let mut ode = FieldOde::new(&g, opts.v);
     let ys = integrator()
         .sample(&mut ode, 0.0, &x0, t)
         .context("integrating the Galerkin system")?;

@@ -4,6 +4,7 @@
 use super::Ode;
 use super::dop853_tableau::{A, C, D, E3, E5, STAGES, STAGES_DENSE};
 use crate::error::{Error, IntegrationError, Result};
+use crate::system::Piece;
 use serde::{Deserialize, Serialize};
 
 /// Tolerances and limits of the integrator.
@@ -31,6 +32,11 @@ pub struct IntegratorOptions {
     /// tolerances times this factor (None, the default: not at all). An Option rather
     /// than an infinite factor, so that the options survive a JSON round trip.
     pub tail_tolerance_factor: Option<f64>,
+    /// For a piecewise-smooth right-hand side ([`Ode::switching_count`] > 0): evaluate
+    /// one piece throughout each step and end steps on the switching surfaces (true,
+    /// the default); false treats the right-hand side as smooth, so that the step size
+    /// control shrinks the steps onto each kink.
+    pub piecewise: bool,
 }
 
 impl Default for IntegratorOptions {
@@ -44,6 +50,7 @@ impl Default for IntegratorOptions {
             fixed_step: false,
             error_components: 0,
             tail_tolerance_factor: None,
+            piecewise: true,
         }
     }
 }
@@ -89,6 +96,10 @@ pub struct Stats {
     pub rejected: usize,
     /// Right-hand-side evaluations.
     pub evaluations: usize,
+    /// Accepted steps that end on a switching surface of a piecewise-smooth right-hand
+    /// side (each costs one step attempt more: the one that found the crossing).
+    #[serde(default)]
+    pub landings: usize,
 }
 
 /// The ends of one accepted step: times, states and the states' derivatives.
@@ -136,6 +147,28 @@ pub struct Dop853 {
     dense_ready: bool,
     steps_this_call: usize,
     stats: Stats,
+    /// Switching functions of a piecewise-smooth right-hand side held to pieces (0: the
+    /// right-hand side is treated as smooth).
+    switches: usize,
+    /// The piece the steps from the current point evaluate.
+    piece: Piece,
+    /// The piece the last accepted step evaluated (its dense output's).
+    step_piece: Piece,
+    /// The switching functions at the current point and at a step's candidate end.
+    sw: Vec<f64>,
+    sw_end: Vec<f64>,
+    /// Scratch for locating a crossing: a state and its switching functions.
+    probe: Vec<f64>,
+    sw_probe: Vec<f64>,
+    h_accepted: f64,
+}
+
+/// Where a candidate step leaves its piece.
+enum Cross {
+    /// At this time, across this surface.
+    At(f64, usize),
+    /// At the start, across this surface: the piece is stale.
+    Stale(usize),
 }
 
 impl Dop853 {
@@ -161,6 +194,14 @@ impl Dop853 {
             dense_ready: false,
             steps_this_call: 0,
             stats: Stats::default(),
+            switches: 0,
+            piece: Piece::default(),
+            step_piece: Piece::default(),
+            sw: Vec::new(),
+            sw_end: Vec::new(),
+            probe: Vec::new(),
+            sw_probe: Vec::new(),
+            h_accepted: f64::INFINITY,
         }
     }
 
@@ -242,6 +283,30 @@ impl Dop853 {
         self.last_rejected = false;
         self.dense_ready = false;
         self.steps_this_call = 0;
+        self.h_accepted = f64::INFINITY;
+        self.switches = if self.opts.piecewise && !self.opts.fixed_step {
+            ode.switching_count()
+        } else {
+            0
+        };
+        if self.switches > 64 {
+            return Err(Error::InvalidArgument(format!(
+                "{} switching functions: at most 64 are supported",
+                self.switches
+            )));
+        }
+        if self.switches > 0 {
+            self.sw.resize(self.switches, 0.0);
+            self.sw_end.resize(self.switches, 0.0);
+            self.sw_probe.resize(self.switches, 0.0);
+            self.probe.resize(n, 0.0);
+            ode.switching(&self.y, &mut self.sw);
+            self.piece = Piece::of(&self.sw);
+            self.step_piece = self.piece;
+            ode.set_piece(Some(self.piece));
+        } else {
+            ode.set_piece(None);
+        }
         ode.rhs(t0, &self.y, &mut self.f);
         self.stats.evaluations += 1;
         let span = (t_end - t0).abs();
@@ -367,8 +432,23 @@ impl Dop853 {
 
     /// Takes one accepted step that does not pass `t_stop` (which must lie ahead in the
     /// direction of integration, or equal t). Returns the new time.
+    ///
+    /// For a piecewise-smooth right-hand side a step evaluates one piece throughout
+    /// (its formula extended past the switching surfaces, where it is smooth). An
+    /// accepted step whose end lies on another piece is not kept: the first crossing is
+    /// located on its dense output and the step is taken again to end there, on the
+    /// surface, and the steps after it evaluate the piece beyond. So no step straddles
+    /// a kink of the right-hand side, where the error estimate would shrink the steps
+    /// by orders of magnitude (the bogie's flange law: from 3e-5 s to 1e-6 s and 6-9
+    /// rejected attempts at each passage of the clearance).
     pub fn step<O: Ode + ?Sized>(&mut self, ode: &mut O, t_stop: f64) -> Result<f64> {
         const SAFE: f64 = 0.9;
+        // A step cut to end on a switching surface: its size and the surface.
+        let mut landing: Option<(f64, usize)> = None;
+        // The step to go on with after a landing: the controller's proposal after the
+        // step that found the crossing.
+        let mut after_landing = 0.0;
+        let mut stale_flips = 0;
         loop {
             if self.steps_this_call >= self.opts.max_steps {
                 return Err(Error::Integration(IntegrationError::TooManySteps {
@@ -383,13 +463,16 @@ impl Dop853 {
                 self.t = t_stop;
                 return Ok(self.t);
             }
-            let mut h = self.dir * self.h.abs().min(self.opts.h_max);
-            // Stretch a step that would end a hair short of t_stop, so that no
-            // rounding-sized step remains.
-            let last = self.dir * (self.t + h * (1.0 + 1e-8) - t_stop) >= 0.0;
-            if last {
-                h = remaining;
-            }
+            let (h, last) = match landing {
+                Some((h, _)) => (h, false),
+                None => {
+                    let h = self.dir * self.h.abs().min(self.opts.h_max);
+                    // Stretch a step that would end a hair short of t_stop, so that no
+                    // rounding-sized step remains.
+                    let last = self.dir * (self.t + h * (1.0 + 1e-8) - t_stop) >= 0.0;
+                    (if last { remaining } else { h }, last)
+                }
+            };
             if h.abs() <= 4.0 * f64::EPSILON * self.t.abs().max(1e-300) {
                 return Err(Error::Integration(IntegrationError::StepSizeTooSmall {
                     t: self.t,
@@ -419,10 +502,51 @@ impl Dop853 {
                     10.0
                 };
                 self.h = h / fac;
+                landing = None;
                 continue;
             }
-            // Accept: the derivative at the new point is stage 12 (also the next step's k0).
+            let fac = (err.powf(1.0 / 8.0) / SAFE).clamp(1.0 / 6.0, 3.0);
+            if self.switches > 0 && landing.is_none() {
+                match self.crossing(ode, h)? {
+                    None => {}
+                    Some(Cross::Stale(i)) => {
+                        // The step's start lies on surface i and the piece is the one
+                        // the solution has just left: evaluate the other.
+                        stale_flips += 1;
+                        if stale_flips > 2 {
+                            return Err(Error::Integration(IntegrationError::StuckOnSurface {
+                                t: self.t,
+                                surface: i,
+                            }));
+                        }
+                        self.piece = self.piece.across(i);
+                        ode.set_piece(Some(self.piece));
+                        ode.rhs(self.t, &self.y, &mut self.f);
+                        self.stats.evaluations += 1;
+                        continue;
+                    }
+                    Some(Cross::At(t_cross, i)) => {
+                        after_landing = h.abs() / fac;
+                        if self.last_rejected {
+                            after_landing = after_landing.min(h.abs());
+                        }
+                        let h_cross = t_cross - self.t;
+                        landing = Some((h_cross, i));
+                        if h_cross != h {
+                            continue;
+                        }
+                    }
+                }
+            }
+            // Accept: the derivative at the new point is stage 12 (also the next step's
+            // k0), on the piece beyond the surface where the step lands on one.
             let t_new = if last { t_stop } else { self.t + h };
+            self.step_piece = self.piece;
+            if let Some((_, i)) = landing {
+                self.piece = self.piece.across(i);
+                ode.set_piece(Some(self.piece));
+                self.stats.landings += 1;
+            }
             {
                 let (_, rest) = self.k.split_at_mut(STAGES);
                 ode.rhs(t_new, &self.ytmp, &mut rest[0]);
@@ -437,11 +561,17 @@ impl Dop853 {
             self.f.copy_from_slice(&self.k[STAGES]);
             self.t = t_new;
             self.dense_ready = false;
+            if self.switches > 0 {
+                ode.switching(&self.y, &mut self.sw);
+            }
             if !self.opts.fixed_step {
-                let fac = (err.powf(1.0 / 8.0) / SAFE).clamp(1.0 / 6.0, 3.0);
                 let mut h_new = h.abs() / fac;
                 if self.last_rejected {
                     h_new = h_new.min(h.abs());
+                }
+                self.h_accepted = h.abs();
+                if landing.is_some() {
+                    h_new = after_landing;
                 }
                 self.h = self.dir * h_new;
             }
@@ -450,12 +580,105 @@ impl Dop853 {
         }
     }
 
+    /// Whether the candidate step of size `h` (in `ytmp`, accepted by the error test)
+    /// leaves the current piece, and where: the first sign change of a switching
+    /// function, located on the candidate's dense output.
+    fn crossing<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) -> Result<Option<Cross>> {
+        ode.switching(&self.ytmp, &mut self.sw_end);
+        let mut first: Option<(f64, usize)> = None;
+        let mut dense_built = false;
+        for i in 0..self.switches {
+            let end_side = self.sw_end[i] >= 0.0;
+            if end_side == self.piece.side(i) {
+                continue;
+            }
+            if (self.sw[i] >= 0.0) == end_side {
+                // No sign change: the start lies on the surface (a step landed there)
+                // on the side the solution goes on to.
+                if dense_built {
+                    self.undo_candidate();
+                }
+                return Ok(Some(Cross::Stale(i)));
+            }
+            if !dense_built {
+                self.candidate_dense(ode, h);
+                dense_built = true;
+            }
+            let (t0, s0, s1) = (self.t, self.sw[i], self.sw_end[i]);
+            let mut probe = std::mem::take(&mut self.probe);
+            let mut values = std::mem::take(&mut self.sw_probe);
+            let root = crate::roots::brent(
+                |t| {
+                    self.dense(ode, t, &mut probe);
+                    ode.switching(&probe, &mut values);
+                    Ok(values[i])
+                },
+                t0,
+                t0 + h,
+                s0,
+                s1,
+                1e-12 * h.abs(),
+            );
+            self.probe = probe;
+            self.sw_probe = values;
+            let t_cross = match root {
+                Ok(t) => t,
+                Err(e) => {
+                    self.undo_candidate();
+                    return Err(e);
+                }
+            };
+            if first.is_none_or(|(t, _)| self.dir * (t_cross - t) < 0.0) {
+                first = Some((t_cross, i));
+            }
+        }
+        if dense_built {
+            self.undo_candidate();
+        }
+        Ok(first.map(|(t_cross, i)| {
+            if (t_cross - self.t).abs() <= 1e-9 * h.abs() {
+                // The crossing is at the start: the start lies on surface i.
+                Cross::Stale(i)
+            } else {
+                Cross::At(t_cross, i)
+            }
+        }))
+    }
+
+    /// Makes the candidate step of size `h` the last accepted one for its dense output
+    /// (undone by [`Dop853::undo_candidate`]).
+    fn candidate_dense<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) {
+        {
+            let (_, rest) = self.k.split_at_mut(STAGES);
+            ode.rhs(self.t + h, &self.ytmp, &mut rest[0]);
+        }
+        self.stats.evaluations += 1;
+        std::mem::swap(&mut self.y_old, &mut self.y);
+        self.y.copy_from_slice(&self.ytmp);
+        self.t_old = self.t;
+        self.h_old = h;
+        self.step_piece = self.piece;
+        self.dense_ready = false;
+        self.prepare_dense(ode);
+    }
+
+    /// Back to the start of the step after [`Dop853::candidate_dense`] (the last
+    /// accepted step's dense output is gone: a step is taken next).
+    fn undo_candidate(&mut self) {
+        std::mem::swap(&mut self.y_old, &mut self.y);
+        self.h_old = 0.0;
+        self.dense_ready = false;
+    }
+
     /// Prepares the continuous extension of the last accepted step (three extra stages).
     fn prepare_dense<O: Ode + ?Sized>(&mut self, ode: &mut O) {
         if self.dense_ready {
             return;
         }
         let (n, h) = (self.n, self.h_old);
+        if self.switches > 0 {
+            ode.set_piece(Some(self.step_piece));
+        }
         for s in 13..STAGES_DENSE {
             for i in 0..n {
                 let mut acc = 0.0;
@@ -469,6 +692,9 @@ impl Dop853 {
             let (_, rest) = self.k.split_at_mut(s);
             ode.rhs(self.t_old + C[s] * h, &self.ytmp, &mut rest[0]);
             self.stats.evaluations += 1;
+        }
+        if self.switches > 0 {
+            ode.set_piece(Some(self.piece));
         }
         for i in 0..n {
             let ydiff = self.y[i] - self.y_old[i];

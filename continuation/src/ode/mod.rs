@@ -14,6 +14,7 @@ mod dop853;
 mod dop853_tableau;
 mod events;
 
+use crate::system::Piece;
 pub use dop853::{Dop853, IntegratorOptions, Stats, StepEnds};
 pub use events::{Crossing, EventHit};
 
@@ -25,4 +26,17 @@ pub trait Ode {
     /// Writes g(t, y) into `dy` (same length as `y`). Takes `&mut self` so that an
     /// implementation may keep scratch space and allocate nothing per call.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+
+    /// The number of switching functions of a piecewise-smooth right-hand side (0, the
+    /// default: smooth; see [`crate::VectorField::switching_count`]).
+    fn switching_count(&self) -> usize {
+        0
+    }
+
+    /// Writes the switching functions at y into `s`.
+    fn switching(&self, _y: &[f64], _s: &mut [f64]) {}
+
+    /// Evaluates `rhs` on `piece` from now on, whatever piece y lies on; None: on the
+    /// piece y lies on.
+    fn set_piece(&mut self, _piece: Option<Piece>) {}
 }
