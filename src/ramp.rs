@@ -10,7 +10,7 @@
 use crate::model::{Bogie, BogieParams};
 use anyhow::{Context, Result, bail};
 use continuation::flow::FieldOde;
-use continuation::{Crossing, Dop853, IntegratorOptions, Ode, VectorField};
+use continuation::{Crossing, Dop853, IntegratorOptions, Ode, Piece, VectorField};
 use serde::{Deserialize, Serialize};
 
 /// Settings of a ramp.
@@ -68,10 +68,12 @@ pub struct RampResult {
     pub peaks: Vec<RampPeak>,
 }
 
-/// The bogie with the speed as a fifth state, v' = -rate.
+/// The bogie with the speed as a fifth state, v' = -rate; piecewise smooth like the
+/// bogie (its switching functions, of the first four components).
 struct RampOde {
     bogie: Bogie,
     rate: f64,
+    piece: Option<Piece>,
 }
 
 impl Ode for RampOde {
@@ -79,8 +81,20 @@ impl Ode for RampOde {
         5
     }
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-        self.bogie.eval(&y[..4], y[4], &mut dy[..4]);
+        match self.piece {
+            Some(piece) => self.bogie.eval_on(piece, &y[..4], y[4], &mut dy[..4]),
+            None => self.bogie.eval(&y[..4], y[4], &mut dy[..4]),
+        }
         dy[4] = -self.rate;
+    }
+    fn switching_count(&self) -> usize {
+        self.bogie.switching_count()
+    }
+    fn switching(&self, y: &[f64], s: &mut [f64]) {
+        self.bogie.switching(&y[..4], y[4], s)
+    }
+    fn set_piece(&mut self, piece: Option<Piece>) {
+        self.piece = piece;
     }
 }
 
@@ -95,6 +109,7 @@ pub fn ramp(params: &BogieParams, opts: &RampOptions) -> Result<RampResult> {
     let mut ode = RampOde {
         bogie: bogie.clone(),
         rate: opts.rate,
+        piece: None,
     };
     let mut y = vec![x[0], x[1], x[2], x[3], opts.v_start];
     let mut t = 0.0;

@@ -160,7 +160,6 @@ pub struct Dop853 {
     /// Scratch for locating a crossing: a state and its switching functions.
     probe: Vec<f64>,
     sw_probe: Vec<f64>,
-    h_accepted: f64,
 }
 
 /// Where a candidate step leaves its piece.
@@ -201,7 +200,6 @@ impl Dop853 {
             sw_end: Vec::new(),
             probe: Vec::new(),
             sw_probe: Vec::new(),
-            h_accepted: f64::INFINITY,
         }
     }
 
@@ -283,7 +281,6 @@ impl Dop853 {
         self.last_rejected = false;
         self.dense_ready = false;
         self.steps_this_call = 0;
-        self.h_accepted = f64::INFINITY;
         self.switches = if self.opts.piecewise && !self.opts.fixed_step {
             ode.switching_count()
         } else {
@@ -569,7 +566,6 @@ impl Dop853 {
                 if self.last_rejected {
                     h_new = h_new.min(h.abs());
                 }
-                self.h_accepted = h.abs();
                 if landing.is_some() {
                     h_new = after_landing;
                 }
