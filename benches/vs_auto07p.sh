@@ -1,7 +1,7 @@
-#!/bin/sh
+#!/bin/bash
 # bifur against AUTO-07p, whole processes, alternating runs, on the same model.
 #
-#   sh benches/vs_auto07p.sh [RUNS]        (default 11 runs of each)
+#   bash benches/vs_auto07p.sh [RUNS]      (default 11 runs of each)
 #
 # AUTO-07p (Debian's auto-07p 0.9.2) runs the independent Fortran model of
 # crosscheck/auto07p: the trivial solution to its Hopf point, then the periodic branch
@@ -59,14 +59,18 @@ BIFUR_VNL=$("$BIFUR" critical --json | tr -d ' \n' | sed -n 's/.*"v_nonlinear":\
 BIFUR_VL=$("$BIFUR" critical --json | tr -d ' \n' | sed -n 's/.*"v_linear":\([0-9.eE+-]*\).*/\1/p')
 NEAR="5,$(awk -v v="$BIFUR_VL" 'BEGIN { printf "%.4f", v + 0.2 }')"
 
-now() { date +%s.%N; }
+# The clock: bash's EPOCHREALTIME, read without starting a process. Under a shell
+# without it the script falls back to `date`, whose own start (about 1.3 ms on the
+# development VM, as much as /bin/true) then lands in every interval measured, a tenth
+# of bifur's time and a seventieth of AUTO's.
+export LC_ALL=C
 : > times.txt
 i=0
 while [ "$i" -lt "$RUNS" ]; do
-    t0=$(now); auto_once; t1=$(now)
-    "$BIFUR" critical >/dev/null 2>&1; t2=$(now)
-    OMP_NUM_THREADS=1 auto_once; t3=$(now)
-    "$BIFUR" critical --v-range "$NEAR" >/dev/null 2>&1; t4=$(now)
+    t0=${EPOCHREALTIME:-$(date +%s.%N)}; auto_once; t1=${EPOCHREALTIME:-$(date +%s.%N)}
+    "$BIFUR" critical >/dev/null 2>&1; t2=${EPOCHREALTIME:-$(date +%s.%N)}
+    OMP_NUM_THREADS=1 auto_once; t3=${EPOCHREALTIME:-$(date +%s.%N)}
+    "$BIFUR" critical --v-range "$NEAR" >/dev/null 2>&1; t4=${EPOCHREALTIME:-$(date +%s.%N)}
     echo "$t0 $t1 $t2 $t3 $t4" >> times.txt
     i=$((i + 1))
 done

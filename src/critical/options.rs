@@ -112,6 +112,9 @@ impl Default for BranchOptions {
                 state_scales: vec![1e-3, 1e-3, 1e-2, 1e-2],
                 period_scale: 1e-2,
                 state_guard: 100.0,
+                // The amplitudes max |q1| and max |q2| (the extents of the velocities are
+                // not reported; they cost a tenth of a millisecond of `bifur critical`).
+                extent_components: 2,
                 // The trace: see `TRACE_TOLERANCES`; the folds are refined at
                 // `FOLD_TOLERANCES` (`refinement`).
                 integrator: bogie_integrator(TRACE_TOLERANCES),

@@ -22,20 +22,22 @@ use crate::system::VectorField;
 const CANDIDATE_MARGIN: f64 = 1e-3;
 
 /// max |x_c| over the trajectories of `traces` (each from its own start at t = 0) for
-/// each component, at parameter `p`.
+/// each of the first `components` components, at parameter `p`.
 pub fn extents<F: VectorField>(
     field: &F,
     p: f64,
     traces: &[StateTrace],
+    components: usize,
     integrator: &mut Dop853,
 ) -> Result<Vec<f64>> {
     let n = field.dim();
-    let mut best = vec![0.0f64; n];
+    let m = components.min(n);
+    let mut best = vec![0.0f64; m];
     // (trace, step, time within the step, interpolated |x_c|) of each interior extremum.
-    let mut candidates: Vec<Vec<(usize, usize, f64, f64)>> = vec![Vec::new(); n];
+    let mut candidates: Vec<Vec<(usize, usize, f64, f64)>> = vec![Vec::new(); m];
     for (k, tr) in traces.iter().enumerate() {
         for (i, x) in tr.states.chunks_exact(n).enumerate() {
-            for c in 0..n {
+            for c in 0..m {
                 best[c] = best[c].max(x[c].abs());
             }
             if i + 1 == tr.times.len() {
@@ -47,7 +49,7 @@ pub fn extents<F: VectorField>(
                 &tr.rates[i * n..(i + 1) * n],
                 &tr.rates[(i + 1) * n..(i + 2) * n],
             );
-            for c in 0..n {
+            for c in 0..m {
                 let (m0, m1) = (h * f0[c], h * f1[c]);
                 if f0[c] * f1[c] < 0.0 {
                     let (s, value) = hermite_extremum(x[c], x1[c], m0, m1);
@@ -60,7 +62,7 @@ pub fn extents<F: VectorField>(
             }
         }
     }
-    for c in 0..n {
+    for c in 0..m {
         let top = candidates[c].iter().map(|e| e.3).fold(best[c], f64::max);
         for &(k, i, dt, value) in &candidates[c] {
             if value < (1.0 - CANDIDATE_MARGIN) * top {
@@ -68,7 +70,7 @@ pub fn extents<F: VectorField>(
             }
             let tr = &traces[k];
             let h = tr.times[i + 1] - tr.times[i];
-            let x = stationary_state(
+            let value = stationary_value(
                 field,
                 p,
                 &tr.states[i * n..(i + 1) * n],
@@ -77,18 +79,23 @@ pub fn extents<F: VectorField>(
                 h,
                 integrator,
             )?;
-            best[c] = best[c].max(x[c].abs());
+            best[c] = best[c].max(value.abs());
         }
     }
     Ok(best)
 }
 
-/// The state where component c is stationary, from the step start `x` and the
+/// The value of component c where it is stationary, from the step start `x` and the
 /// interpolant's time `dt` of the extremum within a step of length `h`: integrate to
-/// dt, then Newton steps in time, dt -= x_c' / x_c'' with x_c'' = (J f)_c, each a short
-/// integration (the interpolant's time is off by about (h / period)^3 of a period, which
-/// after one Newton step moves the value by far less than the integrator's error).
-fn stationary_state<F: VectorField>(
+/// dt, then Newton steps in time, delta = -x_c' / x_c'' with x_c'' = (J f)_c, a short
+/// one taken on the second-order Taylor polynomial: x_c - x_c'^2 / (2 x_c''). The
+/// interpolant's time
+/// is off by about (h / period)^3 of a period (6e-7 s on the bogie's branch), so the
+/// polynomial's error, delta^3 x_c''' / 6, is of order 1e-16 there, far below the
+/// integrator's. Integrating the Newton steps instead, each from a new start of the
+/// integrator, took 0.3 of the 0.45 ms that the extents of the trace's orbits cost
+/// `bifur critical` on the trace's thread.
+fn stationary_value<F: VectorField>(
     field: &F,
     p: f64,
     x: &[f64],
@@ -96,7 +103,7 @@ fn stationary_state<F: VectorField>(
     c: usize,
     h: f64,
     integrator: &mut Dop853,
-) -> Result<Vec<f64>> {
+) -> Result<f64> {
     let n = field.dim();
     let mut x = if dt > 0.0 {
         flow(field, x, p, dt, integrator)?
@@ -113,10 +120,19 @@ fn stationary_state<F: VectorField>(
         if !delta.is_finite() || delta.abs() > h || delta.abs() <= 1e-12 * h {
             break;
         }
+        if delta.abs() <= TAYLOR_STEP * h {
+            return Ok(x[c] + delta * f[c] + 0.5 * delta * delta * acc);
+        }
         x = flow(field, &x, p, delta, integrator)?;
     }
-    Ok(x)
+    Ok(x[c])
 }
+
+/// A Newton step in time of at most this fraction of the step is taken on the Taylor
+/// polynomial ([`stationary_value`]): where the step resolves the solution, the time
+/// error of its interpolant is about (h / period)^2 of the step, and the polynomial's
+/// error about (h / period)^6 of the value. A longer Newton step is integrated.
+const TAYLOR_STEP: f64 = 1e-3;
 
 /// The stationary point s in (0, 1) of the cubic Hermite interpolant with values x0, x1
 /// and end slopes m0, m1 (per unit s) of opposite signs, and its value there.
@@ -200,7 +216,7 @@ mod tests {
             states: vec![0.0, 1.0, h.sin(), h.cos()],
             rates: vec![1.0, 0.0, h.cos(), -h.sin()],
         };
-        let e = extents(&sys, 0.0, &[trace], &mut integrator).unwrap();
+        let e = extents(&sys, 0.0, &[trace], 2, &mut integrator).unwrap();
         assert!((e[0] - 1.0).abs() < 1e-10, "max |x| = {}", e[0]);
     }
 
@@ -222,7 +238,7 @@ mod tests {
         let x0 = [(0.3f64).cos(), -w * (0.3f64).sin()];
         let (_, trace) = flow_traced(&sys, &x0, 0.0, period, &mut integrator).unwrap();
         assert!(trace.times.len() > 5);
-        let e = extents(&sys, 0.0, &[trace], &mut integrator).unwrap();
+        let e = extents(&sys, 0.0, &[trace], 2, &mut integrator).unwrap();
         assert!((e[0] - 1.0).abs() < 1e-10, "max |x| = {}", e[0]);
         assert!((e[1] - w).abs() < 1e-10 * w, "max |x'| = {}", e[1]);
     }

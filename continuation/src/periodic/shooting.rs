@@ -47,6 +47,9 @@ pub struct ShootingOptions {
     /// corrector's predictor far from the branch) integrate at the tolerances times this
     /// factor (at least 1); None: they are accurate ones.
     pub coarse_tolerance_factor: Option<f64>,
+    /// The orbits' extents ([`PeriodicOrbit::max_abs`]) are computed for the first this
+    /// many state components (0: all). Each costs short integrations to the extrema.
+    pub extent_components: usize,
 }
 
 impl Default for ShootingOptions {
@@ -59,6 +62,7 @@ impl Default for ShootingOptions {
             period_ratio_guard: 2.0,
             state_guard: f64::MAX,
             coarse_tolerance_factor: None,
+            extent_components: 0,
         }
     }
 }
@@ -86,7 +90,8 @@ pub struct PeriodicOrbit {
     pub trivial_defect: f64,
     /// Whether all non-trivial multipliers lie inside the unit circle.
     pub stable: bool,
-    /// max over the orbit of |x_c|, per component.
+    /// max over the orbit of |x_c|, per component (the first
+    /// [`ShootingOptions::extent_components`] of them).
     pub max_abs: Vec<f64>,
 }
 
@@ -499,7 +504,11 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
                 traces
             }
         };
-        extents(&self.field, p, &traces, &mut self.integrator)
+        let components = match self.opts.extent_components {
+            0 => self.n,
+            k => k.min(self.n),
+        };
+        extents(&self.field, p, &traces, components, &mut self.integrator)
     }
 
     /// The orbit at a solution (u, p) as plain data.
