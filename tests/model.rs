@@ -344,4 +344,10 @@ fn each_piece_of_the_flange_law_is_its_side_s_law_extended() {
         g[2],
         f[2]
     );
+    // The dead band's law held past its pole x_f is NaN (a step that reaches it fails),
+    // and up to the pole it is the finite, steep extension.
+    let beyond = bifur::model::flange_force_on(false, -(p.x_f + 1e-7), &p);
+    assert!(beyond.0.is_nan() && beyond.1.is_nan(), "{beyond:?}");
+    let before = bifur::model::flange_force_on(false, p.x_f - 2e-6, &p);
+    assert!(before.0.is_finite() && before.0 > 1e4, "{before:?}");
 }

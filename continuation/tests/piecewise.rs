@@ -107,6 +107,13 @@ fn a_wall_spring_is_integrated_piece_by_piece_to_its_closed_form() {
     }
     let stats = integrator.stats();
     assert_eq!(stats.landings, 2, "{stats:?}");
+    // Backwards in time from the end state: the same two landings, back to the start.
+    let mut back = Dop853::new(options(true));
+    let x0 = back
+        .integrate(&mut FieldOde::new(Wall, K), end_time(), &[0.0, -1.0], 0.0)
+        .unwrap();
+    assert!(x0[0].abs() < 1e-9 && (x0[1] - 1.0).abs() < 1e-9, "{x0:?}");
+    assert_eq!(back.stats().landings, 2);
 
     // The same flow with the kinks left to the step size control: as accurate at these
     // tolerances, and more expensive.

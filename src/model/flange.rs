@@ -24,6 +24,12 @@ pub fn flange_force(x: f64, p: &BogieParams) -> (f64, f64) {
 /// pole at x_f, 0.032 mm beyond b.
 pub fn flange_force_on(contact: bool, x: f64, p: &BogieParams) -> (f64, f64) {
     let ax = x.abs();
+    if !contact && ax >= p.x_f {
+        // Past its pole the dead band's law is no extension of anything (it falls back
+        // to -beta - kappa |x|): NaN makes an integrator's step that reached it fail
+        // its error test and be cut, instead of passing on a force of the wrong side.
+        return (f64::NAN, f64::NAN);
+    }
     let (f, df) = if !contact {
         let inv_d = 1.0 / (ax - p.x_f);
         let e = (-p.alpha * inv_d).exp();

@@ -7,5 +7,5 @@ mod params;
 
 pub use bogie::{AffineParts, Bogie, Contact};
 pub use creep::{CreepForce, creep_force};
-pub use flange::flange_force;
+pub use flange::{flange_force, flange_force_on};
 pub use params::{BogieParams, ParamError};
