@@ -2,11 +2,18 @@
 //! failure with code 1; either way the message is one line on stderr.
 
 use bifur::cli::{Cli, InputError, run};
-use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    // Output into a closed pipe (`bifur critical --json | head -3`) ends the process
+    // quietly, as it does any Unix tool, instead of a panic on the failed print (Rust
+    // starts with SIGPIPE ignored).
+    #[cfg(target_os = "linux")]
+    // SAFETY: setting a signal's disposition to its default, before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    let cli = match Cli::from_env() {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;

@@ -439,3 +439,77 @@ fn params_lists_every_parameter_and_the_distributions() {
     assert_eq!(k4["mean"].as_f64(), Some(1.824e5));
     assert!((k4["std"].as_f64().unwrap().powi(2) / 8.30e7 - 1.0).abs() < 1e-15);
 }
+
+/// Output into a pipe whose reader has gone (`bifur ... | head -1`) ends the process
+/// without a panic message. `simulate` to stdout writes far more than a pipe's buffer
+/// (60,001 CSV lines), so the writes after the reader closes fail.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .args(["simulate", "--v", "50", "--t-end", "60", "--dt", "0.001"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// `bifur critical` parses by its own subcommand's parser first (`Cli::from_env`): the
+/// results, help and errors are those of the full parser.
+#[test]
+fn critical_parses_as_the_full_command_line_does() {
+    let full = bifur(&["critical", "--help"]);
+    assert!(full.status.success());
+    let help = String::from_utf8_lossy(&full.stdout);
+    assert!(help.contains("Usage: bifur critical [OPTIONS]"), "{help}");
+    assert!(help.contains("v_L, the linear critical speed"), "{help}");
+    let bad = bifur(&["critical", "--v-range", "5"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let over = bifur(&[
+        "critical",
+        "--set",
+        "k4=2e5",
+        "--v-range",
+        "5,120",
+        "--json",
+    ]);
+    assert!(
+        over.status.success(),
+        "{}",
+        String::from_utf8_lossy(&over.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&over.stdout).unwrap();
+    assert_eq!(json["params"]["k4"], 2e5);
+}
+
+/// Every subcommand's --help shows its full description (the long text of its
+/// arguments), -h the one line of `bifur --help`.
+#[test]
+fn every_subcommand_s_long_help_is_shown() {
+    for c in [
+        "critical",
+        "curve",
+        "diagram",
+        "ramp",
+        "simulate",
+        "uq",
+        "table1",
+        "uq-figures",
+        "grids",
+        "risk",
+        "sensitivity",
+        "gpc",
+        "params",
+    ] {
+        let long = String::from_utf8(bifur(&[c, "--help"]).stdout).unwrap();
+        let short = String::from_utf8(bifur(&[c, "-h"]).stdout).unwrap();
+        let (l, s) = (long.lines().next().unwrap(), short.lines().next().unwrap());
+        assert_ne!(l, s, "{c}: --help shows the short description");
+        assert!(long.len() > short.len() + 200, "{c}: {l}");
+    }
+}
