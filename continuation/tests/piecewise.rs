@@ -196,3 +196,56 @@ fn a_smooth_field_has_no_pieces() {
     let ode = FieldOde::new(continuation::test_problems::Brusselator { a: 1.0 }, 3.0);
     assert_eq!(ode.switching_count(), 0);
 }
+
+/// A relay, x' = -1 for x >= 0 and +1 for x < 0: the field jumps at x = 0 and the
+/// solution slides on the surface, where a step on either piece ends on the other. The
+/// integrator lands on x = 0 at t = 0.5 and then stops with an explicit error naming
+/// the surface, not with a state chattering about it.
+struct Relay;
+
+impl VectorField for Relay {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn eval(&self, x: &[f64], _p: f64, f: &mut [f64]) {
+        f[0] = if x[0] >= 0.0 { -1.0 } else { 1.0 };
+    }
+    fn jacobian(&self, _x: &[f64], _p: f64, jac: &mut DMatrix<f64>) {
+        jac[(0, 0)] = 0.0;
+    }
+    fn dfdp(&self, _x: &[f64], _p: f64, fp: &mut [f64]) {
+        fp[0] = 0.0;
+    }
+    fn switching_count(&self) -> usize {
+        1
+    }
+    fn switching(&self, x: &[f64], _p: f64, s: &mut [f64]) {
+        s[0] = x[0];
+    }
+    fn eval_on(&self, piece: Piece, _x: &[f64], _p: f64, f: &mut [f64]) {
+        f[0] = if piece.side(0) { -1.0 } else { 1.0 };
+    }
+}
+
+#[test]
+fn a_sliding_motion_is_an_explicit_failure() {
+    let mut ode = FieldOde::new(Relay, 0.0);
+    let mut integrator = Dop853::new(options(true));
+    let err = integrator
+        .integrate(&mut ode, 0.0, &[0.5], 2.0)
+        .expect_err("a sliding motion has no piece to go on with");
+    assert!(
+        (integrator.t() - 0.5).abs() < 1e-12,
+        "stuck at t = {}",
+        integrator.t()
+    );
+    assert!(
+        matches!(
+            err,
+            continuation::Error::Integration(
+                continuation::error::IntegrationError::StuckOnSurface { surface: 0, .. }
+            )
+        ),
+        "{err}"
+    );
+}

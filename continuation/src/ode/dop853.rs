@@ -440,6 +440,16 @@ impl Dop853 {
     /// rejected attempts at each passage of the clearance).
     pub fn step<O: Ode + ?Sized>(&mut self, ode: &mut O, t_stop: f64) -> Result<f64> {
         const SAFE: f64 = 0.9;
+        // The next step's size after an accepted step of size h with factor fac: no
+        // longer than h after a rejection.
+        let proposal = |h: f64, fac: f64, after_rejection: bool| {
+            let next = h.abs() / fac;
+            if after_rejection {
+                next.min(h.abs())
+            } else {
+                next
+            }
+        };
         // A step cut to end on a switching surface: its size and the surface.
         let mut landing: Option<(f64, usize)> = None;
         // The step to go on with after a landing: the controller's proposal after the
@@ -523,15 +533,11 @@ impl Dop853 {
                         continue;
                     }
                     Some(Cross::At(t_cross, i)) => {
-                        after_landing = h.abs() / fac;
-                        if self.last_rejected {
-                            after_landing = after_landing.min(h.abs());
-                        }
-                        let h_cross = t_cross - self.t;
-                        landing = Some((h_cross, i));
-                        if h_cross != h {
-                            continue;
-                        }
+                        // Taken again even where the crossing is the step's end: locating
+                        // it used `ytmp` as scratch for the dense output's stages.
+                        after_landing = proposal(h, fac, self.last_rejected);
+                        landing = Some((t_cross - self.t, i));
+                        continue;
                     }
                 }
             }
@@ -562,13 +568,10 @@ impl Dop853 {
                 ode.switching(&self.y, &mut self.sw);
             }
             if !self.opts.fixed_step {
-                let mut h_new = h.abs() / fac;
-                if self.last_rejected {
-                    h_new = h_new.min(h.abs());
-                }
-                if landing.is_some() {
-                    h_new = after_landing;
-                }
+                let h_new = match landing {
+                    Some(_) => after_landing,
+                    None => proposal(h, fac, self.last_rejected),
+                };
                 self.h = self.dir * h_new;
             }
             self.last_rejected = false;
