@@ -984,25 +984,39 @@ mod tests {
     }
 
     /// The dense output is accurate to the tolerance between the steps, also backward:
-    /// within 250 times rtol. The 7th-order interpolant's error is not what the step
-    /// size control measures; measured at rtol 1e-7 to 1e-13 it lies at 12-47 times rtol
-    /// with Hairer's controller alone and at 6-190 times with the predictive one (whose
-    /// step sequence differs: 30 steps instead of 28 here).
+    /// within 100 times rtol with Hairer's controller alone (measured: 47 times). The
+    /// 7th-order interpolant's error is not what the step size control measures, and it
+    /// grows with the step: with the predictive control (the default) the sequence
+    /// differs and holds one step of 0.551 s where Hairer's longest is 0.403 s (both pass
+    /// the error test at their ends), and the interpolant inside it is off by 190 times
+    /// rtol; that run is held to 250 times. Over rtol 1e-7 to 1e-13 the two lie at 12-47
+    /// and 6-190 times rtol.
     #[test]
     fn dense_output_matches_closed_form() {
-        let times: Vec<f64> = (0..=200).map(|i| 0.037 * i as f64).collect();
-        let mut s = Dop853::new(IntegratorOptions::with_tolerances(1e-11, 1e-13));
-        let ys = s.sample(&mut ExpSin, 0.0, &[1.0], &times).unwrap();
-        for (t, y) in times.iter().zip(&ys) {
-            let e = (y[0] - t.sin().exp()).abs();
-            assert!(e < 2.5e-9, "t = {t}: dense error {e}");
-        }
-        let back: Vec<f64> = times.iter().rev().map(|t| t - 7.4).collect();
-        let y7 = 7.4f64.sin().exp();
-        let yb = s.sample(&mut ExpSin, 7.4, &[y7], &back).unwrap();
-        for (t, y) in back.iter().zip(&yb) {
-            let e = (y[0] - t.sin().exp()).abs();
-            assert!(e < 2.5e-9, "t = {t}: backward dense error {e}");
+        for (predictive, bound) in [(false, 1e-9), (true, 2.5e-9)] {
+            let times: Vec<f64> = (0..=200).map(|i| 0.037 * i as f64).collect();
+            let mut s = Dop853::new(IntegratorOptions {
+                predictive,
+                ..IntegratorOptions::with_tolerances(1e-11, 1e-13)
+            });
+            let ys = s.sample(&mut ExpSin, 0.0, &[1.0], &times).unwrap();
+            for (t, y) in times.iter().zip(&ys) {
+                let e = (y[0] - t.sin().exp()).abs();
+                assert!(
+                    e < bound,
+                    "predictive {predictive}, t = {t}: dense error {e}"
+                );
+            }
+            let back: Vec<f64> = times.iter().rev().map(|t| t - 7.4).collect();
+            let y7 = 7.4f64.sin().exp();
+            let yb = s.sample(&mut ExpSin, 7.4, &[y7], &back).unwrap();
+            for (t, y) in back.iter().zip(&yb) {
+                let e = (y[0] - t.sin().exp()).abs();
+                assert!(
+                    e < bound,
+                    "predictive {predictive}, t = {t}: backward dense error {e}"
+                );
+            }
         }
     }
 
@@ -1018,16 +1032,7 @@ mod tests {
     /// y' = y^2 blows up at t = 1: the integrator reports it instead of looping.
     #[test]
     fn blow_up_is_an_error() {
-        struct Blow;
-        impl Ode for Blow {
-            fn dim(&self) -> usize {
-                1
-            }
-            fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-                dy[0] = y[0] * y[0];
-            }
-        }
-        let r = Dop853::new(IntegratorOptions::default()).integrate(&mut Blow, 0.0, &[1.0], 2.0);
+        let r = Dop853::new(IntegratorOptions::default()).integrate(&mut Pole, 0.0, &[1.0], 2.0);
         assert!(r.is_err(), "{r:?}");
     }
 }
