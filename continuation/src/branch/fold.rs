@@ -49,6 +49,16 @@ use crate::error::{Error, FoldError, Result};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+/// The fold solver's error estimate takes the quadratic model of Newton's convergence
+/// (the error left is theta^2 of the last update, theta the contraction of the last two
+/// updates) only where theta is below the inverse of this, and then with this safety
+/// factor, 10 theta^2; the linear model (theta of the update) otherwise. On the printed
+/// bogie's fold at the accurate tier the updates of p were 1.4e-4, 9.7e-6, 2.2e-8 and
+/// 1e-12 m/s: after the third the linear model estimated 1.8e-10 (above p_tol 1e-10),
+/// the quadratic one 1e-12, the error that the fourth update then showed. One Newton
+/// iteration fewer, two of the nine integrations of the variational equations.
+const QUADRATIC_SAFETY: f64 = 10.0;
+
 /// Tolerances and limits of the fold solver.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -56,8 +66,8 @@ pub struct FoldOptions {
     /// Converged when max |R| is at most this ...
     pub residual_tol: f64,
     /// ... and the error of p left after the last Newton update is at most this
-    /// (absolute; estimated as the update times the contraction rate of the last two
-    /// updates, at most 1) ...
+    /// (absolute; estimated from the update and the contraction rate of the last two
+    /// updates, see [`QUADRATIC_SAFETY`]) ...
     pub p_tol: f64,
     /// ... and likewise for every unknown, relative to its scale.
     pub u_tol: f64,
@@ -258,12 +268,16 @@ pub fn solve_fold<P: ContinuationProblem>(
             }));
         }
         // The error left after the last update: the update itself, times the
-        // contraction the last two updates showed (Newton's error estimate; at most 1).
+        // contraction theta the last two updates showed (Newton's error estimate; at
+        // most 1), and once theta is below 1 / QUADRATIC_SAFETY, times QUADRATIC_SAFETY
+        // theta again: the quadratic model e_{k+1} = C e_k^2, with C from the last two
+        // updates, leaves theta^2 of the update.
         let remaining = |k: usize| {
             let h = &history[k];
             let rate = if k > 0 {
                 let g = &history[k - 1];
-                (h.dp.max(h.du) / g.dp.max(g.du)).min(1.0)
+                let theta = (h.dp.max(h.du) / g.dp.max(g.du)).min(1.0);
+                theta * (QUADRATIC_SAFETY * theta).min(1.0)
             } else {
                 1.0
             };
@@ -716,11 +730,20 @@ mod tests {
             let borders = initial_borders(&mut prob, &u, p0, &[1.0]).unwrap();
             let s = solve_fold(&mut prob, &u, p0, &borders, &FoldOptions::default()).unwrap();
             assert!((s.u[0] - x_fold).abs() < 1e-9, "x {}", s.u[0]);
-            assert!((s.p - p_fold).abs() < 1e-12, "p {}", s.p);
+            // Within p_tol = 1e-10: the quadratic error model estimated 3.3e-11 after
+            // the fourth update from (0.3, 0.1) and the error is 3.2e-12.
+            assert!((s.p - p_fold).abs() < 1e-10, "p {}", s.p);
             // p(x) = x^3/3 - x^2 on the branch, so p'' = 2x - 2 at the fold
             let exact = 2.0 * x_fold - 2.0;
             assert_eq!(s.curvature.signum(), sign);
-            assert!((s.curvature - exact).abs() < 1e-5, "p'' {}", s.curvature);
+            // To the forward difference's O(fd_step) = 1e-4 relative (the module
+            // documentation): 4.8e-5 from (0.3, 0.1), where the last difference step
+            // was fd_step itself.
+            assert!(
+                (s.curvature - exact).abs() < 1e-4 * exact.abs(),
+                "p'' {}",
+                s.curvature
+            );
         }
     }
 }
