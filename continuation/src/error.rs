@@ -121,6 +121,17 @@ pub enum ContinuationError {
         turn: f64,
         max_turn: f64,
     },
+    /// A step of [`crate::branch::Continuation::step_landing_at`] that the tangent's
+    /// estimate put short of p_end passed it: it is cut, so that a later step lands.
+    #[error(
+        "the step from p = {p} (ds = {ds:e}) passed p_end = {p_end} to {reached} without landing on it"
+    )]
+    PassedLanding {
+        p: f64,
+        ds: f64,
+        p_end: f64,
+        reached: f64,
+    },
     /// The step size fell below `ds_min` after repeated failures.
     #[error(
         "continuation failed at step {step} (p = {p}): step size fell below ds_min = {ds_min:e}; last failure: {last}"

@@ -310,6 +310,58 @@ fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
     );
 }
 
+/// Up the parabola p = u^2 from u = 0.3 with steps of 0.5: dp/ds grows along the step,
+/// so the tangent puts p = 0.4 at 0.60 of arclength, beyond the step, while the step
+/// reaches p = 0.447. That step is cut, and a later one lands on p = 0.4, at u =
+/// sqrt(0.4).
+#[test]
+fn a_step_that_passes_the_landing_value_is_cut_until_one_lands() {
+    use continuation::branch::{Continuation, Event};
+    use continuation::error::ContinuationError;
+    let params = ContinuationParams {
+        ds: 0.5,
+        ds_max: 0.5,
+        max_turn: 1.0,
+        max_steps: 20,
+        ..Default::default()
+    };
+    let mut problem = Graph {
+        g: |u| u * u,
+        dg: |u| 2.0 * u,
+    };
+    let mut cont = Continuation::new(&mut problem, params).unwrap();
+    cont.start(&DVector::from_vec(vec![0.3]), 0.09, None)
+        .unwrap();
+    let mut passed = Vec::new();
+    let landed = loop {
+        match cont.step_landing_at(0.4) {
+            Event::Accepted(i) => {
+                let pt = &cont.points()[i];
+                assert!(pt.p <= 0.4, "passed 0.4 at {}", pt.p);
+                if pt.p == 0.4 {
+                    break pt.clone();
+                }
+            }
+            Event::Rejected {
+                reason:
+                    continuation::Error::Continuation(ContinuationError::PassedLanding {
+                        reached, ..
+                    }),
+                ..
+            } => passed.push(reached),
+            Event::Finished(r) => panic!("finished ({r:?}) before landing"),
+            _ => {}
+        }
+    };
+    assert_eq!(passed.len(), 1, "{passed:?}");
+    assert!((passed[0] - 0.447).abs() < 2e-3, "{passed:?}");
+    assert!(
+        (landed.u[0] - 0.4f64.sqrt()).abs() < 1e-10,
+        "u = {}",
+        landed.u[0]
+    );
+}
+
 #[test]
 fn a_step_that_would_pass_a_parameter_value_lands_on_it() {
     use continuation::branch::{Continuation, Event};
