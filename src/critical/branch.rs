@@ -451,19 +451,49 @@ pub fn hunting_branch(
     let upper = accurate
         .as_ref()
         .and_then(|_| UpperStart::of(lin, &opts, &cp, v_max));
-    let (start, mut branch, located, joined) = trace_branch(
+    // The work after the trace runs inside the trace's thread scope, beside the helper's
+    // end (`Helper::finish`).
+    let finish = |problem: &mut PeriodicOrbitProblem<Bogie>,
+                  traced: Traced,
+                  observer: &mut dyn FnMut(usize, f64)| {
+        finish_branch(
+            problem,
+            traced,
+            lin,
+            &opts,
+            &cp,
+            accurate.as_ref(),
+            observer,
+        )
+    };
+    trace_branch(
         &mut problem,
-        &lin.hopf,
-        &opts.hopf_start(),
+        (&lin.hopf, &opts.hopf_start()),
         &cp,
         accurate.as_ref(),
         upper.as_ref(),
         observer,
+        finish,
     )
     .map_err(|source| CriticalError::Start {
         v_linear: lin.v_linear,
         source,
-    })?;
+    })?
+}
+
+/// The branch as `hunting_branch` returns it, from the trace's result: the accurate
+/// folds in their brackets' places, the stretches the coarse steps cannot resolve traced
+/// again, every orbit's data, the stretch from the top joined.
+fn finish_branch(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    (start, mut branch, located, joined): Traced,
+    lin: &LinearCritical,
+    opts: &BranchOptions,
+    cp: &ContinuationParams,
+    accurate: Option<&AccurateFolds>,
+    observer: &mut dyn FnMut(usize, f64),
+) -> CriticalResult<HuntingBranch> {
+    let (v_min, v_max) = (cp.p_min, cp.p_max);
     // The accurate folds replace their brackets (the retraces below read their speeds).
     let mut accurate_folds = Vec::with_capacity(located.len());
     let brackets = branch
@@ -503,13 +533,12 @@ pub fn hunting_branch(
             last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
             source,
         };
-        let acc = accurate.as_ref();
-        continuation::branch::retrace_unresolved_steps(&mut problem, &mut branch, &cp)
+        let acc = accurate;
+        continuation::branch::retrace_unresolved_steps(problem, &mut branch, cp)
             .map_err(|e| retrace_error(&branch, e))?;
-        locate_brackets(&problem, &mut branch, acc, &mut accurate_folds)?;
-        retrace_lowest_fold(&mut problem, &mut branch, &cp)
-            .map_err(|e| retrace_error(&branch, e))?;
-        locate_brackets(&problem, &mut branch, acc, &mut accurate_folds)?;
+        locate_brackets(problem, &mut branch, acc, &mut accurate_folds)?;
+        retrace_lowest_fold(problem, &mut branch, cp).map_err(|e| retrace_error(&branch, e))?;
+        locate_brackets(problem, &mut branch, acc, &mut accurate_folds)?;
     }
     let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
     let hidden = branch.hidden_stretches();
@@ -534,7 +563,7 @@ pub fn hunting_branch(
     let mut orbits = Vec::with_capacity(branch.points.len());
     for pt in &branch.points {
         orbits.push(hunting_orbit(
-            &mut problem,
+            problem,
             &pt.u,
             pt.p,
             pt.spectrum.as_ref(),
@@ -555,7 +584,7 @@ pub fn hunting_branch(
             .iter_mut()
             .filter(|o| o.trivial_defect > TRACE_TRIVIAL_TOL)
         {
-            if let Some(better) = resolve_orbit(&mut problem, orbit, &opts.newton) {
+            if let Some(better) = resolve_orbit(problem, orbit, &opts.newton) {
                 *orbit = better;
             }
         }
@@ -565,7 +594,7 @@ pub fn hunting_branch(
         let same = |(s, _): &&LocatedFold| s.p == sp.p && s.u == sp.u;
         let orbit = match accurate_folds.iter().find(same) {
             Some((_, orbit)) => orbit.clone(),
-            None => hunting_orbit(&mut problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?,
+            None => hunting_orbit(problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?,
         };
         let side = |i: usize| orbits.get(i).is_some_and(|o: &HuntingOrbit| o.stable);
         special_points.push(BranchSpecialPoint {
@@ -669,15 +698,19 @@ fn may_join(cont: &Continuation<'_, PeriodicOrbitProblem<Bogie>>, i: usize) -> b
 /// brackets among the branch's special points. With `upper`, the helper first traces
 /// the branch down from the window's top to v_meet (`critical::upper`), and the trace
 /// ends at v_meet when that stretch joins it there; the stretch is returned then.
-fn trace_branch(
+/// `then` gets the problem and that result on the trace's thread, inside the threads'
+/// scope, so that the helper ends beside it (the scope joins the helper after `then`;
+/// in a fresh process the blocked helper's wake-up and exit took 0.3 ms, which the
+/// trace's thread used to wait for); returns what `then` returns.
+fn trace_branch<R>(
     problem: &mut PeriodicOrbitProblem<Bogie>,
-    hopf: &HopfPoint,
-    hopf_start: &HopfStartOptions,
+    (hopf, hopf_start): (&HopfPoint, &HopfStartOptions),
     cp: &ContinuationParams,
     accurate: Option<&AccurateFolds>,
     upper: Option<&UpperStart>,
     observer: &mut dyn FnMut(usize, f64),
-) -> continuation::Result<Traced> {
+    then: impl FnOnce(&mut PeriodicOrbitProblem<Bogie>, Traced, &mut dyn FnMut(usize, f64)) -> R,
+) -> continuation::Result<R> {
     // Set when the trace no longer waits for the stretch: the helper then stops tracing it.
     let unwanted = AtomicBool::new(false);
     std::thread::scope(|scope| {
@@ -755,6 +788,6 @@ fn trace_branch(
         }
         let located = helper.map(Helper::finish).unwrap_or_default();
         drop(held);
-        Ok((start, branch, located, joined))
+        Ok(then(problem, (start, branch, located, joined), observer))
     })
 }

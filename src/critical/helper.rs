@@ -29,7 +29,12 @@ pub(super) struct Helper<'scope, 'env> {
     located_here: Vec<(usize, CriticalResult<LocatedFold>)>,
     /// The number of folds submitted.
     submitted: usize,
-    solving: std::thread::ScopedJoinHandle<'scope, Vec<(usize, CriticalResult<LocatedFold>)>>,
+    /// The number of folds handed to the helper, and their results as it finishes them.
+    sent: usize,
+    done: mpsc::Receiver<(usize, CriticalResult<LocatedFold>)>,
+    /// Joined by the scope, not by [`Helper::finish`]: the blocked helper's wake-up and
+    /// exit (0.3 ms in a fresh process) overlap the trace's work after the trace.
+    solving: std::thread::ScopedJoinHandle<'scope, ()>,
 }
 
 /// Sets the flag that stops the helper's stretch (`upper::trace_down`) when dropped.
@@ -59,6 +64,7 @@ impl<'scope, 'env> Helper<'scope, 'env> {
         trace_cpu: Option<usize>,
     ) -> Self {
         let (jobs, todo) = mpsc::channel::<(usize, FoldJob)>();
+        let (finished, done) = mpsc::channel();
         let (sent, received) = mpsc::channel();
         let wanted = upper.is_some();
         let solving = scope.spawn(move || {
@@ -68,11 +74,12 @@ impl<'scope, 'env> Helper<'scope, 'env> {
                 let _ = sent.send(upper::trace_down(copy, start, cp, unwanted));
             }
             let Some(acc) = accurate else {
-                return Vec::new();
+                return;
             };
-            todo.into_iter()
-                .map(|(k, (mut copy, a, b, after))| (k, acc.locate(&mut copy, &a, &b, after)))
-                .collect::<Vec<_>>()
+            for (k, (mut copy, a, b, after)) in todo {
+                // The trace receives every result it handed over before it ends.
+                let _ = finished.send((k, acc.locate(&mut copy, &a, &b, after)));
+            }
         });
         Self {
             accurate,
@@ -82,6 +89,8 @@ impl<'scope, 'env> Helper<'scope, 'env> {
             deferred: Vec::new(),
             located_here: Vec::new(),
             submitted: 0,
+            sent: 0,
+            done,
             solving,
         }
     }
@@ -109,19 +118,22 @@ impl<'scope, 'env> Helper<'scope, 'env> {
         if self.tracing_stretch() {
             self.deferred.push((k, job));
         } else {
-            self.jobs
-                .send((k, job))
-                .expect("the helper takes jobs until the trace ends");
+            self.send((k, job));
         }
+    }
+
+    fn send(&mut self, job: (usize, FoldJob)) {
+        self.sent += 1;
+        self.jobs
+            .send(job)
+            .expect("the helper takes jobs until the trace ends");
     }
 
     /// Hands the kept folds to the helper once it has finished the stretch.
     pub(super) fn hand_over_deferred(&mut self) {
         if !self.deferred.is_empty() && !self.tracing_stretch() {
-            for job in self.deferred.drain(..) {
-                self.jobs
-                    .send(job)
-                    .expect("the helper takes jobs until the trace ends");
+            for job in std::mem::take(&mut self.deferred) {
+                self.send(job);
             }
         }
     }
@@ -144,14 +156,22 @@ impl<'scope, 'env> Helper<'scope, 'env> {
         self.stretch.take().flatten()
     }
 
-    /// The located folds, in the order they were submitted.
+    /// The located folds, in the order they were submitted. The helper is told that no
+    /// more come and left to end on its own (its scope joins it).
     pub(super) fn finish(mut self) -> Vec<CriticalResult<LocatedFold>> {
         self.locate_deferred();
         drop(self.jobs);
-        let mut all = self
-            .solving
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        let mut all = Vec::with_capacity(self.submitted);
+        for _ in 0..self.sent {
+            match self.done.recv() {
+                Ok(located) => all.push(located),
+                // The helper ended before sending them all: it panicked.
+                Err(_) => match self.solving.join() {
+                    Err(panic) => std::panic::resume_unwind(panic),
+                    Ok(()) => unreachable!("the helper sends every fold it was handed"),
+                },
+            }
+        }
         all.append(&mut self.located_here);
         all.sort_by_key(|(k, _)| *k);
         all.into_iter().map(|(_, located)| located).collect()
