@@ -547,36 +547,31 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                     iterations: it,
                 })
             });
-        let mut next = match attempt {
-            Ok(next)
+        // Where the branch's slope dp/ds grows along the step, the tangent's estimate of
+        // the length to p_end is too long, and a regular step can pass p_end: on the
+        // printed bogie the stretch from the window's top passed v_meet = v_L by 0.37 m/s
+        // this way and never met the trace. Such a step is cut like a failed one, until
+        // it stops short of p_end and a later one lands. (A forced landing at the
+        // estimated length instead looped on a random bogie: that landing's corrector
+        // failed, the step was cut, the cut step passed p_end again.) Where the tangent
+        // points away from p_end, the branch turned within the step: it is a regular one.
+        let attempt = attempt.and_then(|next| match p_end {
+            Some(pe)
                 if landing.is_none()
-                    && p_end.is_some_and(|pe| {
-                        (next.y[n] - pe) * (cur.y[n] - pe) < 0.0 && (pe - cur.y[n]) / cur.t[n] > 0.0
-                    }) =>
+                    && (next.y[n] - pe) * (cur.y[n] - pe) < 0.0
+                    && (pe - cur.y[n]) / cur.t[n] > 0.0 =>
             {
-                // Where the branch's slope dp/ds grows along the step, the tangent's
-                // estimate of the length to p_end is too long: on the printed bogie the
-                // stretch from the window's top passed v_meet = v_L by 0.37 m/s this way
-                // and never met the trace. The step is cut (by `shrink`) until it stops
-                // short of p_end, and a later one lands. (A forced landing at the
-                // estimated length instead looped on a random bogie: that landing's
-                // corrector failed, the step was cut, the cut step passed p_end again.)
-                // Where the tangent points away from p_end, the branch turned within
-                // the step: it is a regular one.
-                let p_end = p_end.expect("checked above");
-                self.ds = ds * self.params.shrink;
-                return Event::Rejected {
+                Err(ContinuationError::PassedLanding {
                     p: cur.y[n],
                     ds,
-                    reason: ContinuationError::PassedLanding {
-                        p: cur.y[n],
-                        ds,
-                        p_end,
-                        reached: next.y[n],
-                    }
-                    .into(),
-                };
+                    p_end: pe,
+                    reached: next.y[n],
+                }
+                .into())
             }
+            _ => Ok(next),
+        });
+        let mut next = match attempt {
             Ok(next) => next,
             Err(e) => {
                 // A turn too large is cut by about the factor it exceeds max_turn by
