@@ -29,8 +29,7 @@ pub(super) struct Helper<'scope, 'env> {
     located_here: Vec<(usize, CriticalResult<LocatedFold>)>,
     /// The number of folds submitted.
     submitted: usize,
-    /// The number of folds handed to the helper, and their results as it finishes them.
-    sent: usize,
+    /// The results of the folds handed to the helper, as it finishes them.
     done: mpsc::Receiver<(usize, CriticalResult<LocatedFold>)>,
     /// Joined by the scope, not by [`Helper::finish`]: the blocked helper's wake-up and
     /// exit (0.3 ms in a fresh process) overlap the trace's work after the trace.
@@ -89,7 +88,6 @@ impl<'scope, 'env> Helper<'scope, 'env> {
             deferred: Vec::new(),
             located_here: Vec::new(),
             submitted: 0,
-            sent: 0,
             done,
             solving,
         }
@@ -122,8 +120,7 @@ impl<'scope, 'env> Helper<'scope, 'env> {
         }
     }
 
-    fn send(&mut self, job: (usize, FoldJob)) {
-        self.sent += 1;
+    fn send(&self, job: (usize, FoldJob)) {
         self.jobs
             .send(job)
             .expect("the helper takes jobs until the trace ends");
@@ -161,8 +158,9 @@ impl<'scope, 'env> Helper<'scope, 'env> {
     pub(super) fn finish(mut self) -> Vec<CriticalResult<LocatedFold>> {
         self.locate_deferred();
         drop(self.jobs);
+        // Every fold submitted and neither located here nor kept was handed to the helper.
         let mut all = Vec::with_capacity(self.submitted);
-        for _ in 0..self.sent {
+        for _ in 0..self.submitted - self.located_here.len() - self.deferred.len() {
             match self.done.recv() {
                 Ok(located) => all.push(located),
                 // The helper ended before sending them all: it panicked.

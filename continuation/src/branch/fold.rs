@@ -425,6 +425,16 @@ fn interpolate(a: &BranchPoint, b: &BranchPoint) -> (Vec<f64>, f64, Vec<f64>) {
     )
 }
 
+/// The norm of the (u, p) vector whose components are `v(0..=n)`, in the scales of the
+/// unknowns and `param_scale` for p (the continuation's scaled norm).
+fn joined_norm(scales: &[f64], param_scale: f64, v: impl Fn(usize) -> f64) -> f64 {
+    let n = scales.len();
+    (0..=n)
+        .map(|i| (v(i) / if i < n { scales[i] } else { param_scale }).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// (u, p, tangent) at the turn of the cubic Hermite interpolant of the step from `a` to
 /// `b` (their points and unit tangents, parametrized by the chord's length in the scaled
 /// norm of `scales` and `param_scale`): where its p component is extreme. The fold
@@ -446,11 +456,7 @@ fn hermite_turn(
 ) -> (Vec<f64>, f64, Vec<f64>) {
     let n = a.u.len();
     let (ya, yb) = (a.joined(), b.joined());
-    let weight = |i: usize| if i < n { scales[i] } else { param_scale };
-    let h = (0..=n)
-        .map(|i| ((yb[i] - ya[i]) / weight(i)).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let h = joined_norm(scales, param_scale, |i| yb[i] - ya[i]);
     let (ta, tb) = (&a.tangent, &b.tangent);
     // p'(s) = qa s^2 + qb s + qc for the Hermite basis on [0, 1].
     let qa = 6.0 * (a.p - b.p) + 3.0 * h * (ta[n] + tb[n]);
@@ -490,10 +496,7 @@ fn hermite_turn(
     let dy: Vec<f64> = (0..=n)
         .map(|i| (d00 * (ya[i] - yb[i])) / h + d10 * ta[i] + d11 * tb[i])
         .collect();
-    let norm = (0..=n)
-        .map(|i| (dy[i] / weight(i)).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let norm = joined_norm(scales, param_scale, |i| dy[i]);
     let tangent = dy.iter().map(|x| x / norm).collect();
     (y[..n].to_vec(), y[n], tangent)
 }
@@ -577,15 +580,9 @@ fn in_step(
             why,
         })
     };
-    let weight = |i: usize| if i < n { scales[i] } else { opts.param_scale };
     let (ya, yb) = (a.joined(), b.joined());
     let yf = DVector::from_iterator(n + 1, fold.u.iter().copied().chain([fold.p]));
-    let norm = |f: &dyn Fn(usize) -> f64| {
-        (0..=n)
-            .map(|i| (f(i) / weight(i)).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
+    let norm = |f: &dyn Fn(usize) -> f64| joined_norm(scales, opts.param_scale, f);
     let from_mid = norm(&|i| yf[i] - 0.5 * (ya[i] + yb[i]));
     let chord = norm(&|i| yb[i] - ya[i]);
     if from_mid > chord {

@@ -510,10 +510,10 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         }
         let n = self.n;
         // A step that would pass p_end lands on it: the predictor's length to p_end.
-        let landing = p_end.and_then(|p_end| {
-            let to_end = (p_end - cur.y[n]) / cur.t[n];
-            (to_end > 0.0 && to_end < self.ds).then_some((p_end, to_end))
-        });
+        let ahead = p_end
+            .map(|p_end| (p_end, (p_end - cur.y[n]) / cur.t[n]))
+            .filter(|&(_, to_end)| to_end > 0.0);
+        let landing = ahead.filter(|&(_, to_end)| to_end < self.ds);
         let ds = landing.map_or(self.ds, |(_, to_end)| to_end);
         let step = self.step;
         let mut guess = &cur.y + &cur.t * ds;
@@ -555,12 +555,8 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         // estimated length instead looped on a random bogie: that landing's corrector
         // failed, the step was cut, the cut step passed p_end again.) Where the tangent
         // points away from p_end, the branch turned within the step: it is a regular one.
-        let attempt = attempt.and_then(|next| match p_end {
-            Some(pe)
-                if landing.is_none()
-                    && (next.y[n] - pe) * (cur.y[n] - pe) < 0.0
-                    && (pe - cur.y[n]) / cur.t[n] > 0.0 =>
-            {
+        let attempt = attempt.and_then(|next| match ahead {
+            Some((pe, _)) if landing.is_none() && (next.y[n] - pe) * (cur.y[n] - pe) < 0.0 => {
                 Err(ContinuationError::PassedLanding {
                     p: cur.y[n],
                     ds,
