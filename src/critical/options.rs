@@ -215,6 +215,7 @@ fn bogie_integrator((rtol, atol): (f64, f64)) -> IntegratorOptions {
     IntegratorOptions {
         error_components: 4,
         tail_tolerance_factor: Some(10.0),
+        reuse_steps: true,
         ..IntegratorOptions::with_tolerances(rtol, atol)
     }
 }

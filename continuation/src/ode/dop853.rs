@@ -45,6 +45,13 @@ pub struct IntegratorOptions {
     /// rejected once: the bogie's dead band on its approach to the flange's pole.
     /// Default true; false is Hairer's DOP853 controller alone.
     pub predictive: bool,
+    /// [`Dop853::integrate`] and [`Dop853::integrate_observed`] only: let the errors of
+    /// this integrator's last complete integration of that kind (the same dimension and
+    /// direction, a span within a factor 2, scaled to the new span) shorten the
+    /// controller's steps where they foresee a rejection, and choose the first step.
+    /// See [`Dop853::replay_step`]. Default false: each integration starts afresh.
+    #[serde(default)]
+    pub reuse_steps: bool,
 }
 
 impl Default for IntegratorOptions {
@@ -60,6 +67,7 @@ impl Default for IntegratorOptions {
             tail_tolerance_factor: None,
             piecewise: true,
             predictive: true,
+            reuse_steps: false,
         }
     }
 }
@@ -172,7 +180,56 @@ pub struct Dop853 {
     /// Scratch for locating a crossing: a state and its switching functions.
     probe: Vec<f64>,
     sw_probe: Vec<f64>,
+    /// The step attempts of the last complete integration (`IntegratorOptions::reuse_steps`).
+    memory: StepMemory,
+    /// Those attempts mapped onto this integration, if they are of its kind.
+    replay: Option<Replay>,
 }
+
+/// The step attempts of the last complete integration, and of the one being recorded.
+#[derive(Debug, Clone, Default)]
+struct StepMemory {
+    attempts: Vec<Attempt>,
+    /// Dimension, direction and length of the span of that integration (n = 0: none),
+    /// and its initial state's error components.
+    n: usize,
+    dir: f64,
+    span: f64,
+    y0: Vec<f64>,
+    /// The integration being recorded: its start and signed span, its initial state's
+    /// error components and its attempts.
+    recording: Option<(f64, f64)>,
+    recorded_y0: Vec<f64>,
+    recorded: Vec<Attempt>,
+}
+
+/// One step attempt, accepted or rejected, as fractions of its integration's span:
+/// where it started and ended, and the length of step its error test says would meet
+/// the tolerances there (the controller's proposal from it, h SAFE / err^(1/8)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Attempt {
+    start: f64,
+    end: f64,
+    allowed: f64,
+}
+
+/// The remembered attempts mapped onto the current integration.
+#[derive(Debug, Clone, Copy)]
+struct Replay {
+    t0: f64,
+    span: f64,
+    /// Attempts before this one end before the current point.
+    first: usize,
+}
+
+/// A remembered attempt limits a step over it to this many times its allowed length: a
+/// step that meets the tolerances with err = SAFE^8 (the allowed length's aim),
+/// lengthened by 1.1, predicts err = 0.92.
+const REPLAY_STRETCH: f64 = 1.1;
+
+/// The remembered attempts are replayed onto an integration whose initial state (its
+/// error components) lies within this relative distance of theirs.
+const REPLAY_NEAR: f64 = 1e-2;
 
 /// Where a candidate step leaves its piece.
 enum Cross {
@@ -231,6 +288,8 @@ impl Dop853 {
             sw_end: Vec::new(),
             probe: Vec::new(),
             sw_probe: Vec::new(),
+            memory: StepMemory::default(),
+            replay: None,
         }
     }
 
@@ -273,6 +332,20 @@ impl Dop853 {
         y0: &[f64],
         t_end: f64,
     ) -> Result<()> {
+        self.start_run(ode, t0, y0, t_end, false)
+    }
+
+    /// [`Dop853::start`], and where `replay`, recording this integration's attempts and
+    /// replaying the remembered ones where they are of its kind (see
+    /// [`Dop853::begin_replay`]).
+    fn start_run<O: Ode + ?Sized>(
+        &mut self,
+        ode: &mut O,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        replay: bool,
+    ) -> Result<()> {
         self.opts.validate()?;
         let n = ode.dim();
         if y0.len() != n {
@@ -310,6 +383,7 @@ impl Dop853 {
         self.dir = if t_end >= t0 { 1.0 } else { -1.0 };
         self.stats = Stats::default();
         self.trend = None;
+        self.replay = None;
         self.last_rejected = false;
         self.dense_ready = false;
         self.steps_this_call = 0;
@@ -339,8 +413,16 @@ impl Dop853 {
         ode.rhs(t0, &self.y, &mut self.f);
         self.stats.evaluations += 1;
         let span = (t_end - t0).abs();
+        let remembered = if replay {
+            self.begin_replay(t0, t_end - t0)
+        } else {
+            self.memory.recording = None;
+            None
+        };
         self.h = if self.opts.fixed_step || self.opts.h_init > 0.0 {
             self.opts.h_init
+        } else if let Some(h) = remembered {
+            h
         } else {
             self.initial_step(ode, span)
         };
@@ -504,7 +586,7 @@ impl Dop853 {
             let (h, last) = match landing {
                 Some((h, _)) => (h, false),
                 None => {
-                    let h = self.dir * self.h.abs().min(self.opts.h_max);
+                    let h = self.dir * self.replay_step(self.h.abs()).min(self.opts.h_max);
                     // Stretch a step that would end a hair short of t_stop, so that no
                     // rounding-sized step remains.
                     let last = self.dir * (self.t + h * (1.0 + 1e-8) - t_stop) >= 0.0;
@@ -539,6 +621,7 @@ impl Dop853 {
                 } else {
                     10.0
                 };
+                self.record_attempt(h, err);
                 self.h = h / fac;
                 landing = None;
                 continue;
@@ -588,6 +671,7 @@ impl Dop853 {
             self.stats.evaluations += 1;
             self.stats.steps += 1;
             self.steps_this_call += 1;
+            self.record_attempt(h, err);
             self.t_old = self.t;
             self.h_old = h;
             std::mem::swap(&mut self.y_old, &mut self.y);
@@ -803,7 +887,7 @@ impl Dop853 {
         t_end: f64,
         on_step: &mut dyn FnMut(StepEnds<'_>),
     ) -> Result<Vec<f64>> {
-        self.start(ode, t0, y0, t_end)?;
+        self.start_run(ode, t0, y0, t_end, self.opts.reuse_steps)?;
         while self.t != t_end {
             let before = self.stats.steps;
             self.step(ode, t_end)?;
@@ -818,7 +902,103 @@ impl Dop853 {
                 });
             }
         }
+        if let Some((_, span)) = self.memory.recording.take() {
+            let m = &mut self.memory;
+            std::mem::swap(&mut m.attempts, &mut m.recorded);
+            std::mem::swap(&mut m.y0, &mut m.recorded_y0);
+            (m.n, m.dir, m.span) = (self.n, self.dir, span.abs());
+        }
         Ok(self.y.clone())
+    }
+
+    /// Starts recording the step attempts of an integration over `span` from `t0`, and
+    /// maps the remembered ones onto it where they were recorded by one of the same kind
+    /// (dimension, direction, a span within a factor 2): returns the first step they
+    /// allow, to start with instead of Hairer's estimate.
+    fn begin_replay(&mut self, t0: f64, span: f64) -> Option<f64> {
+        let dim = self.error_dim();
+        let m = &mut self.memory;
+        m.recorded.clear();
+        m.recording = Some((t0, span));
+        m.recorded_y0.clear();
+        m.recorded_y0.extend_from_slice(&self.y[..dim]);
+        let dir = if span >= 0.0 { 1.0 } else { -1.0 };
+        let ratio = span.abs() / m.span;
+        let same_kind = m.n == self.n && m.dir == dir && (0.5..=2.0).contains(&ratio);
+        if !same_kind || m.attempts.is_empty() || m.y0.len() != dim {
+            return None;
+        }
+        let (mut d2, mut n2) = (0.0, 0.0);
+        for (a, b) in m.y0.iter().zip(&m.recorded_y0) {
+            d2 += (a - b) * (a - b);
+            n2 += a * a;
+        }
+        if d2 > REPLAY_NEAR * REPLAY_NEAR * n2 {
+            return None;
+        }
+        self.replay = Some(Replay { t0, span, first: 0 });
+        Some(self.replay_step(span.abs()))
+    }
+
+    /// Records a step attempt of size `h` from the current point with error `err` (in
+    /// an integration that records them).
+    fn record_attempt(&mut self, h: f64, err: f64) {
+        let m = &mut self.memory;
+        let Some((t0, span)) = m.recording else {
+            return;
+        };
+        // The controller's proposal, unclamped but for a rise of at most 6 (err = 0).
+        let factor = if err.is_finite() {
+            (SAFE / err.powf(1.0 / 8.0)).min(6.0)
+        } else {
+            0.1
+        };
+        m.recorded.push(Attempt {
+            start: (self.t - t0) / span,
+            end: (self.t + h - t0) / span,
+            allowed: (h / span).abs() * factor,
+        });
+    }
+
+    /// The size of the next step, given the controller's proposal `h_ctrl` (> 0): no
+    /// longer than [`REPLAY_STRETCH`] times the allowed length of any remembered attempt
+    /// it overlaps, unless it ends before that attempt starts.
+    ///
+    /// Why: the orbits a shooting Newton iteration or a continuation step integrates
+    /// one after another differ little, and so do the errors along them; the
+    /// controller proposes each step from the last one's error, and so meets each jump
+    /// of the error constant with a rejection, on every integration again (the bogie's
+    /// dead band near the flange's pole: a sixth of all step attempts of a branch trace
+    /// were rejected). The last integration's attempts know where those jumps lie. They
+    /// only ever shorten the controller's steps, so the error test still decides every
+    /// step, and they hold errors, not step sizes: a stretch the last integration took
+    /// in short steps after a rejection does not keep this one's steps short.
+    fn replay_step(&mut self, h_ctrl: f64) -> f64 {
+        let Some(r) = &mut self.replay else {
+            return h_ctrl;
+        };
+        let attempts = &self.memory.attempts;
+        let length = r.span.abs();
+        let s = (self.t - r.t0) / r.span;
+        while r.first < attempts.len() && attempts[r.first].end <= s {
+            r.first += 1;
+        }
+        let mut h = h_ctrl / length;
+        loop {
+            let mut limit = h;
+            for a in &attempts[r.first..] {
+                if a.start >= s + h {
+                    break;
+                }
+                if a.end > s {
+                    limit = limit.min((REPLAY_STRETCH * a.allowed).max(a.start - s));
+                }
+            }
+            if limit >= h {
+                return h * length;
+            }
+            h = limit;
+        }
     }
 
     /// Integrates from (t0, y0) and returns the solution at each of `times` (monotone in
@@ -927,6 +1107,110 @@ mod tests {
         fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
             dy[0] = y[0] * y[0];
         }
+    }
+
+    /// y' = sum_k sech^2((t - c_k) / w) / w, three pulses of width w = 1e-2 at c_k =
+    /// 0.2, 0.45, 0.7: y = y(0) + sum_k [tanh((t - c_k) / w) + tanh(c_k / w)]. Between
+    /// the pulses the steps grow long, and the controller runs into each pulse with a
+    /// step that is rejected.
+    struct Pulses;
+    const PULSES: [f64; 3] = [0.2, 0.45, 0.7];
+    const PULSE_WIDTH: f64 = 1e-2;
+    impl Ode for Pulses {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, _y: &[f64], dy: &mut [f64]) {
+            dy[0] = PULSES
+                .iter()
+                .map(|c| 1.0 / (PULSE_WIDTH * ((t - c) / PULSE_WIDTH).cosh().powi(2)))
+                .sum();
+        }
+    }
+    fn pulses_exact(y0: f64, t: f64) -> f64 {
+        y0 + PULSES
+            .iter()
+            .map(|c| ((t - c) / PULSE_WIDTH).tanh() + (c / PULSE_WIDTH).tanh())
+            .sum::<f64>()
+    }
+
+    /// With `reuse_steps` the second integration of (nearly) the same problem foresees
+    /// the rejections of the first: measured 2 rejections against 21 on the pulses, 7
+    /// steps more (128 against 121), 8 % fewer attempts, the value as accurate. Where the remembered attempts
+    /// are not of the same kind (initial state 1 % or more away, span more than twice
+    /// or less than half as long, another dimension), the integration is the fresh
+    /// integrator's to the last bit.
+    #[test]
+    fn remembered_attempts_foresee_the_rejections() {
+        let opts = |reuse_steps: bool| IntegratorOptions {
+            reuse_steps,
+            ..IntegratorOptions::with_tolerances(1e-10, 1e-12)
+        };
+        let fresh = |y0: f64, t_end: f64| {
+            let mut integrator = Dop853::new(opts(false));
+            let y = integrator
+                .integrate(&mut Pulses, 0.0, &[y0], t_end)
+                .unwrap();
+            (y[0], integrator.stats())
+        };
+        let mut reusing = Dop853::new(opts(true));
+        let mut run = |y0: f64, t_end: f64| {
+            let y = reusing.integrate(&mut Pulses, 0.0, &[y0], t_end).unwrap();
+            (y[0], reusing.stats())
+        };
+        // Nothing remembered yet: the fresh integration.
+        let (y_first, first) = run(1.0, 1.0);
+        assert_eq!((y_first, first), fresh(1.0, 1.0));
+        assert!(first.rejected >= 6, "{first:?}");
+        // Remembered: an initial state 1e-6 away.
+        let y0 = 1.0 + 1e-6;
+        let (y_again, again) = run(y0, 1.0);
+        eprintln!("first {first:?}, again {again:?}");
+        assert!(
+            4 * again.rejected <= first.rejected,
+            "{again:?} against {first:?}"
+        );
+        assert!(
+            again.steps <= first.steps + first.steps / 10,
+            "{again:?} against {first:?}"
+        );
+        assert!(
+            again.steps + again.rejected < first.steps + first.rejected,
+            "{again:?} against {first:?}"
+        );
+        for (y, y0) in [(y_first, 1.0), (y_again, y0)] {
+            let exact = pulses_exact(y0, 1.0);
+            assert!((y - exact).abs() < 1e-8 * exact, "{y} against {exact}");
+        }
+        // Not of the same kind: the fresh integration, bit for bit.
+        for (y0, t_end) in [(1.05, 1.0), (1.0, 2.5), (1.0, 0.4)] {
+            run(1.0, 1.0);
+            assert_eq!(
+                run(y0, t_end),
+                fresh(y0, t_end),
+                "y0 = {y0}, t_end = {t_end}"
+            );
+        }
+        // Another dimension: the same pulses in two components.
+        struct TwoPulses;
+        impl Ode for TwoPulses {
+            fn dim(&self) -> usize {
+                2
+            }
+            fn rhs(&mut self, t: f64, _y: &[f64], dy: &mut [f64]) {
+                Pulses.rhs(t, &[0.0], &mut dy[..1]);
+                dy[1] = dy[0];
+            }
+        }
+        run(1.0, 1.0);
+        let y2 = reusing
+            .integrate(&mut TwoPulses, 0.0, &[1.0, 1.0], 1.0)
+            .unwrap();
+        let mut fresh2 = Dop853::new(opts(false));
+        let y2_fresh = fresh2
+            .integrate(&mut TwoPulses, 0.0, &[1.0, 1.0], 1.0)
+            .unwrap();
+        assert_eq!((y2, reusing.stats()), (y2_fresh, fresh2.stats()));
     }
 
     /// On the approach to a pole the standard controller has about every step rejected
