@@ -30,7 +30,13 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 cd "$WORK"
 cp "$ROOT/crosscheck/auto07p/bogie.f90" .
-gfortran -O2 -fopenmp -std=legacy -c bogie.f90 -o bogie.o
+# The model for the building machine's CPU without AVX-512, as bifur is built
+# (.cargo/config.toml); AUTO's own library is Debian's, built for any x86-64. On the
+# development VM the model's flags made no difference: 0.167 s against 0.170 s with -O2
+# alone (medians of 8 alternating blocks of 5 runs). Off x86-64 the model gets -O2 only.
+MARCH=""
+if [ "$(uname -m)" = x86_64 ]; then MARCH="-march=native -mno-avx512f"; fi
+gfortran -O2 $MARCH -fopenmp -std=legacy -c bogie.f90 -o bogie.o
 gfortran -O2 -fopenmp bogie.o /usr/lib/auto-07p/lib/*.o -o bogie.exe
 sed 's/NTST = 200/NTST = 100/' "$ROOT/crosscheck/auto07p/c.bogie" > c.eq
 cat > c.po <<'CEOF'
