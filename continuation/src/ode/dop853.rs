@@ -616,17 +616,19 @@ impl Dop853 {
                         t: self.t + h,
                     }));
                 }
+                let root = err.powf(1.0 / 8.0);
                 let fac = if err.is_finite() {
-                    (err.powf(1.0 / 8.0) / SAFE).min(3.0)
+                    (root / SAFE).min(3.0)
                 } else {
                     10.0
                 };
-                self.record_attempt(h, err);
+                self.record_attempt(h, root);
                 self.h = h / fac;
                 landing = None;
                 continue;
             }
-            let fac = (err.powf(1.0 / 8.0) / SAFE).clamp(1.0 / 6.0, 3.0);
+            let root = err.powf(1.0 / 8.0);
+            let fac = (root / SAFE).clamp(1.0 / 6.0, 3.0);
             if self.switches > 0 && landing.is_none() {
                 match self.crossing(ode, h)? {
                     None => {}
@@ -671,7 +673,7 @@ impl Dop853 {
             self.stats.evaluations += 1;
             self.stats.steps += 1;
             self.steps_this_call += 1;
-            self.record_attempt(h, err);
+            self.record_attempt(h, root);
             self.t_old = self.t;
             self.h_old = h;
             std::mem::swap(&mut self.y_old, &mut self.y);
@@ -940,16 +942,17 @@ impl Dop853 {
         Some(self.replay_step(span.abs()))
     }
 
-    /// Records a step attempt of size `h` from the current point with error `err` (in
-    /// an integration that records them).
-    fn record_attempt(&mut self, h: f64, err: f64) {
+    /// Records a step attempt of size `h` from the current point whose error was
+    /// `root`^8 (in an integration that records them; the controller's eighth root,
+    /// taken once for both).
+    fn record_attempt(&mut self, h: f64, root: f64) {
         let m = &mut self.memory;
         let Some((t0, span)) = m.recording else {
             return;
         };
         // The controller's proposal, unclamped but for a rise of at most 6 (err = 0).
-        let factor = if err.is_finite() {
-            (SAFE / err.powf(1.0 / 8.0)).min(6.0)
+        let factor = if root.is_finite() {
+            (SAFE / root).min(6.0)
         } else {
             0.1
         };
