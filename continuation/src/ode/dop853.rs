@@ -47,8 +47,9 @@ pub struct IntegratorOptions {
     pub predictive: bool,
     /// [`Dop853::integrate`] and [`Dop853::integrate_observed`] only: let the errors of
     /// this integrator's last complete integration of that kind (the same dimension and
-    /// direction, a span within a factor 2, scaled to the new span) shorten the
-    /// controller's steps where they foresee a rejection, and choose the first step.
+    /// direction, a span within a factor 2, scaled to the new span, an initial state
+    /// within 1 %) shorten the controller's steps where they foresee a rejection, and
+    /// choose the first step.
     /// See [`Dop853::replay_step`]. Default false: each integration starts afresh.
     #[serde(default)]
     pub reuse_steps: bool,
@@ -190,10 +191,9 @@ pub struct Dop853 {
 #[derive(Debug, Clone, Default)]
 struct StepMemory {
     attempts: Vec<Attempt>,
-    /// Dimension, direction and length of the span of that integration (n = 0: none),
-    /// and its initial state's error components.
+    /// Dimension and signed span of that integration, and its initial state's error
+    /// components.
     n: usize,
-    dir: f64,
     span: f64,
     y0: Vec<f64>,
     /// The integration being recorded: its start and signed span, its initial state's
@@ -908,15 +908,16 @@ impl Dop853 {
             let m = &mut self.memory;
             std::mem::swap(&mut m.attempts, &mut m.recorded);
             std::mem::swap(&mut m.y0, &mut m.recorded_y0);
-            (m.n, m.dir, m.span) = (self.n, self.dir, span.abs());
+            (m.n, m.span) = (self.n, span);
         }
         Ok(self.y.clone())
     }
 
     /// Starts recording the step attempts of an integration over `span` from `t0`, and
     /// maps the remembered ones onto it where they were recorded by one of the same kind
-    /// (dimension, direction, a span within a factor 2): returns the first step they
-    /// allow, to start with instead of Hairer's estimate.
+    /// (dimension, direction, a span within a factor 2, an initial state within
+    /// [`REPLAY_NEAR`]): returns the first step they allow, to start with instead of
+    /// Hairer's estimate.
     fn begin_replay(&mut self, t0: f64, span: f64) -> Option<f64> {
         let dim = self.error_dim();
         let m = &mut self.memory;
@@ -924,9 +925,9 @@ impl Dop853 {
         m.recording = Some((t0, span));
         m.recorded_y0.clear();
         m.recorded_y0.extend_from_slice(&self.y[..dim]);
-        let dir = if span >= 0.0 { 1.0 } else { -1.0 };
-        let ratio = span.abs() / m.span;
-        let same_kind = m.n == self.n && m.dir == dir && (0.5..=2.0).contains(&ratio);
+        // Same direction and within a factor 2 (a negative ratio: the other direction).
+        let ratio = span / m.span;
+        let same_kind = m.n == self.n && (0.5..=2.0).contains(&ratio);
         if !same_kind || m.attempts.is_empty() || m.y0.len() != dim {
             return None;
         }
@@ -1139,10 +1140,10 @@ mod tests {
 
     /// With `reuse_steps` the second integration of (nearly) the same problem foresees
     /// the rejections of the first: measured 2 rejections against 21 on the pulses, 7
-    /// steps more (128 against 121), 8 % fewer attempts, the value as accurate. Where the remembered attempts
-    /// are not of the same kind (initial state 1 % or more away, span more than twice
-    /// or less than half as long, another dimension), the integration is the fresh
-    /// integrator's to the last bit.
+    /// steps more (128 against 121), 8 % fewer attempts, the value as accurate. Where
+    /// the remembered attempts are not of the same kind (initial state 1 % or more away,
+    /// span more than twice or less than half as long, the other direction, another
+    /// dimension), the integration is the fresh integrator's to the last bit.
     #[test]
     fn remembered_attempts_foresee_the_rejections() {
         let opts = |reuse_steps: bool| IntegratorOptions {
@@ -1214,6 +1215,12 @@ mod tests {
             .integrate(&mut TwoPulses, 0.0, &[1.0, 1.0], 1.0)
             .unwrap();
         assert_eq!((y2, reusing.stats()), (y2_fresh, fresh2.stats()));
+        // The other direction: the same span backwards.
+        reusing.integrate(&mut Pulses, 0.0, &[1.0], 1.0).unwrap();
+        let back = reusing.integrate(&mut Pulses, 1.0, &[1.0], 0.0).unwrap();
+        let mut fresh_back = Dop853::new(opts(false));
+        let back_fresh = fresh_back.integrate(&mut Pulses, 1.0, &[1.0], 0.0).unwrap();
+        assert_eq!((back, reusing.stats()), (back_fresh, fresh_back.stats()));
     }
 
     /// On the approach to a pole the standard controller has about every step rejected
