@@ -310,13 +310,38 @@ fn a_fold_solve_that_lands_on_the_neighbouring_fold_is_refused() {
     );
 }
 
+/// Steps up to `p_end` with `step_landing_at` until one lands on it, and returns that
+/// point; no accepted point before it may lie above p_end, and `rejected` sees the
+/// reason of every rejected step. Panics where the branch ends first.
+fn land_on<P: ContinuationProblem>(
+    cont: &mut continuation::branch::Continuation<'_, P>,
+    p_end: f64,
+    mut rejected: impl FnMut(&continuation::Error),
+) -> continuation::branch::BranchPoint {
+    use continuation::branch::Event;
+    loop {
+        match cont.step_landing_at(p_end) {
+            Event::Accepted(i) => {
+                let pt = &cont.points()[i];
+                assert!(pt.p <= p_end, "passed {p_end} at {}", pt.p);
+                if pt.p == p_end {
+                    return pt.clone();
+                }
+            }
+            Event::Rejected { reason, .. } => rejected(&reason),
+            Event::Finished(r) => panic!("finished ({r:?}) before landing"),
+            _ => {}
+        }
+    }
+}
+
 /// Up the parabola p = u^2 from u = 0.3 with steps of 0.5: dp/ds grows along the step,
 /// so the tangent puts p = 0.4 at 0.60 of arclength, beyond the step, while the step
 /// reaches p = 0.447. That step is cut, and a later one lands on p = 0.4, at u =
 /// sqrt(0.4).
 #[test]
 fn a_step_that_passes_the_landing_value_is_cut_until_one_lands() {
-    use continuation::branch::{Continuation, Event};
+    use continuation::branch::Continuation;
     use continuation::error::ContinuationError;
     let params = ContinuationParams {
         ds: 0.5,
@@ -333,26 +358,14 @@ fn a_step_that_passes_the_landing_value_is_cut_until_one_lands() {
     cont.start(&DVector::from_vec(vec![0.3]), 0.09, None)
         .unwrap();
     let mut passed = Vec::new();
-    let landed = loop {
-        match cont.step_landing_at(0.4) {
-            Event::Accepted(i) => {
-                let pt = &cont.points()[i];
-                assert!(pt.p <= 0.4, "passed 0.4 at {}", pt.p);
-                if pt.p == 0.4 {
-                    break pt.clone();
-                }
-            }
-            Event::Rejected {
-                reason:
-                    continuation::Error::Continuation(ContinuationError::PassedLanding {
-                        reached, ..
-                    }),
-                ..
-            } => passed.push(reached),
-            Event::Finished(r) => panic!("finished ({r:?}) before landing"),
-            _ => {}
+    let landed = land_on(&mut cont, 0.4, |reason| {
+        if let continuation::Error::Continuation(ContinuationError::PassedLanding {
+            reached, ..
+        }) = reason
+        {
+            passed.push(*reached);
         }
-    };
+    });
     assert_eq!(passed.len(), 1, "{passed:?}");
     assert!((passed[0] - 0.447).abs() < 2e-3, "{passed:?}");
     assert!(
@@ -377,19 +390,7 @@ fn a_step_that_would_pass_a_parameter_value_lands_on_it() {
     let mut problem = parabola();
     let mut cont = Continuation::new(&mut problem, params.clone()).unwrap();
     cont.start(&u0, p0, None).unwrap();
-    let landed = loop {
-        match cont.step_landing_at(0.6) {
-            Event::Accepted(i) => {
-                let pt = &cont.points()[i];
-                assert!(pt.p <= 0.6, "passed 0.6 at {}", pt.p);
-                if pt.p == 0.6 {
-                    break pt.clone();
-                }
-            }
-            Event::Finished(r) => panic!("finished ({r:?}) before landing"),
-            _ => {}
-        }
-    };
+    let landed = land_on(&mut cont, 0.6, |_| {});
     assert!(
         (landed.u[0] + 0.4f64.sqrt()).abs() < 1e-10,
         "u = {}",
