@@ -8,7 +8,7 @@ fn main() -> ExitCode {
     // Output into a closed pipe (`bifur critical --json | head -3`) ends the process
     // quietly, as it does any Unix tool, instead of a panic on the failed print (Rust
     // starts with SIGPIPE ignored).
-    #[cfg(target_os = "linux")]
+    #[cfg(unix)]
     // SAFETY: setting a signal's disposition to its default, before any thread starts.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);

@@ -160,36 +160,11 @@ struct Products<'a> {
 }
 
 impl Products<'_> {
-    /// For a system of dimension N <= 8: loops of constant length, which the compiler
-    /// unrolls. nalgebra's general gemm costs more in its set-up than a 4 x 4 product
-    /// does (perf: a sixth of `bifur critical`), and these loops took 5 % less time than
-    /// the same loops over slices of run-time length.
+    /// For a system of dimension N <= 8 (constant-length loops, run-time dispatched).
     fn small<const N: usize>(self) {
-        let (jac, phi, dphi) = (
-            &self.jac[..N * N],
-            &self.phi[..N * N],
-            &mut self.dphi[..N * N],
+        crate::ode::kernels::variational_products::<N>(
+            self.jac, self.fp, self.phi, self.s, self.dphi, self.ds,
         );
-        let (fp, s, ds) = (&self.fp[..N], &self.s[..N], &mut self.ds[..N]);
-        for (col, out_col) in phi.chunks_exact(N).zip(dphi.chunks_exact_mut(N)) {
-            let mut out = [0.0; N];
-            for (k, &pk) in col.iter().enumerate() {
-                let jk = &jac[k * N..(k + 1) * N];
-                for r in 0..N {
-                    out[r] += jk[r] * pk;
-                }
-            }
-            out_col.copy_from_slice(&out);
-        }
-        let mut out = [0.0; N];
-        out.copy_from_slice(fp);
-        for (k, &sk) in s.iter().enumerate() {
-            let jk = &jac[k * N..(k + 1) * N];
-            for r in 0..N {
-                out[r] += jk[r] * sk;
-            }
-        }
-        ds.copy_from_slice(&out);
     }
 
     /// By nalgebra's products, for systems larger than 8.

@@ -1,9 +1,9 @@
 //! The helper thread of a two-tier trace and where the two threads run: the helper
 //! traces the stretch from the window's top (`critical::upper`) and locates the folds the
-//! trace brackets (`AccurateFolds`), and each thread keeps to its own CPU while both work.
+//! trace brackets (`AccurateFolds`).
 
-use super::branch::{AccurateFolds, LocatedFold};
 use super::error::CriticalResult;
+use super::tiers::{AccurateFolds, LocatedFold};
 use super::upper::{self, UpperStart, UpperStretch};
 use crate::model::Bogie;
 use continuation::branch::{BranchPoint, ContinuationParams};
@@ -50,7 +50,7 @@ impl Drop for StopsStretch<'_> {
 pub(super) type FoldJob = (PeriodicOrbitProblem<Bogie>, BranchPoint, BranchPoint, usize);
 
 impl<'scope, 'env> Helper<'scope, 'env> {
-    /// Starts the helper on a CPU other than the trace's `trace_cpu`.
+    /// Starts the helper thread in `scope`.
     pub(super) fn spawn(
         scope: &'scope std::thread::Scope<'scope, 'env>,
         accurate: Option<&'env AccurateFolds>,
@@ -60,14 +60,12 @@ impl<'scope, 'env> Helper<'scope, 'env> {
             &'env UpperStart,
             &'env AtomicBool,
         )>,
-        trace_cpu: Option<usize>,
     ) -> Self {
         let (jobs, todo) = mpsc::channel::<(usize, FoldJob)>();
         let (finished, done) = mpsc::channel();
         let (sent, received) = mpsc::channel();
         let wanted = upper.is_some();
         let solving = scope.spawn(move || {
-            keep_off_cpu(trace_cpu);
             if let Some((copy, start, unwanted)) = upper {
                 // The trace may have gone on alone and dropped the receiver.
                 let _ = sent.send(upper::trace_down(copy, start, cp, unwanted));
@@ -173,110 +171,5 @@ impl<'scope, 'env> Helper<'scope, 'env> {
         all.append(&mut self.located_here);
         all.sort_by_key(|(k, _)| *k);
         all.into_iter().map(|(_, located)| located).collect()
-    }
-}
-
-/// The CPU the calling thread runs on (Linux; None elsewhere or when unknown).
-pub(super) fn current_cpu() -> Option<usize> {
-    #[cfg(target_os = "linux")]
-    {
-        // SAFETY: sched_getcpu takes no arguments and only reads the calling thread's
-        // state.
-        usize::try_from(unsafe { libc::sched_getcpu() }).ok()
-    }
-    #[cfg(not(target_os = "linux"))]
-    None
-}
-
-/// Keeps the calling thread off CPU `cpu` where it may run on another one (Linux; a
-/// no-op elsewhere). The fold helper calls it with the trace's CPU: Linux often started
-/// the freshly spawned helper on the trace's own CPU and left it there for the few
-/// milliseconds of the trace, which then shared one CPU with it (in 3 of 10 fresh
-/// `critical` processes measured; the first analysis of a process took 13.7 ms then;
-/// medians of 25: 12.3 ms with the helper left alone, 11.6 ms with it kept off, 13.75 ms
-/// with the code before the helper).
-fn keep_off_cpu(cpu: Option<usize>) {
-    #[cfg(target_os = "linux")]
-    if let Some(cpu) = cpu.filter(|&c| c < libc::CPU_SETSIZE as usize) {
-        let size = std::mem::size_of::<libc::cpu_set_t>();
-        // SAFETY: the set is a plain bit mask, zeroed and then filled by the kernel
-        // (pid 0: the calling thread); CPU_ISSET and CPU_CLR index within
-        // CPU_SETSIZE, checked above. A failure leaves the affinity as it was.
-        unsafe {
-            let mut set: libc::cpu_set_t = std::mem::zeroed();
-            if libc::sched_getaffinity(0, size, &mut set) == 0
-                && libc::CPU_COUNT(&set) > 1
-                && libc::CPU_ISSET(cpu, &set)
-            {
-                libc::CPU_CLR(cpu, &mut set);
-                libc::sched_setaffinity(0, size, &set);
-            }
-        }
-    }
-    #[cfg(not(target_os = "linux"))]
-    let _ = cpu;
-}
-
-/// The calling thread held on its current CPU until dropped, when its former affinity is
-/// restored (Linux; a no-op elsewhere). The trace holds itself on its CPU while the
-/// helper, kept off that CPU, works beside it: otherwise Linux moved the trace onto the
-/// helper's CPU in 4 of 6 fresh `critical` processes measured, and the trace ran at half
-/// speed beside the helper (its fold bracketed after 7.2 ms instead of 3.3 ms).
-pub(super) struct HeldOnCpu {
-    #[cfg(target_os = "linux")]
-    former: Option<libc::cpu_set_t>,
-    /// Not Send: the guard restores the affinity of the thread that made it.
-    _here: std::marker::PhantomData<*const ()>,
-}
-
-impl HeldOnCpu {
-    pub(super) fn here(cpu: Option<usize>) -> Self {
-        #[cfg(target_os = "linux")]
-        {
-            let former = cpu
-                .filter(|&c| c < libc::CPU_SETSIZE as usize)
-                .and_then(|cpu| {
-                    let size = std::mem::size_of::<libc::cpu_set_t>();
-                    // SAFETY: as in `keep_off_cpu`: plain bit masks, indices checked
-                    // above, pid 0 the calling thread; a failure leaves the affinity as
-                    // it was and nothing to restore.
-                    unsafe {
-                        let mut former: libc::cpu_set_t = std::mem::zeroed();
-                        if libc::sched_getaffinity(0, size, &mut former) != 0
-                            || libc::CPU_COUNT(&former) < 2
-                            || !libc::CPU_ISSET(cpu, &former)
-                        {
-                            return None;
-                        }
-                        let mut only: libc::cpu_set_t = std::mem::zeroed();
-                        libc::CPU_SET(cpu, &mut only);
-                        (libc::sched_setaffinity(0, size, &only) == 0).then_some(former)
-                    }
-                });
-            Self {
-                former,
-                _here: std::marker::PhantomData,
-            }
-        }
-        #[cfg(not(target_os = "linux"))]
-        {
-            let _ = cpu;
-            Self {
-                _here: std::marker::PhantomData,
-            }
-        }
-    }
-}
-
-impl Drop for HeldOnCpu {
-    fn drop(&mut self) {
-        #[cfg(target_os = "linux")]
-        if let Some(former) = &self.former {
-            // SAFETY: restores the mask read in `here` for the calling thread, the one
-            // that made the guard (it is not Send).
-            unsafe {
-                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), former);
-            }
-        }
     }
 }

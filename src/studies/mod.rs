@@ -16,6 +16,7 @@ pub mod shard;
 pub mod study;
 pub mod table1;
 pub mod transient;
+pub mod wide_box;
 
 // The modules form a one-way stack, bottom up: inputs; quantity (one point's critical
 // speeds); plan (settings and points); evaluate (many points through the uq engine);

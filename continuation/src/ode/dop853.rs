@@ -1,8 +1,8 @@
 //! The Dormand-Prince 8(5,3) stepper: Hairer's error estimator and step-size controller,
 //! first-same-as-last derivative reuse and the 7th-order continuous extension.
 
-use super::Ode;
 use super::dop853_tableau::{A, C, D, E3, E5, STAGES, STAGES_DENSE};
+use super::{Ode, kernels};
 use crate::error::{Error, IntegrationError, Result};
 use crate::system::Piece;
 use serde::{Deserialize, Serialize};
@@ -479,22 +479,31 @@ impl Dop853 {
         (100.0 * h0).min(h1).min(self.opts.h_max)
     }
 
-    /// Computes stages 1..=11 and the 8th-order solution for step `h` into `self.ytmp`.
+    /// Computes stages 1..=11 and the 8th-order solution for step `h` into `self.ytmp`,
+    /// with AVX2 where the CPU has it (`kernels`; the same bits either way).
+    fn try_step<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if kernels::has_avx2() {
+            // SAFETY: the CPU has AVX2, detected just above.
+            return unsafe { self.try_step_avx2(ode, h) };
+        }
+        self.try_step_body(ode, h)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn try_step_avx2<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) {
+        self.try_step_body(ode, h)
+    }
+
     /// Each stage is a sum of axpy updates over whole stage vectors (the loop the
     /// compiler vectorizes), skipping the tableau's zeros.
-    fn try_step<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) {
+    #[inline(always)]
+    fn try_step_body<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) {
         self.k[0].copy_from_slice(&self.f);
         for s in 1..=STAGES {
             // Stage s < 12 is a Runge-Kutta stage; s == 12 forms the new solution.
-            self.ytmp.copy_from_slice(&self.y);
-            for (j, a) in A[s][..s].iter().enumerate() {
-                if *a != 0.0 {
-                    let c = h * a;
-                    for (y, k) in self.ytmp.iter_mut().zip(&self.k[j]) {
-                        *y += c * k;
-                    }
-                }
-            }
+            kernels::stage(&mut self.ytmp, &self.y, &self.k[..s], &A[s][..s], h);
             if s < STAGES {
                 let (_, rest) = self.k.split_at_mut(s);
                 ode.rhs(self.t + C[s] * h, &self.ytmp, &mut rest[0]);
@@ -504,27 +513,30 @@ impl Dop853 {
     }
 
     /// Hairer's combined 5th/3rd-order error estimate, scaled by the tolerances (the
-    /// tail components at `tail_tolerance_factor` times them, when there is one).
+    /// tail components at `tail_tolerance_factor` times them, when there is one), with
+    /// AVX2 where the CPU has it.
     fn error_norm(&mut self, h: f64) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if kernels::has_avx2() {
+            // SAFETY: the CPU has AVX2, detected just above.
+            return unsafe { self.error_norm_avx2(h) };
+        }
+        self.error_norm_body(h)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn error_norm_avx2(&mut self, h: f64) -> f64 {
+        self.error_norm_body(h)
+    }
+
+    #[inline(always)]
+    fn error_norm_body(&mut self, h: f64) -> f64 {
         let head = self.error_dim();
         let tail = self.opts.tail_tolerance_factor;
         let m = if tail.is_some() { self.n } else { head };
-        self.e5[..m].fill(0.0);
-        self.e3[..m].fill(0.0);
-        for j in 0..STAGES {
-            let (c5, c3) = (E5[j], E3[j]);
-            let k = &self.k[j][..m];
-            if c5 != 0.0 {
-                for (e, k) in self.e5[..m].iter_mut().zip(k) {
-                    *e += c5 * k;
-                }
-            }
-            if c3 != 0.0 {
-                for (e, k) in self.e3[..m].iter_mut().zip(k) {
-                    *e += c3 * k;
-                }
-            }
-        }
+        kernels::combination(&mut self.e5[..m], &self.k[..STAGES], &E5[..STAGES]);
+        kernels::combination(&mut self.e3[..m], &self.k[..STAGES], &E3[..STAGES]);
         let (mut err5, mut err3) = (0.0, 0.0);
         for i in 0..m {
             let mut sk = self.scale(self.y[i], self.ytmp[i]);

@@ -15,6 +15,7 @@ mod dop853;
 #[allow(clippy::excessive_precision)]
 mod dop853_tableau;
 mod events;
+pub(crate) mod kernels;
 
 use crate::system::Piece;
 pub use dop853::{Dop853, IntegratorOptions, Stats, StepEnds};
