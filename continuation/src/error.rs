@@ -222,6 +222,9 @@ pub enum Error {
     /// An argument a caller passed is out of its domain.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
+    /// An error read back from a serialized branch: its message.
+    #[error("{0}")]
+    Recorded(String),
 }
 
 /// Shorthand for results of this crate.

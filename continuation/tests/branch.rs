@@ -199,7 +199,6 @@ fn stepper_events_user_test_and_stop() {
     assert_eq!(c.step(), Event::Finished(StopReason::Stopped));
     let branch = c.into_branch();
     assert_eq!(branch.stop_reason, StopReason::Stopped);
-    assert!(branch.failure.is_none());
 }
 
 /// The parabola, with a residual that cannot be evaluated beyond p = 0.9.
@@ -235,13 +234,14 @@ fn a_failure_mid_branch_keeps_the_points() {
         ..Default::default()
     };
     let branch = continuation(&mut Cliff, &u0, 0.36, None, params, &mut |_| {}).unwrap();
-    assert_eq!(branch.stop_reason, StopReason::Failed);
     assert!(branch.points.len() > 3);
     assert!(branch.points.iter().all(|p| p.p <= 0.9));
-    let e = branch.failure.unwrap();
+    let StopReason::Failed(e) = branch.stop_reason else {
+        panic!("{:?}", branch.stop_reason)
+    };
     assert!(
         matches!(
-            e,
+            *e,
             continuation::Error::Continuation(
                 continuation::error::ContinuationError::StepBelowMinimum { .. }
             )

@@ -3,347 +3,26 @@
 //! orbits (half-period shooting with the variational equations) over a speed window, and
 //! every fold and other special point met on the way, as plain data.
 
-use super::error::{CriticalError, CriticalResult, numerical};
-use super::helper::{HeldOnCpu, Helper, StopsStretch, current_cpu};
+use super::error::{CriticalError, CriticalResult};
+use super::helper::{Helper, StopsStretch};
+use super::hunting::{
+    BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem,
+    hunting_orbit,
+};
 use super::linear::LinearCritical;
 use super::options::{BranchOptions, TRACE_TRIVIAL_TOL};
+use super::tiers::{AccurateFolds, LocatedFold, resolve_orbit};
 use super::upper::{self, UpperStart, UpperStretch};
 use crate::model::{Bogie, BogieParams};
 use continuation::HopfPoint;
-use continuation::IntegratorOptions;
 use continuation::branch::{
-    Branch, BranchPoint, Continuation, ContinuationParams, ContinuationProblem, Event,
-    FoldLocation, FoldOptions, LocateMethod, SpecialKind, SpecialPoint, Spectrum, StopReason,
+    Branch, Continuation, ContinuationParams, Event, FoldLocation, LocateMethod, SpecialKind,
+    StopReason,
 };
 use continuation::periodic::{
     HopfBranchStart, HopfKind, HopfStartOptions, PeriodicOrbitProblem, start_at_hopf,
 };
-use nalgebra::DMatrix;
-use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// One periodic orbit of the hunting branch.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct HuntingOrbit {
-    /// Speed v [m/s].
-    pub v: f64,
-    /// Period [s].
-    pub period: f64,
-    /// max |q1| over the orbit [m].
-    pub amplitude_q1: f64,
-    /// max |q2| over the orbit [rad].
-    pub amplitude_q2: f64,
-    /// Whether the orbit is stable.
-    pub stable: bool,
-    /// Floquet multipliers (re, im), the trivial one included.
-    pub multipliers: Vec<[f64; 2]>,
-    /// |mu_trivial - 1| of the multiplier closest to 1 (ill-conditioned where a second
-    /// multiplier is near +1: at a fold and next to the Hopf point).
-    pub trivial_multiplier_distance: f64,
-    /// The backward error of the trivial eigenpair, |D (M f(x0) - f(x0))| / |D f(x0)|
-    /// (`continuation::periodic::PeriodicOrbitProblem::trivial_defect`): the accuracy
-    /// diagnostic of the orbit and its monodromy matrix, well conditioned at folds.
-    #[serde(default)]
-    pub trivial_defect: f64,
-    /// Newton iterations of the corrector.
-    pub newton_iterations: usize,
-    /// Arclength step that reached the orbit.
-    pub step_size: f64,
-    /// A point of the orbit (q1 [m], q2 [rad], q1' [m/s], q2' [rad/s]), the start of
-    /// the shooting interval.
-    #[serde(default)]
-    pub x0: Vec<f64>,
-}
-
-impl HuntingOrbit {
-    /// The distance from +1 of the multiplier second closest to +1: zero at a fold of
-    /// cycles, where a second multiplier joins the trivial one.
-    pub fn second_unit_multiplier_distance(&self) -> f64 {
-        self.unit_pair_distances()[1]
-    }
-
-    /// (|mean - 1|, |mu_2 - 1|) of the two multipliers closest to +1
-    /// ([`super::nonlinear::unit_pair_distances`]).
-    pub fn unit_pair_distances(&self) -> [f64; 2] {
-        let m: Vec<nalgebra::Complex<f64>> = self
-            .multipliers
-            .iter()
-            .map(|m| nalgebra::Complex::new(m[0], m[1]))
-            .collect();
-        super::nonlinear::unit_pair_distances(&m)
-    }
-}
-
-/// A special point of the branch (fold, period doubling, Neimark-Sacker) with its orbit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BranchSpecialPoint {
-    /// Its kind.
-    pub kind: SpecialKind,
-    /// The orbit there.
-    pub orbit: HuntingOrbit,
-    /// It lies between `orbits[after]` and `orbits[after + 1]`.
-    pub after: usize,
-    /// Whether the orbits on either side along the branch are stable: (orbits[after],
-    /// orbits[after + 1]).
-    pub stable_sides: (bool, bool),
-    /// How it was located (a fold by the fold solver, with Brent's method on the
-    /// tangent as the fallback).
-    #[serde(default)]
-    pub located_by: LocateMethod,
-}
-
-/// How the branch was started at the Hopf point.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BranchStart {
-    /// max |q1| of the first orbit tried [m].
-    pub first_amplitude_q1: f64,
-    /// max |q1| of the first orbit accepted [m] (linear estimate).
-    pub amplitude_q1: f64,
-    /// (v_1 - v_L) / v_L of the first orbit.
-    pub relative_offset: f64,
-    /// Amplitudes tried.
-    pub attempts: usize,
-}
-
-/// The periodic branch from the Hopf point.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct HuntingBranch {
-    /// The Hopf point's kind.
-    pub hopf_kind: HopfKind,
-    /// Leading amplitude-equation coefficient / omega (see `continuation::periodic`).
-    pub lyapunov_coefficient: f64,
-    /// Measured order of that term (3 for smooth fields; 2 here, since the creep law is
-    /// not twice differentiable at zero creepage).
-    pub amplitude_order: f64,
-    /// The verified start.
-    pub start: BranchStart,
-    /// The speed window the branch was followed in [m/s].
-    pub window: [f64; 2],
-    /// The orbits along the branch.
-    pub orbits: Vec<HuntingOrbit>,
-    /// Located folds (limit points of cycles), in order along the branch.
-    pub folds: Vec<HuntingOrbit>,
-    /// For each fold, the index of the orbit it follows in `orbits`.
-    pub fold_after: Vec<usize>,
-    /// Every located special point (folds included), in order along the branch.
-    pub special_points: Vec<BranchSpecialPoint>,
-    /// Other special points (period doubling, Neimark-Sacker) as (kind, v).
-    pub other_special_points: Vec<(SpecialKind, f64)>,
-    /// Why the continuation stopped.
-    pub stop_reason: StopReason,
-    /// The integrator's relative tolerance along the branch (the folds may be refined
-    /// at a tighter one, `BranchOptions::refinement`).
-    #[serde(default)]
-    pub trace_rtol: f64,
-    /// The relative tolerance the folds were refined at, if they were.
-    #[serde(default)]
-    pub refinement_rtol: Option<f64>,
-    /// Steps j (from orbit j to j + 1) between two unstable orbits that may hide a
-    /// stable stretch even after they were traced again finely: the number of unstable
-    /// multipliers changes across them in a way their special points do not account
-    /// for (`continuation::branch::Branch::hidden_stretches`).
-    #[serde(default)]
-    pub hidden_stretches: Vec<usize>,
-    /// The speed [m/s] above which the orbits were traced down from a stable orbit at the
-    /// window's top (found by simulation) on a second thread and joined to the trace
-    /// there, where both computed one orbit (`BranchOptions::upper_split`); None when
-    /// the trace went all the way.
-    #[serde(default)]
-    pub joined_at: Option<f64>,
-}
-
-impl HuntingBranch {
-    /// The maximal stretches of consecutive stable orbits, as index ranges into `orbits`.
-    pub fn stable_runs(&self) -> Vec<std::ops::Range<usize>> {
-        let mut runs = Vec::new();
-        let mut start = None;
-        for (i, o) in self.orbits.iter().enumerate() {
-            match (o.stable, start) {
-                (true, None) => start = Some(i),
-                (false, Some(s)) => {
-                    runs.push(s..i);
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            runs.push(s..self.orbits.len());
-        }
-        runs
-    }
-
-    /// The largest |mu_trivial - 1| along the branch.
-    pub fn max_trivial_multiplier_distance(&self) -> f64 {
-        self.orbits
-            .iter()
-            .map(|o| o.trivial_multiplier_distance)
-            .fold(0.0, f64::max)
-    }
-
-    /// The largest backward error of the trivial eigenpair along the branch (the
-    /// accuracy gate of `critical::analyze`).
-    pub fn max_trivial_defect(&self) -> f64 {
-        self.orbits
-            .iter()
-            .map(|o| o.trivial_defect)
-            .fold(0.0, f64::max)
-    }
-}
-
-/// The shooting problem of the bogie: half-period shooting with the symmetry S = -I
-/// (the orbits satisfy x(t + T/2) = -x(t) because f is odd).
-pub fn bogie_orbit_problem(
-    params: &BogieParams,
-    opts: &BranchOptions,
-) -> CriticalResult<PeriodicOrbitProblem<Bogie>> {
-    let s = -DMatrix::<f64>::identity(4, 4);
-    PeriodicOrbitProblem::new(Bogie::new(params.clone()), opts.shooting.clone(), Some(s))
-        .map_err(numerical("setting up the shooting problem"))
-}
-
-/// The orbit data of a branch point or special point; `spectrum` (the multipliers the
-/// continuation already computed there) avoids integrating the orbit's variational
-/// equations again.
-pub(super) fn hunting_orbit(
-    problem: &mut PeriodicOrbitProblem<Bogie>,
-    u: &[f64],
-    v: f64,
-    spectrum: Option<&Spectrum>,
-    newton_iterations: usize,
-    step_size: f64,
-) -> CriticalResult<HuntingOrbit> {
-    let orbit = problem
-        .orbit_from(u, v, spectrum)
-        .map_err(numerical(format!("the orbit at v = {v} m/s")))?;
-    Ok(HuntingOrbit {
-        v,
-        period: orbit.period,
-        amplitude_q1: orbit.max_abs[0],
-        amplitude_q2: orbit.max_abs[1],
-        stable: orbit.stable,
-        multipliers: orbit.multipliers.iter().map(|m| [m.re, m.im]).collect(),
-        trivial_multiplier_distance: orbit.trivial_multiplier_distance,
-        trivial_defect: orbit.trivial_defect,
-        newton_iterations,
-        step_size,
-        x0: orbit.segment_starts.first().cloned().unwrap_or_default(),
-    })
-}
-
-/// The folds of a two-tier trace, located at the accurate tier: the trace only brackets
-/// them (`FoldLocation::Bracket`), and each is located from the two orbits of its step
-/// as the trace would have located it (`Continuation::locate_fold`: solved for from the
-/// interpolated turn, which must land on the turn of that step, with Brent's method on
-/// the tangent along the step as the fallback), but with the refinement's integrator and
-/// Newton tolerance. The trace's own location of the same fold at its looser tolerances
-/// is not needed: it cost the printed bogie 1,051 of its 8,438 variational step attempts,
-/// and the refinement from it another 653.
-pub(super) struct AccurateFolds {
-    integrator: IntegratorOptions,
-    /// The corrector of the Brent fallback: the trace's, at the refinement's tolerance.
-    continuation: ContinuationParams,
-    fold: FoldOptions,
-}
-
-/// A fold located at the accurate tier, with its orbit.
-pub(super) type LocatedFold = (SpecialPoint, HuntingOrbit);
-
-/// The fold solver's steps are cut to this fraction of the bracketing step's length (the
-/// scaled max-norm of its chord): from the interpolated turn of a tight S of the branch
-/// (several folds within a few hundredths of a m/s on random bogies) the unguarded
-/// Newton iteration jumped to another fold or out of the admissible periods on 4 of the
-/// seed-15 wide box's 100 bogies.
-const FOLD_STEP_FRACTION: f64 = 0.5;
-
-/// The fold solved for at the accurate tier may lie this far (relative) beyond the ends
-/// of the trace's step that brackets it and still count as its turn: the trace's orbits
-/// are accurate to about its tolerance, not the refinement's (seed 15's bogie 7: 4.6e-8
-/// relative between the trace's step end and the accurate fold).
-const TIER_SLACK: f64 = 1e-6;
-
-impl AccurateFolds {
-    /// The accurate tier of `opts` (None for one-tier options) over [v_min, v_max].
-    fn of(opts: &BranchOptions, v_min: f64, v_max: f64) -> Option<Self> {
-        let r = opts.refinement.as_ref()?;
-        Some(Self {
-            integrator: r.integrator.clone(),
-            continuation: ContinuationParams {
-                p_min: v_min,
-                p_max: v_max,
-                newton_tol: r.newton_tol,
-                newton_step_tol: ContinuationParams::default().newton_step_tol,
-                ..opts.continuation.clone()
-            },
-            fold: FoldOptions {
-                residual_tol: r.newton_tol,
-                param_scale: opts.continuation.param_scale,
-                ..FoldOptions::default()
-            },
-        })
-    }
-
-    /// The fold of the step from `a` to `b` and its orbit, located with `problem` (a copy
-    /// of the trace's, whose integrator is replaced by the accurate one). The
-    /// result depends on `a`, `b` and the options alone, so it is the same on any thread.
-    pub(super) fn locate(
-        &self,
-        problem: &mut PeriodicOrbitProblem<Bogie>,
-        a: &BranchPoint,
-        b: &BranchPoint,
-        after: usize,
-    ) -> CriticalResult<LocatedFold> {
-        problem.set_integrator_options(self.integrator.clone());
-        let chord = problem
-            .scales()
-            .iter()
-            .zip(a.u.iter().zip(&b.u))
-            .map(|(s, (x, y))| ((x - y) / s).abs())
-            .fold(((a.p - b.p) / self.fold.param_scale).abs(), f64::max);
-        let opts = FoldOptions {
-            max_step: FOLD_STEP_FRACTION * chord,
-            step_slack: TIER_SLACK,
-            ..self.fold.clone()
-        };
-        let failed = |e: continuation::Error| {
-            CriticalError::Uncertified(format!(
-                "the fold the branch turns at between v = {} and {} m/s could not be located at the accurate tier: {e}",
-                a.p, b.p
-            ))
-        };
-        let sp = Continuation::new(problem, self.continuation.clone())
-            .and_then(|mut cont| cont.locate_fold(a, b, after, &opts))
-            .map_err(failed)?;
-        let orbit = hunting_orbit(problem, &sp.u, sp.p, sp.spectrum.as_ref(), 0, 0.0)?;
-        Ok((sp, orbit))
-    }
-}
-
-/// The orbit `o` of the branch solved for again at its speed with `problem` (at the
-/// refinement's tolerances), when the trace's transition matrix there was inaccurate (an
-/// isolated orbit whose flange displacement just grazes the clearance b, where the
-/// flange law's curvature jumps: its trivial multiplier measured 3.8e-6 from 1 at 75.9
-/// m/s on the printed bogie at the steps of that time, 2e-8 at its neighbours). Returned only when it is accurate now and keeps its
-/// stability verdict (the trace's special points rest on that verdict); otherwise the
-/// branch keeps the inaccurate orbit and `analyze` traces the whole branch again.
-pub(super) fn resolve_orbit(
-    problem: &mut PeriodicOrbitProblem<Bogie>,
-    o: &HuntingOrbit,
-    newton: &continuation::NewtonOptions,
-) -> Option<HuntingOrbit> {
-    let mut u = problem.initial_unknowns(&o.x0, o.period, o.v).ok()?;
-    problem.solve(&mut u, o.v, newton).ok()?;
-    let better = hunting_orbit(
-        problem,
-        u.as_slice(),
-        o.v,
-        None,
-        o.newton_iterations,
-        o.step_size,
-    )
-    .ok()?;
-    (better.trivial_defect <= TRACE_TRIVIAL_TOL && better.stable == o.stable).then_some(better)
-}
 
 /// The largest step of the branch next to its lowest fold, in the continuation's scaled
 /// units (1 mm of q1 at the printed bogie's state scales, `param_scale` m/s of v: 3 for
@@ -493,7 +172,6 @@ fn finish_branch(
     accurate: Option<&AccurateFolds>,
     observer: &mut dyn FnMut(usize, f64),
 ) -> CriticalResult<HuntingBranch> {
-    let (v_min, v_max) = (cp.p_min, cp.p_max);
     // The accurate folds replace their brackets (the retraces below read their speeds).
     let mut accurate_folds = Vec::with_capacity(located.len());
     let brackets = branch
@@ -505,61 +183,111 @@ fn finish_branch(
         *sp = solved.clone();
         accurate_folds.push((solved, orbit));
     }
-    if branch.stop_reason != StopReason::Failed {
-        // Stretches the coarse steps cannot resolve, traced again finely
-        // (`continuation::branch::retrace_unresolved_steps`, at an eighth of the step),
-        // then the lowest fold's neighbourhood:
-        // - steps holding two special points: the stability between them is seen by no
-        //   orbit. On bogie 94 of the seed-12 wide box a fold at 51.7937 m/s and a
-        //   Neimark-Sacker point at 53.0843 m/s shared one step of 3.26 at the trace's
-        //   tolerances (the corrector accepting a residual stalled at the noise); both
-        //   neighbouring orbits were unstable, the stable stretch between the two points
-        //   was missed, and v_NL came out as the Hopf point's 51.9850 m/s;
-        // - steps between two unstable orbits whose change in unstable multipliers their
-        //   special points do not account for (`Branch::hidden_stretches`). On bogie 96
-        //   of the seed-16 box at steps of up to 8 the fold at 40.4111 m/s and the
-        //   symmetry-breaking loss at 42.8823 m/s, not detected then, shared one step
-        //   between unstable orbits at 40.88 and 43.76 m/s, and v_NL came out as
-        //   42.8028 m/s. Symmetry breaking is located now (the step is crowded); the
-        //   check stays for crossings no test function sees.
-        // A step next to the branch's last point is left as it is; `lowest_stable_speed`
-        // refuses a branch whose special points still share a step, or with a hidden
-        // stretch that could reach below its v_NL.
-        // The folds that a fine stretch brackets are located before the next retrace
-        // reads their speeds.
-        let retrace_error = |branch: &Branch, source| CriticalError::Branch {
-            v_linear: lin.v_linear,
-            orbits: branch.points.len(),
-            last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
-            source,
-        };
-        let acc = accurate;
-        continuation::branch::retrace_unresolved_steps(problem, &mut branch, cp)
-            .map_err(|e| retrace_error(&branch, e))?;
-        locate_brackets(problem, &mut branch, acc, &mut accurate_folds)?;
-        retrace_lowest_fold(problem, &mut branch, cp).map_err(|e| retrace_error(&branch, e))?;
-        locate_brackets(problem, &mut branch, acc, &mut accurate_folds)?;
+    if !matches!(branch.stop_reason, StopReason::Failed(_)) {
+        retrace_unresolved(problem, &mut branch, lin, cp, accurate, &mut accurate_folds)?;
     }
-    let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
+    check_stop(&branch, lin, opts, cp)?;
     let hidden = branch.hidden_stretches();
-    if branch.stop_reason == StopReason::Failed {
-        return Err(CriticalError::Branch {
+    let joined_at = joined.as_ref().map(|stretch| stretch.meet.p);
+    let orbits = branch_orbits(problem, &branch, joined, opts, observer)?;
+    let special_points = special_point_orbits(problem, &branch, &orbits, &accurate_folds)?;
+    let of_kind = |fold: bool| {
+        special_points
+            .iter()
+            .filter(move |s| (s.kind == SpecialKind::Fold) == fold)
+    };
+    let q1 = 2.0 * lin.hopf.eigenvector[0].norm();
+    Ok(HuntingBranch {
+        hopf_kind: start.kind,
+        lyapunov_coefficient: start.lyapunov_coefficient,
+        amplitude_order: start.amplitude_order,
+        start: BranchStart {
+            first_amplitude_q1: opts.start_amplitude_q1,
+            amplitude_q1: start.amplitude * q1,
+            relative_offset: start.relative_offset,
+            attempts: start.attempts,
+        },
+        window: [cp.p_min, cp.p_max],
+        orbits,
+        folds: of_kind(true).map(|s| s.orbit.clone()).collect(),
+        fold_after: of_kind(true).map(|s| s.after).collect(),
+        other_special_points: of_kind(false).map(|s| (s.kind, s.orbit.v)).collect(),
+        special_points,
+        stop_reason: branch.stop_reason,
+        trace_rtol: opts.shooting.integrator.rtol,
+        refinement_rtol: opts.refinement.as_ref().map(|r| r.integrator.rtol),
+        hidden_stretches: hidden,
+        joined_at,
+    })
+}
+
+/// Traces again the stretches the coarse steps cannot resolve
+/// (`continuation::branch::retrace_unresolved_steps`, at an eighth of the step), then
+/// the lowest fold's neighbourhood; the folds a fine stretch brackets are located before
+/// the next retrace reads their speeds. Unresolved steps are those holding two special
+/// points (the stability between them is seen by no orbit: the fold and Neimark-Sacker
+/// point of the seed-12 box's bogie 94) and those between two unstable orbits whose
+/// change in unstable multipliers their special points do not account for
+/// (`Branch::hidden_stretches`: the seed-16 box's bogie 96 at long steps). A step next
+/// to the branch's last point is left as it is; `lowest_stable_speed` refuses a branch
+/// whose special points still share a step, or with a hidden stretch that could reach
+/// below its v_NL.
+fn retrace_unresolved(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    branch: &mut Branch,
+    lin: &LinearCritical,
+    cp: &ContinuationParams,
+    accurate: Option<&AccurateFolds>,
+    accurate_folds: &mut Vec<LocatedFold>,
+) -> CriticalResult<()> {
+    let retrace_error = |branch: &Branch, source| CriticalError::Branch {
+        v_linear: lin.v_linear,
+        orbits: branch.points.len(),
+        last_v: branch.points.last().map_or(f64::NAN, |p| p.p),
+        source,
+    };
+    continuation::branch::retrace_unresolved_steps(problem, branch, cp)
+        .map_err(|e| retrace_error(branch, e))?;
+    locate_brackets(problem, branch, accurate, accurate_folds)?;
+    retrace_lowest_fold(problem, branch, cp).map_err(|e| retrace_error(branch, e))?;
+    locate_brackets(problem, branch, accurate, accurate_folds)
+}
+
+/// A branch that failed or used its orbit budget is an error that says where it was.
+fn check_stop(
+    branch: &Branch,
+    lin: &LinearCritical,
+    opts: &BranchOptions,
+    cp: &ContinuationParams,
+) -> CriticalResult<()> {
+    let last_v = branch.points.last().map_or(f64::NAN, |p| p.p);
+    match &branch.stop_reason {
+        StopReason::Failed(source) => Err(CriticalError::Branch {
             v_linear: lin.v_linear,
             orbits: branch.points.len(),
             last_v,
-            source: branch.failure.clone().unwrap_or_else(|| {
-                continuation::Error::InvalidArgument("a failure without its error".into())
-            }),
-        });
-    }
-    if branch.stop_reason == StopReason::MaxSteps {
-        return Err(CriticalError::Budget {
+            source: (**source).clone(),
+        }),
+        StopReason::MaxSteps => Err(CriticalError::Budget {
             max_orbits: opts.continuation.max_steps,
             last_v,
-            v_lo: v_min,
-            v_hi: v_max,
-        });
+            v_lo: cp.p_min,
+            v_hi: cp.p_max,
+        }),
+        _ => Ok(()),
     }
+}
+
+/// Every orbit's data, the joined stretch from the top appended (`observer` sees its
+/// orbits), and the orbits the trace left inaccurate solved for again at the accurate
+/// tier.
+fn branch_orbits(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    branch: &Branch,
+    joined: Option<UpperStretch>,
+    opts: &BranchOptions,
+    observer: &mut dyn FnMut(usize, f64),
+) -> CriticalResult<Vec<HuntingOrbit>> {
     let mut orbits = Vec::with_capacity(branch.points.len());
     for pt in &branch.points {
         orbits.push(hunting_orbit(
@@ -571,7 +299,6 @@ fn finish_branch(
             pt.step_size,
         )?);
     }
-    let joined_at = joined.as_ref().map(|stretch| stretch.meet.p);
     if let Some(stretch) = joined {
         for orbit in stretch.orbits {
             observer(orbits.len(), orbit.v);
@@ -589,6 +316,17 @@ fn finish_branch(
             }
         }
     }
+    Ok(orbits)
+}
+
+/// The branch's special points with their orbits (the accurate tier's where it located
+/// them) and the stability on each side.
+fn special_point_orbits(
+    problem: &mut PeriodicOrbitProblem<Bogie>,
+    branch: &Branch,
+    orbits: &[HuntingOrbit],
+    accurate_folds: &[LocatedFold],
+) -> CriticalResult<Vec<BranchSpecialPoint>> {
     let mut special_points = Vec::new();
     for sp in &branch.special_points {
         let same = |(s, _): &&LocatedFold| s.p == sp.p && s.u == sp.u;
@@ -605,44 +343,7 @@ fn finish_branch(
             located_by: sp.located_by,
         });
     }
-    let folds = special_points
-        .iter()
-        .filter(|s| s.kind == SpecialKind::Fold)
-        .map(|s| s.orbit.clone())
-        .collect();
-    let fold_after = special_points
-        .iter()
-        .filter(|s| s.kind == SpecialKind::Fold)
-        .map(|s| s.after)
-        .collect();
-    let other_special_points = special_points
-        .iter()
-        .filter(|s| s.kind != SpecialKind::Fold)
-        .map(|s| (s.kind, s.orbit.v))
-        .collect();
-    let q1 = 2.0 * lin.hopf.eigenvector[0].norm();
-    Ok(HuntingBranch {
-        hopf_kind: start.kind,
-        lyapunov_coefficient: start.lyapunov_coefficient,
-        amplitude_order: start.amplitude_order,
-        start: BranchStart {
-            first_amplitude_q1: opts.start_amplitude_q1,
-            amplitude_q1: start.amplitude * q1,
-            relative_offset: start.relative_offset,
-            attempts: start.attempts,
-        },
-        window: [v_min, v_max],
-        orbits,
-        folds,
-        fold_after,
-        special_points,
-        other_special_points,
-        stop_reason: branch.stop_reason,
-        trace_rtol: opts.shooting.integrator.rtol,
-        refinement_rtol: opts.refinement.as_ref().map(|r| r.integrator.rtol),
-        hidden_stretches: hidden,
-        joined_at,
-    })
+    Ok(special_points)
 }
 
 /// Every fold of `branch` that its trace only bracketed, located at the accurate tier
@@ -714,17 +415,12 @@ fn trace_branch<R>(
     // Set when the trace no longer waits for the stretch: the helper then stops tracing it.
     let unwanted = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let trace_cpu = current_cpu();
         // The helper starts before the branch's start at the Hopf point (0.6 ms on the
         // printed bogie): its simulation needs the Hopf point alone.
         let mut helper = upper.map(|u| {
             let job = (problem.clone(), u, &unwanted);
-            Helper::spawn(scope, accurate, cp, Some(job), trace_cpu)
+            Helper::spawn(scope, accurate, cp, Some(job))
         });
-        // The trace is held on its CPU whenever a helper works beside it (from the start
-        // with the stretch, or from the first fold), after the helper was spawned: a
-        // thread inherits its parent's affinity.
-        let mut held = helper.as_ref().map(|_| HeldOnCpu::here(trace_cpu));
         // On every way out of the trace, an error's `?` included, the stretch is no
         // longer wanted.
         let stops_stretch = StopsStretch(&unwanted);
@@ -768,10 +464,8 @@ fn trace_branch<R>(
                 Event::Special(k) => {
                     let sp = &cont.special_points()[k];
                     if let (Some(_), LocateMethod::Bracket) = (accurate, sp.located_by) {
-                        let h = helper.get_or_insert_with(|| {
-                            Helper::spawn(scope, accurate, cp, None, trace_cpu)
-                        });
-                        held.get_or_insert_with(|| HeldOnCpu::here(trace_cpu));
+                        let h =
+                            helper.get_or_insert_with(|| Helper::spawn(scope, accurate, cp, None));
                         let (a, b) = (&cont.points()[sp.after], &cont.points()[sp.after + 1]);
                         h.submit((cont.problem().clone(), a.clone(), b.clone(), sp.after));
                     }
@@ -787,7 +481,6 @@ fn trace_branch<R>(
             branch.stop_reason = StopReason::ParameterBound;
         }
         let located = helper.map(Helper::finish).unwrap_or_default();
-        drop(held);
         Ok(then(problem, (start, branch, located, joined), observer))
     })
 }

@@ -8,18 +8,20 @@
 pub mod branch;
 pub mod error;
 mod helper;
+pub mod hunting;
 pub mod linear;
 pub mod nonlinear;
 pub mod options;
+mod tiers;
 mod upper;
 pub mod verify;
 pub mod warm;
 
-pub use branch::{
-    BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem, hopf_kind,
-    hunting_branch,
-};
+pub use branch::{hopf_kind, hunting_branch};
 pub use error::{CriticalError, CriticalResult};
+pub use hunting::{
+    BranchSpecialPoint, BranchStart, HuntingBranch, HuntingOrbit, bogie_orbit_problem,
+};
 pub use linear::{LinearCritical, LinearOutcome, NoHopf, linear_critical_speed, linear_outcome};
 pub use nonlinear::{
     FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, FoldReport, NonlinearCase, NonlinearCritical,

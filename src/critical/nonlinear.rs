@@ -17,45 +17,16 @@
 //! with no located bifurcation, a fold whose multipliers do not show the second +1) is an
 //! explicit failure with the reason, never a number.
 
-use super::branch::{HuntingBranch, HuntingOrbit};
 use super::error::{CriticalError, CriticalResult};
+use super::hunting::{HuntingBranch, HuntingOrbit};
 use super::linear::LinearCritical;
 use continuation::branch::{LocateMethod, SpecialKind};
 use continuation::periodic::HopfKind;
-use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
-/// A fold of cycles has two multipliers at +1 (the trivial one and the fold's), a
-/// Jordan block that the integration error e splits into 1 +- sqrt(c e): the distance of
-/// the second from +1 is ill-conditioned, their mean is not. A located fold is accepted
-/// when the mean of the two multipliers closest to +1 lies within this of +1 ...
-/// Measured over the folds of 387 wide-box bogies (default and UQ options): the mean at
-/// most 3.4e-6 (mostly below 1e-7), the second multiplier up to 3.1e-3 from +1; seed 15's
-/// bogie 40 at the UQ options has it at 1.31e-3 with the mean 2.2e-6 from +1, and was
-/// refused under the earlier gate of 1e-3 on the second multiplier alone.
-pub const FOLD_PAIR_MEAN_TOL: f64 = 1e-4;
-
-/// ... and neither lies farther than this from +1 (a split of sqrt(c e) up to 1e-2
-/// allows c e up to 1e-4; a turn of the branch whose second multiplier is far from +1
-/// is no fold).
-pub const FOLD_PAIR_SPLIT_TOL: f64 = 1e-2;
-
-/// (|mean - 1|, |mu_2 - 1|) of the two multipliers mu_1, mu_2 closest to +1 (NaN for
-/// fewer than two).
-pub fn unit_pair_distances(multipliers: &[Complex<f64>]) -> [f64; 2] {
-    let mut m = multipliers.to_vec();
-    m.sort_by(|a, b| (a - 1.0).norm().total_cmp(&(b - 1.0).norm()));
-    match m.as_slice() {
-        [a, b, ..] => [((a + b) * 0.5 - 1.0).norm(), (b - 1.0).norm()],
-        _ => [f64::NAN; 2],
-    }
-}
-
-/// Whether `unit_pair_distances` show the two multipliers of a fold at +1
-/// ([`FOLD_PAIR_MEAN_TOL`], [`FOLD_PAIR_SPLIT_TOL`]).
-pub fn is_fold_pair([mean, second]: [f64; 2]) -> bool {
-    mean <= FOLD_PAIR_MEAN_TOL && second <= FOLD_PAIR_SPLIT_TOL
-}
+pub use continuation::periodic::{
+    FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, is_fold_pair, unit_pair_distances,
+};
 
 /// An orbit of the branch within this relative distance in speed of a neighbouring
 /// special point counts as that point (see `lowest_stable_speed`).
@@ -176,16 +147,80 @@ enum Candidate {
     Orbit(usize),
 }
 
-/// Applies the definition to a branch traced from `lin` (see the module documentation).
+impl Candidate {
+    /// The candidate's speed [m/s].
+    fn speed(self, lin: &LinearCritical, branch: &HuntingBranch) -> f64 {
+        match self {
+            Candidate::Hopf => lin.v_linear,
+            Candidate::Special(k) => branch.special_points[k].orbit.v,
+            Candidate::Orbit(i) => branch.orbits[i].v,
+        }
+    }
+
+    /// The index of the last orbit up to the candidate.
+    fn last_orbit(self, branch: &HuntingBranch) -> usize {
+        match self {
+            Candidate::Hopf => 0,
+            Candidate::Special(k) => branch.special_points[k].after + 1,
+            Candidate::Orbit(i) => i,
+        }
+    }
+}
+
+/// Applies the definition to a branch traced from `lin` (see the module documentation):
+/// the branch's start is checked, the lowest end of its stable stretches found, and that
+/// end reported if it is a verified special point.
 pub fn lowest_stable_speed(
     lin: &LinearCritical,
     branch: &HuntingBranch,
 ) -> CriticalResult<NonlinearCritical> {
-    let orbits = &branch.orbits;
-    let first = orbits
+    check_start(lin, branch)?;
+    check_resolved_steps(branch)?;
+    let folds = fold_reports(branch);
+    let Some(best) = lowest_candidate(lin, branch) else {
+        let [v_lo, v_hi] = branch.window;
+        return Err(CriticalError::Uncertified(format!(
+            "no stable periodic orbit on the branch from the Hopf point at {} m/s within [{v_lo}, {v_hi}] m/s ({} orbits, {} folds): the hunting branch never becomes stable in the window",
+            lin.v_linear,
+            branch.orbits.len(),
+            folds.len()
+        )));
+    };
+    check_hidden_stretches(branch, best.speed(lin, branch))?;
+    let window = method_of_trace(branch, folds.len());
+    let report = Report {
+        lin,
+        branch,
+        folds,
+        upto: best.last_orbit(branch),
+    };
+    match best {
+        Candidate::Hopf => {
+            let below = branch
+                .orbits
+                .iter()
+                .map(|o| o.v)
+                .fold(f64::INFINITY, f64::min);
+            Ok(report.result(
+                lin.v_linear,
+                NonlinearCase::HopfPoint,
+                None,
+                format!(
+                    "supercritical Hopf point, no stable orbit of the branch below v_L (lowest orbit of the branch at {below:.6} m/s); {window}"
+                ),
+            ))
+        }
+        Candidate::Special(k) => special_point_result(&report, k, &window),
+        Candidate::Orbit(i) => Err(stability_change_without_a_point(branch, i)),
+    }
+}
+
+/// The verdict at the Hopf point and the first orbit's stability must agree.
+fn check_start(lin: &LinearCritical, branch: &HuntingBranch) -> CriticalResult<()> {
+    let first = branch
+        .orbits
         .first()
         .ok_or_else(|| CriticalError::Uncertified("the periodic branch has no orbit".into()))?;
-    // The verdict at the Hopf point and the first orbit's stability must agree.
     let supercritical = branch.hopf_kind == HopfKind::Supercritical;
     if supercritical != first.stable {
         return Err(CriticalError::Uncertified(format!(
@@ -197,10 +232,14 @@ pub fn lowest_stable_speed(
             if first.stable { "stable" } else { "unstable" }
         )));
     }
-    // Two special points between the same two orbits: the stability of the branch
-    // between them is seen by no orbit (`retrace_unresolved_steps` traces such steps again
-    // finely; one that still holds two is refused).
-    let sps = &branch.special_points;
+    Ok(())
+}
+
+/// Two special points between the same two orbits: the stability of the branch between
+/// them is seen by no orbit (`retrace_unresolved_steps` traces such steps again finely;
+/// one that still holds two is refused).
+fn check_resolved_steps(branch: &HuntingBranch) -> CriticalResult<()> {
+    let (sps, orbits) = (&branch.special_points, &branch.orbits);
     if let Some(w) = sps.windows(2).find(|w| w[0].after == w[1].after) {
         let k = w[0].after;
         return Err(CriticalError::Uncertified(format!(
@@ -213,19 +252,21 @@ pub fn lowest_stable_speed(
             orbits.get(k + 1).map_or(f64::NAN, |o| o.v),
         )));
     }
-    let speed = |c: Candidate| match c {
-        Candidate::Hopf => lin.v_linear,
-        Candidate::Special(k) => branch.special_points[k].orbit.v,
-        Candidate::Orbit(i) => orbits[i].v,
-    };
+    Ok(())
+}
+
+/// The lowest end of the branch's stable stretches: over each maximal run of stable
+/// orbits [i, j], its orbits, the Hopf point where the run starts there, and the special
+/// points on or inside its boundaries (a special point `after` k lies between orbits k
+/// and k + 1).
+fn lowest_candidate(lin: &LinearCritical, branch: &HuntingBranch) -> Option<Candidate> {
+    let orbits = &branch.orbits;
     let mut best: Option<Candidate> = None;
     let mut consider = |c: Candidate| {
-        if best.is_none_or(|b| speed(c) < speed(b)) {
+        if best.is_none_or(|b| c.speed(lin, branch) < b.speed(lin, branch)) {
             best = Some(c);
         }
     };
-    // Each maximal run of stable orbits [i, j] with the special points on or inside its
-    // boundaries (a special point `after` k lies between orbits k and k + 1).
     for run in branch.stable_runs() {
         let (i, j) = (run.start, run.end - 1);
         if i == 0 {
@@ -248,7 +289,12 @@ pub fn lowest_stable_speed(
             }
         }
     }
-    let folds: Vec<FoldReport> = branch
+    best
+}
+
+/// Every fold of the branch, as reported.
+fn fold_reports(branch: &HuntingBranch) -> Vec<FoldReport> {
+    branch
         .special_points
         .iter()
         .filter(|s| s.kind == SpecialKind::Fold)
@@ -261,20 +307,14 @@ pub fn lowest_stable_speed(
             second_unit_multiplier_distance: s.orbit.second_unit_multiplier_distance(),
             unit_pair_mean_distance: s.orbit.unit_pair_distances()[0],
         })
-        .collect();
-    let [v_lo, v_hi] = branch.window;
-    let Some(best) = best else {
-        return Err(CriticalError::Uncertified(format!(
-            "no stable periodic orbit on the branch from the Hopf point at {} m/s within [{v_lo}, {v_hi}] m/s ({} orbits, {} folds): the hunting branch never becomes stable in the window",
-            lin.v_linear,
-            orbits.len(),
-            folds.len()
-        )));
-    };
-    // A step between two unstable orbits that may hide a stable stretch (its unstable
-    // multipliers change in a way its special points do not explain), even after it was
-    // traced again finely: refused where its speeds reach below the v_NL found.
-    let v_best = speed(best);
+        .collect()
+}
+
+/// A step between two unstable orbits that may hide a stable stretch (its unstable
+/// multipliers change in a way its special points do not explain), even after it was
+/// traced again finely: refused where its speeds reach below the v_NL found, `v_best`.
+fn check_hidden_stretches(branch: &HuntingBranch, v_best: f64) -> CriticalResult<()> {
+    let orbits = &branch.orbits;
     for &j in &branch.hidden_stretches {
         let lowest = branch
             .special_points
@@ -295,19 +335,54 @@ pub fn lowest_stable_speed(
             )));
         }
     }
-    let upto = match best {
-        Candidate::Hopf => 0,
-        Candidate::Special(k) => branch.special_points[k].after + 1,
-        Candidate::Orbit(i) => i,
-    };
-    let upto_v_nl =
-        |d: fn(&HuntingOrbit) -> f64| orbits.iter().take(upto + 1).map(d).fold(0.0, f64::max);
-    let to_v_nl = upto_v_nl(|o| o.trivial_multiplier_distance);
-    let defect_to_v_nl = upto_v_nl(|o| o.trivial_defect);
-    let common = |v: f64, case: NonlinearCase, orbit: Option<&HuntingOrbit>, method: String| {
+    Ok(())
+}
+
+/// How the branch was traced, in words.
+fn method_of_trace(branch: &HuntingBranch, folds: usize) -> String {
+    let [v_lo, v_hi] = branch.window;
+    let joined = branch.joined_at.map_or_else(String::new, |v| {
+        format!(
+            "; above {v:.4} m/s traced down from a stable orbit at {v_hi:.4} m/s (found by simulation) on a second thread and joined to the trace there"
+        )
+    });
+    format!(
+        "continuation of the periodic orbits from the Hopf point over [{v_lo}, {v_hi:.4}] m/s ({} orbits, {folds} folds; half-period shooting with the variational equations, rtol {:e}{joined})",
+        branch.orbits.len(),
+        branch.trace_rtol
+    )
+}
+
+/// What every result of the definition shares: the branch, its folds and the orbits up
+/// to v_NL (`upto`), whose accuracy is that of the number.
+struct Report<'a> {
+    lin: &'a LinearCritical,
+    branch: &'a HuntingBranch,
+    folds: Vec<FoldReport>,
+    upto: usize,
+}
+
+impl Report<'_> {
+    /// The result v_NL = `v` of `case`, at `orbit` (None at the Hopf point).
+    fn result(
+        &self,
+        v: f64,
+        case: NonlinearCase,
+        orbit: Option<&HuntingOrbit>,
+        method: String,
+    ) -> NonlinearCritical {
+        let (lin, branch) = (self.lin, self.branch);
+        let upto_v_nl = |d: fn(&HuntingOrbit) -> f64| {
+            branch
+                .orbits
+                .iter()
+                .take(self.upto + 1)
+                .map(d)
+                .fold(0.0, f64::max)
+        };
         NonlinearCritical {
-            trivial_multiplier_distance_to_v_nl: to_v_nl,
-            trivial_defect_to_v_nl: defect_to_v_nl,
+            trivial_multiplier_distance_to_v_nl: upto_v_nl(|o| o.trivial_multiplier_distance),
+            trivial_defect_to_v_nl: upto_v_nl(|o| o.trivial_defect),
             max_trivial_defect: branch.max_trivial_defect(),
             v_nonlinear: v,
             case,
@@ -315,99 +390,84 @@ pub fn lowest_stable_speed(
             fold_amplitude_q1: orbit.map_or(0.0, |o| o.amplitude_q1),
             fold_multipliers: orbit.map_or_else(Vec::new, |o| o.multipliers.clone()),
             fold_x0: orbit.map_or_else(Vec::new, |o| o.x0.clone()),
-            folds: folds.clone(),
+            folds: self.folds.clone(),
             hopf_kind: branch.hopf_kind,
             lyapunov_coefficient: branch.lyapunov_coefficient,
             amplitude_order: branch.amplitude_order,
             max_trivial_multiplier_distance: branch.max_trivial_multiplier_distance(),
             method,
-            orbits_computed: orbits.len(),
-        }
-    };
-    let joined = branch.joined_at.map_or_else(String::new, |v| {
-        format!(
-            "; above {v:.4} m/s traced down from a stable orbit at {v_hi:.4} m/s (found by simulation) on a second thread and joined to the trace there"
-        )
-    });
-    let window = format!(
-        "continuation of the periodic orbits from the Hopf point over [{v_lo}, {v_hi:.4}] m/s ({} orbits, {} folds; half-period shooting with the variational equations, rtol {:e}{joined})",
-        orbits.len(),
-        folds.len(),
-        branch.trace_rtol
-    );
-    match best {
-        Candidate::Hopf => {
-            let below = orbits.iter().map(|o| o.v).fold(f64::INFINITY, f64::min);
-            Ok(common(
-                lin.v_linear,
-                NonlinearCase::HopfPoint,
-                None,
-                format!(
-                    "supercritical Hopf point, no stable orbit of the branch below v_L (lowest orbit of the branch at {below:.6} m/s); {window}"
-                ),
-            ))
-        }
-        Candidate::Special(k) => {
-            let sp = &branch.special_points[k];
-            let case = match sp.kind {
-                SpecialKind::Fold => NonlinearCase::Fold,
-                SpecialKind::PeriodDoubling => NonlinearCase::PeriodDoubling,
-                SpecialKind::NeimarkSacker => NonlinearCase::NeimarkSacker,
-                SpecialKind::SymmetryBreaking => NonlinearCase::SymmetryBreaking,
-                SpecialKind::Hopf | SpecialKind::User(_) => {
-                    return Err(CriticalError::Uncertified(format!(
-                        "a {:?} point on a branch of periodic orbits",
-                        sp.kind
-                    )));
-                }
-            };
-            if case == NonlinearCase::Fold {
-                let pair = sp.orbit.unit_pair_distances();
-                if !is_fold_pair(pair) {
-                    return Err(CriticalError::Uncertified(format!(
-                        "the lowest turn of the branch, at v = {} m/s, is not a verified fold of cycles: its two multipliers closest to +1 have their mean {:.2e} from +1 and the second {:.2e} (tolerances {FOLD_PAIR_MEAN_TOL:e}, {FOLD_PAIR_SPLIT_TOL:e})",
-                        sp.orbit.v, pair[0], pair[1]
-                    )));
-                }
-            }
-            Ok(common(
-                sp.orbit.v,
-                case,
-                Some(&sp.orbit),
-                format!(
-                    "{window}; {}",
-                    match sp.located_by {
-                        LocateMethod::FoldSolver => match branch.refinement_rtol {
-                            Some(r) => format!(
-                                "solved for by Newton on the minimally augmented fold system at rtol {r:e}"
-                            ),
-                            None => {
-                                "solved for by Newton on the minimally augmented fold system".into()
-                            }
-                        },
-                        LocateMethod::Brent => "located by Brent's method on the branch".into(),
-                        LocateMethod::Bracket => {
-                            return Err(CriticalError::Uncertified(format!(
-                                "the lowest turn of the branch, near v = {} m/s, was bracketed by its steps and never solved for",
-                                sp.orbit.v
-                            )));
-                        }
-                    }
-                ),
-            ))
-        }
-        Candidate::Orbit(i) => {
-            let o = &orbits[i];
-            if i + 1 == orbits.len() && o.v <= v_lo {
-                return Err(CriticalError::Uncertified(format!(
-                    "stable hunting orbits of the branch continue down to the lower end of the window, v = {} m/s (max |q1| = {:.3e} m): v_NL lies below {v_lo} m/s; lower --v-range",
-                    o.v, o.amplitude_q1
-                )));
-            }
-            Err(CriticalError::Uncertified(format!(
-                "the branch's orbits change stability near v = {} m/s without a located bifurcation (fold, period doubling, Neimark-Sacker or symmetry breaking): the lowest stable speed cannot be certified",
-                o.v
-            )))
+            orbits_computed: branch.orbits.len(),
         }
     }
+}
+
+/// v_NL at the branch's special point `k`, if it is a verified fold of cycles (its two
+/// multipliers at +1, solved for) or another bifurcation of periodic orbits.
+fn special_point_result(
+    report: &Report<'_>,
+    k: usize,
+    window: &str,
+) -> CriticalResult<NonlinearCritical> {
+    let branch = report.branch;
+    let sp = &branch.special_points[k];
+    let case = match sp.kind {
+        SpecialKind::Fold => NonlinearCase::Fold,
+        SpecialKind::PeriodDoubling => NonlinearCase::PeriodDoubling,
+        SpecialKind::NeimarkSacker => NonlinearCase::NeimarkSacker,
+        SpecialKind::SymmetryBreaking => NonlinearCase::SymmetryBreaking,
+        SpecialKind::Hopf | SpecialKind::User(_) => {
+            return Err(CriticalError::Uncertified(format!(
+                "a {:?} point on a branch of periodic orbits",
+                sp.kind
+            )));
+        }
+    };
+    if case == NonlinearCase::Fold {
+        let pair = sp.orbit.unit_pair_distances();
+        if !is_fold_pair(pair) {
+            return Err(CriticalError::Uncertified(format!(
+                "the lowest turn of the branch, at v = {} m/s, is not a verified fold of cycles: its two multipliers closest to +1 have their mean {:.2e} from +1 and the second {:.2e} (tolerances {FOLD_PAIR_MEAN_TOL:e}, {FOLD_PAIR_SPLIT_TOL:e})",
+                sp.orbit.v, pair[0], pair[1]
+            )));
+        }
+    }
+    let located = match sp.located_by {
+        LocateMethod::FoldSolver => match branch.refinement_rtol {
+            Some(r) => {
+                format!("solved for by Newton on the minimally augmented fold system at rtol {r:e}")
+            }
+            None => "solved for by Newton on the minimally augmented fold system".into(),
+        },
+        LocateMethod::Brent => "located by Brent's method on the branch".into(),
+        LocateMethod::Bracket => {
+            return Err(CriticalError::Uncertified(format!(
+                "the lowest turn of the branch, near v = {} m/s, was bracketed by its steps and never solved for",
+                sp.orbit.v
+            )));
+        }
+    };
+    Ok(report.result(
+        sp.orbit.v,
+        case,
+        Some(&sp.orbit),
+        format!("{window}; {located}"),
+    ))
+}
+
+/// The failure where the lowest stable speed is an orbit `i` of the branch, not a
+/// special point: stable orbits down to the window's end, or a stability change that no
+/// located bifurcation explains.
+fn stability_change_without_a_point(branch: &HuntingBranch, i: usize) -> CriticalError {
+    let o = &branch.orbits[i];
+    let v_lo = branch.window[0];
+    if i + 1 == branch.orbits.len() && o.v <= v_lo {
+        return CriticalError::Uncertified(format!(
+            "stable hunting orbits of the branch continue down to the lower end of the window, v = {} m/s (max |q1| = {:.3e} m): v_NL lies below {v_lo} m/s; lower --v-range",
+            o.v, o.amplitude_q1
+        ));
+    }
+    CriticalError::Uncertified(format!(
+        "the branch's orbits change stability near v = {} m/s without a located bifurcation (fold, period doubling, Neimark-Sacker or symmetry breaking): the lowest stable speed cannot be certified",
+        o.v
+    ))
 }

@@ -14,10 +14,11 @@
 //! stable, no special point. Otherwise the trace goes on alone, as without a helper.
 //! Both computations are deterministic, so the joined branch is the same on every run.
 
-use super::branch::{HuntingOrbit, hunting_orbit, resolve_orbit};
+use super::hunting::{HuntingOrbit, hunting_orbit};
 use super::linear::LinearCritical;
 use super::options::BranchOptions;
 use super::options::TRACE_TRIVIAL_TOL;
+use super::tiers::resolve_orbit;
 use crate::model::Bogie;
 use continuation::branch::{BranchPoint, Continuation, ContinuationParams, Event, FoldLocation};
 use continuation::flow::FieldOde;

@@ -20,7 +20,7 @@
 //! leaves a motion that dies only as slowly as x = 0 attracts. Cost: two runs of 300 s plus one per further stable stretch of the branch;
 //! about 0.3 s of wall time for the printed bogie.
 
-use super::branch::HuntingBranch;
+use super::hunting::HuntingBranch;
 use super::linear::LinearCritical;
 use super::nonlinear::{NonlinearCase, NonlinearCritical};
 use crate::model::BogieParams;

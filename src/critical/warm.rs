@@ -28,8 +28,8 @@
 //! the way is harmless: the stable stretch it creates starts at v_L, and v_NL < v_L is
 //! required.
 
-use super::branch::{HuntingBranch, bogie_orbit_problem};
 use super::error::{CriticalError, CriticalResult, numerical};
+use super::hunting::{HuntingBranch, bogie_orbit_problem};
 use super::linear::LinearCritical;
 use super::nonlinear::{
     FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, NonlinearCase, NonlinearCritical, is_fold_pair,

@@ -88,7 +88,7 @@ pub enum LocateMethod {
 }
 
 /// Why a continuation ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// The parameter left [p_min, p_max].
@@ -97,8 +97,23 @@ pub enum StopReason {
     MaxSteps,
     /// The caller stopped it (`Continuation::stop`).
     Stopped,
-    /// A step failed for good; the error is in [`Branch::failure`].
-    Failed,
+    /// A step failed for good, with what failed after the last point (serialized as its
+    /// message, read back as [`Error::Recorded`](crate::Error::Recorded)).
+    Failed(#[serde(with = "recorded")] Box<crate::error::Error>),
+}
+
+/// An error in a serialized branch: its message.
+mod recorded {
+    use crate::error::Error;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(e: &Error, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&e.to_string())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Box<Error>, D::Error> {
+        Ok(Box::new(Error::Recorded(String::deserialize(d)?)))
+    }
 }
 
 /// A computed branch.
@@ -108,11 +123,8 @@ pub struct Branch {
     pub points: Vec<BranchPoint>,
     /// Located special points, in order along the branch.
     pub special_points: Vec<SpecialPoint>,
-    /// Why it stopped.
+    /// Why it stopped (with [`StopReason::Failed`]: what failed, after the last point).
     pub stop_reason: StopReason,
-    /// With [`StopReason::Failed`]: what failed, after the last point.
-    #[serde(skip)]
-    pub failure: Option<crate::error::Error>,
 }
 
 impl Branch {
@@ -233,7 +245,6 @@ mod tests {
                 special(SpecialKind::Fold, 6),          // 1 -> 1: one crossing unseen
             ],
             stop_reason: StopReason::ParameterBound,
-            failure: None,
         };
         // step 4 (3 -> 2) has no special point; step 6 a fold that changes nothing.
         assert_eq!(branch.unexplained_stability_changes(), vec![4, 6]);

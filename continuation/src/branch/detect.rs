@@ -111,7 +111,7 @@ fn half_period_nontrivial(s: &Spectrum) -> Vec<nalgebra::Complex<f64>> {
     let Some(half) = &s.half_period else {
         return Vec::new();
     };
-    let trivial = crate::periodic::trivial_multiplier(half).map(|(i, _)| i);
+    let trivial = super::problem::trivial_multiplier(half).map(|(i, _)| i);
     half.iter()
         .enumerate()
         .filter(|(i, _)| Some(*i) != trivial)

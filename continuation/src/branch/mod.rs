@@ -17,6 +17,6 @@ pub use fold::{
     polish_fold_in_step, singular_borders, solve_fold, solve_fold_in_step,
 };
 pub use params::{ContinuationParams, FoldLocation};
-pub use problem::{ContinuationProblem, Spectrum, SpectrumKind};
+pub use problem::{ContinuationProblem, Spectrum, SpectrumKind, trivial_multiplier};
 pub use retrace::{retrace_finely, retrace_stretch, retrace_unresolved_steps, unresolved_steps};
 pub use solver::{Continuation, Event, TestFunction, continuation};

@@ -6,6 +6,16 @@ use crate::error::{IterateRejection, Result};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+/// The multiplier closest to 1 (the trivial multiplier of an autonomous periodic orbit)
+/// and its index.
+pub fn trivial_multiplier(multipliers: &[Complex<f64>]) -> Option<(usize, Complex<f64>)> {
+    multipliers
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+}
+
 /// What kind of spectrum decides stability.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum SpectrumKind {
@@ -43,9 +53,7 @@ impl Spectrum {
     pub fn trivial_index(&self) -> Option<usize> {
         match self.kind {
             SpectrumKind::Eigenvalues => None,
-            SpectrumKind::Multipliers => {
-                crate::periodic::trivial_multiplier(&self.values).map(|(i, _)| i)
-            }
+            SpectrumKind::Multipliers => trivial_multiplier(&self.values).map(|(i, _)| i),
         }
     }
 

@@ -7,7 +7,7 @@
 //! again at steps small enough to resolve such structure, and the finer points and special
 //! points replace the coarse ones there.
 
-use super::data::Branch;
+use super::data::{Branch, StopReason};
 use super::params::ContinuationParams;
 use super::problem::ContinuationProblem;
 use super::solver::{Continuation, Event};
@@ -63,8 +63,8 @@ pub fn retrace_stretch<P: ContinuationProblem>(
         }
     }
     let fine = cont.into_branch();
-    if let Some(e) = fine.failure {
-        return Err(e);
+    if let StopReason::Failed(e) = fine.stop_reason {
+        return Err(*e);
     }
     let Some(beyond) = passed else {
         return Err(Error::InvalidArgument(format!(

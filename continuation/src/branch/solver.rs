@@ -98,7 +98,6 @@ pub struct Continuation<'a, P: ContinuationProblem> {
     ds: f64,
     step: usize,
     finished: Option<StopReason>,
-    failure: Option<Error>,
     /// (residual, step) of the last step's predictor: what the next predictor's
     /// residual is expected from.
     first_residual: Option<(f64, f64)>,
@@ -157,7 +156,6 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             ds,
             step: 0,
             finished: None,
-            failure: None,
             first_residual: None,
         })
     }
@@ -419,7 +417,6 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         self.ds = self.params.ds;
         self.step = 0;
         self.finished = None;
-        self.failure = None;
         Ok(&self.points[0])
     }
 
@@ -458,14 +455,13 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
 
     fn finish(&mut self, reason: StopReason) {
         if self.finished.is_none() {
-            self.finished = Some(reason);
+            self.finished = Some(reason.clone());
             self.pending.push_back(Event::Finished(reason));
         }
     }
 
     fn fail(&mut self, e: Error) {
-        self.failure = Some(e);
-        self.finish(StopReason::Failed);
+        self.finish(StopReason::Failed(Box::new(e)));
     }
 
     fn user_values(&self, st: &State, pt: &BranchPoint) -> Vec<f64> {
@@ -495,8 +491,8 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         if let Some(e) = self.pending.pop_front() {
             return e;
         }
-        if let Some(r) = self.finished {
-            return Event::Finished(r);
+        if let Some(r) = &self.finished {
+            return Event::Finished(r.clone());
         }
         let Some(cur) = self.cur.clone() else {
             self.fail(Error::InvalidArgument(
@@ -703,7 +699,6 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             points: self.points,
             special_points: self.special,
             stop_reason: self.finished.unwrap_or(StopReason::Stopped),
-            failure: self.failure,
         }
     }
 

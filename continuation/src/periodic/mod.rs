@@ -10,6 +10,9 @@ mod shooting;
 
 pub use compare::{OrbitMatch, same_orbit};
 pub use extent::extents;
-pub use floquet::{product_eigenvalues, trivial_multiplier};
+pub use floquet::{
+    FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, is_fold_pair, product_eigenvalues, trivial_multiplier,
+    unit_pair_distances,
+};
 pub use from_hopf::{HopfBranchStart, HopfKind, HopfStartOptions, orbit_near_hopf, start_at_hopf};
 pub use shooting::{PeriodicOrbit, PeriodicOrbitProblem, ShootingOptions};
