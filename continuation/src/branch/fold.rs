@@ -228,24 +228,12 @@ pub fn solve_fold<P: ContinuationProblem>(
         )));
     }
     let scales = problem.scales();
-    let scaled_norm = |v: &DVector<f64>| {
-        v.iter()
-            .zip(scales.iter())
-            .map(|(x, s)| (x / s).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
     let mut borders = borders.clone();
     let (mut u, mut p) = (u.clone(), p);
     let mut r = DVector::zeros(n);
     let mut jac = DMatrix::zeros(n, n + 1);
-    let mut jp = jac.clone();
-    let mut rp = r.clone();
     let mut history: Vec<FoldIteration> = Vec::new();
     let mut curvature = f64::NAN;
-    let singular = |iteration: usize, p: f64, what: &'static str| {
-        Error::Fold(FoldError::Singular { iteration, p, what })
-    };
     for iteration in 0..=opts.max_iter {
         problem
             .check_iterate(&u, p)
@@ -259,107 +247,35 @@ pub fn solve_fold<P: ContinuationProblem>(
         let a = jac.columns(0, n).into_owned();
         let (w, w_left, g) =
             null_vectors(&a, &borders).ok_or_else(|| singular(iteration, p, "bordered matrix"))?;
-        if !(residual.is_finite() && g.is_finite()) {
-            return Err(Error::Fold(FoldError::Diverged {
+        let diverged = || {
+            Error::Fold(FoldError::Diverged {
                 iterations: iteration,
                 p,
                 residual,
                 fold_function: g,
-            }));
+            })
+        };
+        if !(residual.is_finite() && g.is_finite()) {
+            return Err(diverged());
         }
-        // The error left after the last update: the update itself, times the
-        // contraction theta the last two updates showed (Newton's error estimate; at
-        // most 1), and once theta is below 1 / QUADRATIC_SAFETY, times QUADRATIC_SAFETY
-        // theta again: the quadratic model e_{k+1} = C e_k^2, with C from the last two
-        // updates, leaves theta^2 of the update.
-        let remaining = |k: usize| {
-            let h = &history[k];
-            let rate = if k > 0 {
-                let g = &history[k - 1];
-                let theta = (h.dp.max(h.du) / g.dp.max(g.du)).min(1.0);
-                theta * (QUADRATIC_SAFETY * theta).min(1.0)
-            } else {
-                1.0
-            };
-            (h.dp * rate, h.du * rate)
+        let at = Iterate {
+            u: &u,
+            p,
+            r: &r,
+            jac: &jac,
+            w: &w,
+            w_left: &w_left,
+            g,
+            iteration,
         };
-        let converged = !history.is_empty() && {
-            let (dp, du) = remaining(history.len() - 1);
-            dp <= opts.p_tol && du <= opts.u_tol && residual <= opts.residual_tol
-        };
-        if converged {
-            let w_norm = scaled_norm(&w);
-            let null_vector = &w / w_norm;
-            let rp_dot = w_left.dot(&jac.column(n));
-            let left_null_vector = &w_left / rp_dot;
-            let unit = |v: &DVector<f64>| {
-                let s = v.norm();
-                v.iter().map(|x| x / s).collect::<Vec<f64>>()
-            };
-            return Ok(FoldSolution {
-                u: u.as_slice().to_vec(),
-                p,
-                residual,
-                fold_function: g,
-                borders: FoldBorders {
-                    b: unit(&w_left),
-                    c: unit(&w),
-                },
-                null_vector: null_vector.as_slice().to_vec(),
-                left_null_vector: left_null_vector.as_slice().to_vec(),
-                curvature,
-                history,
-            });
+        if converged(&history, residual, opts) {
+            return Ok(at.solution(&scales, curvature, history));
         }
         if iteration == opts.max_iter {
-            return Err(Error::Fold(FoldError::Diverged {
-                iterations: iteration,
-                p,
-                residual,
-                fold_function: g,
-            }));
+            return Err(diverged());
         }
-        // The gradient of g: -w*^T d/de [dR/du | dR/dp](u + e w, p) by a forward
-        // difference from the iterate's Jacobian.
-        let w_norm = scaled_norm(&w);
-        // The step follows the error Newton is expected to leave (the last update times
-        // the last contraction), so that the difference's O(step) error shrinks with the
-        // updates and the convergence stays quadratic.
-        let size = |h: &FoldIteration| h.dp.max(h.du);
-        let expected = match history.as_slice() {
-            [.., g, h] => size(h) * (size(h) / size(g)).min(1.0),
-            _ => opts.fd_step,
-        };
-        let step = expected.clamp(opts.fd_step * 1e-2, opts.fd_step);
-        let eps = step / w_norm;
-        problem.residual_jacobian(&(&u + &w * eps), p, &mut rp, &mut jp)?;
-        let dj = (&jp - &jac) / eps;
-        let grad = -(dj.transpose() * &w_left);
-        // p'' = -w*^T R_uu[w, w] / (w*^T R_p) = (grad_u . w) / (w*^T R_p) for unit w.
-        let rp_dot = w_left.dot(&jac.column(n));
-        curvature = grad.rows(0, n).dot(&w) / (w_norm * w_norm * rp_dot);
-        let mut ext = DMatrix::zeros(n + 1, n + 1);
-        ext.view_mut((0, 0), (n, n + 1)).copy_from(&jac);
-        ext.row_mut(n).copy_from(&grad.transpose());
-        let mut rhs = DVector::zeros(n + 1);
-        rhs.rows_mut(0, n).copy_from(&r);
-        rhs[n] = g;
-        let mut dy = ext
-            .lu()
-            .solve(&rhs)
-            .ok_or_else(|| singular(iteration, p, "extended Newton matrix"))?;
-        let size = dy
-            .iter()
-            .take(n)
-            .zip(scales.iter())
-            .map(|(d, s)| (d / s).abs())
-            .fold((dy[n] / opts.param_scale).abs(), f64::max);
-        if !size.is_finite() {
-            return Err(singular(iteration, p, "extended Newton matrix"));
-        }
-        if size > opts.max_step {
-            dy *= opts.max_step / size;
-        }
+        let (dy, curv) = newton_update(problem, &at, &history, &scales, opts)?;
+        curvature = curv;
         let du = dy
             .iter()
             .take(n)
@@ -376,16 +292,149 @@ pub fn solve_fold<P: ContinuationProblem>(
         p -= dy[n];
         // The borders follow the null vectors, so that the bordered matrix stays well
         // conditioned however far the guess was.
-        let unit = |v: &DVector<f64>| {
-            let s = v.norm();
-            v.iter().map(|x| x / s).collect::<Vec<f64>>()
-        };
         borders = FoldBorders {
             b: unit(&w_left),
             c: unit(&w),
         };
     }
     unreachable!("the loop returns at its last iteration")
+}
+
+/// One iterate of the fold solver: the point, its residual and Jacobian [R_u | R_p], the
+/// right and left null vectors of the bordered system and the fold function g.
+struct Iterate<'a> {
+    u: &'a DVector<f64>,
+    p: f64,
+    r: &'a DVector<f64>,
+    jac: &'a DMatrix<f64>,
+    w: &'a DVector<f64>,
+    w_left: &'a DVector<f64>,
+    g: f64,
+    iteration: usize,
+}
+
+impl Iterate<'_> {
+    /// The iterate as the fold's solution: the null vectors normalized (w in the scaled
+    /// norm, w* with w*^T R_p = 1) and the borders for a next solve.
+    fn solution(
+        &self,
+        scales: &DVector<f64>,
+        curvature: f64,
+        history: Vec<FoldIteration>,
+    ) -> FoldSolution {
+        let n = self.u.len();
+        let w_norm = scaled_norm(self.w, scales);
+        let rp_dot = self.w_left.dot(&self.jac.column(n));
+        FoldSolution {
+            u: self.u.as_slice().to_vec(),
+            p: self.p,
+            residual: self.r.amax(),
+            fold_function: self.g,
+            borders: FoldBorders {
+                b: unit(self.w_left),
+                c: unit(self.w),
+            },
+            null_vector: (self.w / w_norm).as_slice().to_vec(),
+            left_null_vector: (self.w_left / rp_dot).as_slice().to_vec(),
+            curvature,
+            history,
+        }
+    }
+}
+
+fn singular(iteration: usize, p: f64, what: &'static str) -> Error {
+    Error::Fold(FoldError::Singular { iteration, p, what })
+}
+
+/// The norm of `v` with unknown i divided by `scales[i]`.
+fn scaled_norm(v: &DVector<f64>, scales: &DVector<f64>) -> f64 {
+    v.iter()
+        .zip(scales.iter())
+        .map(|(x, s)| (x / s).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// `v` divided by its Euclidean norm.
+fn unit(v: &DVector<f64>) -> Vec<f64> {
+    let s = v.norm();
+    v.iter().map(|x| x / s).collect::<Vec<f64>>()
+}
+
+/// Whether the error left after the last update is within the tolerances. The error left
+/// is the update itself times the contraction theta the last two updates showed
+/// (Newton's error estimate; at most 1), and once theta is below 1 / QUADRATIC_SAFETY,
+/// times QUADRATIC_SAFETY theta again: the quadratic model e_{k+1} = C e_k^2, with C from
+/// the last two updates, leaves theta^2 of the update.
+fn converged(history: &[FoldIteration], residual: f64, opts: &FoldOptions) -> bool {
+    let Some(h) = history.last() else {
+        return false;
+    };
+    let rate = match history {
+        [.., g, _] => {
+            let theta = (h.dp.max(h.du) / g.dp.max(g.du)).min(1.0);
+            theta * (QUADRATIC_SAFETY * theta).min(1.0)
+        }
+        _ => 1.0,
+    };
+    let (dp, du) = (h.dp * rate, h.du * rate);
+    dp <= opts.p_tol && du <= opts.u_tol && residual <= opts.residual_tol
+}
+
+/// The Newton update dy of (u, p) at `at` on the extended system [R; g], cut to
+/// `opts.max_step` (scaled max-norm), and the branch's curvature p'' there. The gradient
+/// of g is -w*^T d/de [R_u | R_p](u + e w, p), a forward difference from the iterate's
+/// Jacobian whose step follows the error Newton is expected to leave (the last update
+/// times the last contraction), so that the difference's O(step) error shrinks with the
+/// updates and the convergence stays quadratic.
+fn newton_update<P: ContinuationProblem>(
+    problem: &mut P,
+    at: &Iterate<'_>,
+    history: &[FoldIteration],
+    scales: &DVector<f64>,
+    opts: &FoldOptions,
+) -> Result<(DVector<f64>, f64)> {
+    let n = at.u.len();
+    let (w, w_left, jac) = (at.w, at.w_left, at.jac);
+    let w_norm = scaled_norm(w, scales);
+    let size = |h: &FoldIteration| h.dp.max(h.du);
+    let expected = match history {
+        [.., g, h] => size(h) * (size(h) / size(g)).min(1.0),
+        _ => opts.fd_step,
+    };
+    let step = expected.clamp(opts.fd_step * 1e-2, opts.fd_step);
+    let eps = step / w_norm;
+    let mut rp = DVector::zeros(n);
+    let mut jp = DMatrix::zeros(n, n + 1);
+    problem.residual_jacobian(&(at.u + w * eps), at.p, &mut rp, &mut jp)?;
+    let dj = (&jp - jac) / eps;
+    let grad = -(dj.transpose() * w_left);
+    // p'' = -w*^T R_uu[w, w] / (w*^T R_p) = (grad_u . w) / (w*^T R_p) for unit w.
+    let rp_dot = w_left.dot(&jac.column(n));
+    let curvature = grad.rows(0, n).dot(w) / (w_norm * w_norm * rp_dot);
+    let mut ext = DMatrix::zeros(n + 1, n + 1);
+    ext.view_mut((0, 0), (n, n + 1)).copy_from(jac);
+    ext.row_mut(n).copy_from(&grad.transpose());
+    let mut rhs = DVector::zeros(n + 1);
+    rhs.rows_mut(0, n).copy_from(at.r);
+    rhs[n] = at.g;
+    let mut dy = ext
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| singular(at.iteration, at.p, "extended Newton matrix"))?;
+    let size = dy
+        .iter()
+        .take(n)
+        .zip(scales.iter())
+        .map(|(d, s)| (d / s).abs())
+        .fold((dy[n] / opts.param_scale).abs(), f64::max);
+    if !size.is_finite() {
+        return Err(singular(at.iteration, at.p, "extended Newton matrix"));
+    }
+    if size > opts.max_step {
+        dy *= opts.max_step / size;
+    }
+    Ok((dy, curvature))
 }
 
 /// The fold that the step from `a` to `b` of a branch brackets (their tangents' p

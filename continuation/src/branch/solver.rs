@@ -210,30 +210,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 Some(p_end) => p - p_end,
                 None => self.dot(&(&y - base), t_base) - s,
             };
-            // A regular step's predictor expected far from the branch is evaluated
-            // coarsely; a coarse residual that is small after all is not used.
-            let expected_far = |above: f64| {
-                it == 0
-                    && max_turn.is_some()
-                    && self
-                        .first_residual
-                        .is_some_and(|(r0, s0)| r0 * (s / s0).powi(2) > above)
-            };
-            let coarse_res = match self.params.coarse_first_above {
-                Some(above) if expected_far(above) => {
-                    self.problem
-                        .residual_jacobian_coarse(&u, p, &mut r, &mut jac)?;
-                    Some(r.amax().max(arc.abs())).filter(|res| *res > above)
-                }
-                _ => None,
-            };
-            let res = match coarse_res {
-                Some(res) => res,
-                None => {
-                    self.problem.residual_jacobian(&u, p, &mut r, &mut jac)?;
-                    r.amax().max(arc.abs())
-                }
-            };
+            let res = self.evaluate(&u, p, arc, (it, s, max_turn), &mut r, &mut jac)?;
             if let (0, Some(_)) = (it, max_turn) {
                 self.first_residual = Some((res, s));
             }
@@ -282,23 +259,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 y[n] = p_end;
             }
             if let (0, Some(max_turn)) = (it, max_turn) {
-                // The first update already shows how far the branch turns over this step:
-                // the secant from the base to the corrected point makes half the tangent's
-                // turn with the base tangent (exactly so on a circle). A step that turns
-                // too far is cut now, one integration in, not after the corrector has
-                // converged (or failed, far off the branch) and the tangent is known.
-                let secant = &y - base;
-                let len = self.dot(&secant, &secant).sqrt();
-                let turn = 2.0 * (self.dot(&secant, t_base) / len).clamp(-1.0, 1.0).acos();
-                if len > 0.0 && turn > max_turn {
-                    return Err(ContinuationError::TangentTurned {
-                        p: y[n],
-                        ds: s,
-                        turn,
-                        max_turn,
-                    }
-                    .into());
-                }
+                self.check_turn(&y, base, t_base, s, max_turn)?;
             }
             if self.dot(&dy, &dy).sqrt() <= self.params.newton_step_tol
                 && r.amax() <= 1e3 * self.params.newton_tol
@@ -309,6 +270,71 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             }
         }
         unreachable!("the loop returns at its last iteration")
+    }
+
+    /// The corrector's residual max(|R|, |arc|) at (u, p), with R and its Jacobian in
+    /// `r` and `jac`. A regular step's predictor (iteration 0 of a step with `max_turn`)
+    /// whose residual is expected far from the branch is evaluated coarsely; a coarse
+    /// residual that is small after all is not used, and the point is evaluated again
+    /// accurately.
+    fn evaluate(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        arc: f64,
+        (it, s, max_turn): (usize, f64, Option<f64>),
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<f64> {
+        let expected_far = |above: f64| {
+            it == 0
+                && max_turn.is_some()
+                && self
+                    .first_residual
+                    .is_some_and(|(r0, s0)| r0 * (s / s0).powi(2) > above)
+        };
+        let coarse_res = match self.params.coarse_first_above {
+            Some(above) if expected_far(above) => {
+                self.problem.residual_jacobian_coarse(u, p, r, jac)?;
+                Some(r.amax().max(arc.abs())).filter(|res| *res > above)
+            }
+            _ => None,
+        };
+        Ok(match coarse_res {
+            Some(res) => res,
+            None => {
+                self.problem.residual_jacobian(u, p, r, jac)?;
+                r.amax().max(arc.abs())
+            }
+        })
+    }
+
+    /// The first update already shows how far the branch turns over this step: the
+    /// secant from the base to the corrected point `y` makes half the tangent's turn with
+    /// the base tangent (exactly so on a circle). A step that turns more than `max_turn`
+    /// is cut now, one integration in, not after the corrector has converged (or failed,
+    /// far off the branch) and the tangent is known.
+    fn check_turn(
+        &self,
+        y: &DVector<f64>,
+        base: &DVector<f64>,
+        t_base: &DVector<f64>,
+        s: f64,
+        max_turn: f64,
+    ) -> Result<()> {
+        let secant = y - base;
+        let len = self.dot(&secant, &secant).sqrt();
+        let turn = 2.0 * (self.dot(&secant, t_base) / len).clamp(-1.0, 1.0).acos();
+        if len > 0.0 && turn > max_turn {
+            return Err(ContinuationError::TangentTurned {
+                p: y[self.n],
+                ds: s,
+                turn,
+                max_turn,
+            }
+            .into());
+        }
+        Ok(())
     }
 
     /// The unit tangent at a point with Jacobian `jac`, oriented like `t_old`.
@@ -512,89 +538,9 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let landing = ahead.filter(|&(_, to_end)| to_end < self.ds);
         let ds = landing.map_or(self.ds, |(_, to_end)| to_end);
         let step = self.step;
-        let mut guess = &cur.y + &cur.t * ds;
-        if let Some((p_end, _)) = landing {
-            guess[n] = p_end;
-        }
-        let attempt = self
-            .correct(
-                guess,
-                &cur.y,
-                &cur.t,
-                ds,
-                Some(self.params.max_turn),
-                landing.map(|(p_end, _)| p_end),
-            )
-            .and_then(|(y, jac, it)| {
-                let t = self.tangent(&jac, &cur.t)?;
-                let turn = self.dot(&t, &cur.t).clamp(-1.0, 1.0).acos();
-                if turn > self.params.max_turn {
-                    return Err(ContinuationError::TangentTurned {
-                        p: y[n],
-                        ds,
-                        turn,
-                        max_turn: self.params.max_turn,
-                    }
-                    .into());
-                }
-                Ok(State {
-                    y,
-                    t,
-                    iterations: it,
-                })
-            });
-        // Where the branch's slope dp/ds grows along the step, the tangent's estimate of
-        // the length to p_end is too long, and a regular step can pass p_end: on the
-        // printed bogie the stretch from the window's top passed v_meet = v_L by 0.37 m/s
-        // this way and never met the trace. Such a step is cut like a failed one, until
-        // it stops short of p_end and a later one lands. (A forced landing at the
-        // estimated length instead looped on a random bogie: that landing's corrector
-        // failed, the step was cut, the cut step passed p_end again.) Where the tangent
-        // points away from p_end, the branch turned within the step: it is a regular one.
-        let attempt = attempt.and_then(|next| match ahead {
-            Some((pe, _)) if landing.is_none() && (next.y[n] - pe) * (cur.y[n] - pe) < 0.0 => {
-                Err(ContinuationError::PassedLanding {
-                    p: cur.y[n],
-                    ds,
-                    p_end: pe,
-                    reached: next.y[n],
-                }
-                .into())
-            }
-            _ => Ok(next),
-        });
-        let mut next = match attempt {
+        let mut next = match self.attempt_step(&cur, ds, ahead, landing) {
             Ok(next) => next,
-            Err(e) => {
-                // A turn too large is cut by about the factor it exceeds max_turn by
-                // (the turn grows like the step), between shrink and shrink^2; any other
-                // failure by shrink.
-                // (`ds` is the step tried: shorter than self.ds where it landed.)
-                self.ds = ds
-                    * match &e {
-                        Error::Continuation(ContinuationError::TangentTurned { turn, .. }) => {
-                            (self.params.max_turn / turn)
-                                .clamp(self.params.shrink.powi(2), self.params.shrink)
-                        }
-                        _ => self.params.shrink,
-                    };
-                if self.ds < self.params.ds_min {
-                    self.fail(
-                        ContinuationError::StepBelowMinimum {
-                            step: step + 1,
-                            p: cur.y[n],
-                            ds_min: self.params.ds_min,
-                            last: Box::new(e.clone()),
-                        }
-                        .into(),
-                    );
-                }
-                return Event::Rejected {
-                    p: cur.y[n],
-                    ds,
-                    reason: e,
-                };
-            }
+            Err(e) => return self.reject_step(&cur, ds, step, e),
         };
         self.step += 1;
         if let Err(e) = self.advance(&cur, &mut next, ds) {
@@ -618,6 +564,97 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             self.ds = (self.ds * g).min(self.params.ds_max);
         }
         self.step()
+    }
+
+    /// The corrected point of a step of length `ds` from `cur`, landing on p_end where
+    /// `landing` says so, with its tangent; an error where the corrector fails, the
+    /// tangent turns by more than `max_turn`, or a regular step passes the p_end it was
+    /// `ahead` of. (Where the branch's slope dp/ds grows along the step, the tangent's
+    /// estimate of the length to p_end is too long and a regular step can pass p_end:
+    /// such a step is cut like a failed one, until it stops short of p_end and a later
+    /// one lands; a forced landing at the estimated length instead looped on a random
+    /// bogie. Where the tangent points away from p_end, the branch turned within the
+    /// step: it is a regular one.)
+    fn attempt_step(
+        &mut self,
+        cur: &State,
+        ds: f64,
+        ahead: Option<(f64, f64)>,
+        landing: Option<(f64, f64)>,
+    ) -> Result<State> {
+        let n = self.n;
+        let mut guess = &cur.y + &cur.t * ds;
+        if let Some((p_end, _)) = landing {
+            guess[n] = p_end;
+        }
+        let max_turn = self.params.max_turn;
+        let (y, jac, it) = self.correct(
+            guess,
+            &cur.y,
+            &cur.t,
+            ds,
+            Some(max_turn),
+            landing.map(|(p_end, _)| p_end),
+        )?;
+        let t = self.tangent(&jac, &cur.t)?;
+        let turn = self.dot(&t, &cur.t).clamp(-1.0, 1.0).acos();
+        if turn > max_turn {
+            return Err(ContinuationError::TangentTurned {
+                p: y[n],
+                ds,
+                turn,
+                max_turn,
+            }
+            .into());
+        }
+        match ahead {
+            Some((pe, _)) if landing.is_none() && (y[n] - pe) * (cur.y[n] - pe) < 0.0 => {
+                Err(ContinuationError::PassedLanding {
+                    p: cur.y[n],
+                    ds,
+                    p_end: pe,
+                    reached: y[n],
+                }
+                .into())
+            }
+            _ => Ok(State {
+                y,
+                t,
+                iterations: it,
+            }),
+        }
+    }
+
+    /// A failed step of length `ds` from `cur` (the `step`-th): the step is cut, a turn
+    /// too large by about the factor it exceeds max_turn by (the turn grows like the
+    /// step, between shrink and shrink^2), any other failure by shrink; below ds_min the
+    /// continuation fails.
+    fn reject_step(&mut self, cur: &State, ds: f64, step: usize, e: Error) -> Event {
+        let n = self.n;
+        self.ds = ds
+            * match &e {
+                Error::Continuation(ContinuationError::TangentTurned { turn, .. }) => {
+                    (self.params.max_turn / turn)
+                        .clamp(self.params.shrink.powi(2), self.params.shrink)
+                }
+                _ => self.params.shrink,
+            };
+        if self.ds < self.params.ds_min {
+            self.fail(
+                ContinuationError::StepBelowMinimum {
+                    step: step + 1,
+                    p: cur.y[n],
+                    ds_min: self.params.ds_min,
+                    last: Box::new(e.clone()),
+                }
+                .into(),
+            );
+        }
+        Event::Rejected {
+            p: cur.y[n],
+            ds,
+            reason: e,
+        }
     }
 
     /// Accepts `next` after `cur`: its point, the special points between them, the

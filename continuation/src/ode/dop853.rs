@@ -242,6 +242,17 @@ enum Cross {
 /// The step size controller's safety factor (Hairer's `safe`).
 const SAFE: f64 = 0.9;
 
+/// The next step's size after an accepted step of size h with factor fac: no longer than
+/// h after a rejection.
+fn proposal(h: f64, fac: f64, after_rejection: bool) -> f64 {
+    let next = h.abs() / fac;
+    if after_rejection {
+        next.min(h.abs())
+    } else {
+        next
+    }
+}
+
 /// The step that Gustafsson's predictive controller allows after an accepted step of size
 /// `h` with error `err`, the last accepted one before it having had `h_prev` and `err_prev`
 /// (all scaled as DOP853's err, which behaves like C h^8): where the error constant C
@@ -565,16 +576,6 @@ impl Dop853 {
     /// by orders of magnitude (the bogie's flange law: from 3e-5 s to 1e-6 s and 6-9
     /// rejected attempts at each passage of the clearance).
     pub fn step<O: Ode + ?Sized>(&mut self, ode: &mut O, t_stop: f64) -> Result<f64> {
-        // The next step's size after an accepted step of size h with factor fac: no
-        // longer than h after a rejection.
-        let proposal = |h: f64, fac: f64, after_rejection: bool| {
-            let next = h.abs() / fac;
-            if after_rejection {
-                next.min(h.abs())
-            } else {
-                next
-            }
-        };
         // A step cut to end on a switching surface: its size and the surface.
         let mut landing: Option<(f64, usize)> = None;
         // The step to go on with after a landing: the controller's proposal after the
@@ -582,60 +583,14 @@ impl Dop853 {
         let mut after_landing = 0.0;
         let mut stale_flips = 0;
         loop {
-            if self.steps_this_call >= self.opts.max_steps {
-                return Err(Error::Integration(IntegrationError::TooManySteps {
-                    t: self.t,
-                    t_end: t_stop,
-                    max_steps: self.opts.max_steps,
-                }));
-            }
-            let remaining = t_stop - self.t;
-            if remaining.abs() <= 4.0 * f64::EPSILON * self.t.abs() {
+            let Some((h, last)) = self.next_attempt(landing, t_stop)? else {
                 // t_stop is within rounding of t: arrive without a step.
                 self.t = t_stop;
                 return Ok(self.t);
-            }
-            let (h, last) = match landing {
-                Some((h, _)) => (h, false),
-                None => {
-                    let h = self.dir * self.replay_step(self.h.abs()).min(self.opts.h_max);
-                    // Stretch a step that would end a hair short of t_stop, so that no
-                    // rounding-sized step remains.
-                    let last = self.dir * (self.t + h * (1.0 + 1e-8) - t_stop) >= 0.0;
-                    (if last { remaining } else { h }, last)
-                }
             };
-            if h.abs() <= 4.0 * f64::EPSILON * self.t.abs().max(1e-300) {
-                return Err(Error::Integration(IntegrationError::StepSizeTooSmall {
-                    t: self.t,
-                    h,
-                }));
-            }
-            self.try_step(ode, h);
-            let finite = self.ytmp.iter().all(|v| v.is_finite());
-            let err = if self.opts.fixed_step && finite {
-                0.0
-            } else if finite {
-                self.error_norm(h)
-            } else {
-                f64::INFINITY
-            };
+            let err = self.attempt(ode, h);
             if !err.is_finite() || err > 1.0 {
-                self.stats.rejected += 1;
-                self.last_rejected = true;
-                if self.opts.fixed_step {
-                    return Err(Error::Integration(IntegrationError::NonFiniteState {
-                        t: self.t + h,
-                    }));
-                }
-                let root = err.powf(1.0 / 8.0);
-                let fac = if err.is_finite() {
-                    (root / SAFE).min(3.0)
-                } else {
-                    10.0
-                };
-                self.record_attempt(h, root);
-                self.h = h / fac;
+                self.reject(h, err)?;
                 landing = None;
                 continue;
             }
@@ -669,57 +624,145 @@ impl Dop853 {
                     }
                 }
             }
-            // Accept: the derivative at the new point is stage 12 (also the next step's
-            // k0), on the piece beyond the surface where the step lands on one.
             let t_new = if last { t_stop } else { self.t + h };
-            self.step_piece = self.piece;
-            if let Some((_, i)) = landing {
-                self.piece = self.piece.across(i);
-                ode.set_piece(Some(self.piece));
-                self.stats.landings += 1;
-            }
-            {
-                let (_, rest) = self.k.split_at_mut(STAGES);
-                ode.rhs(t_new, &self.ytmp, &mut rest[0]);
-            }
-            self.stats.evaluations += 1;
-            self.stats.steps += 1;
-            self.steps_this_call += 1;
-            self.record_attempt(h, root);
-            self.t_old = self.t;
-            self.h_old = h;
-            std::mem::swap(&mut self.y_old, &mut self.y);
-            self.y.copy_from_slice(&self.ytmp);
-            self.f.copy_from_slice(&self.k[STAGES]);
-            self.t = t_new;
-            self.dense_ready = false;
-            if self.switches > 0 {
-                ode.switching(&self.y, &mut self.sw);
-            }
+            self.accept(ode, h, t_new, landing.map(|(_, i)| i), root);
             if !self.opts.fixed_step {
                 let h_new = match landing {
+                    // A new piece: the last steps' errors say nothing about it.
                     Some(_) => {
-                        // A new piece: the last steps' errors say nothing about it.
                         self.trend = None;
                         after_landing
                     }
-                    None => {
-                        let next = proposal(h, fac, self.last_rejected);
-                        if self.opts.predictive {
-                            let predicted = self.trend.and_then(|(h_prev, err_prev)| {
-                                predictive_step(h.abs(), err, h_prev, err_prev)
-                            });
-                            self.trend = Some((h.abs(), err));
-                            predicted.map_or(next, |p| next.min(p))
-                        } else {
-                            next
-                        }
-                    }
+                    None => self.next_step(h, err, fac),
                 };
                 self.h = self.dir * h_new;
             }
             self.last_rejected = false;
             return Ok(self.t);
+        }
+    }
+
+    /// The step to attempt next toward `t_stop` and whether it ends there: the landing
+    /// step where one is pending, else the controller's (shortened by the step memory),
+    /// stretched to t_stop where it would end a hair short of it. None when t_stop is
+    /// within rounding of t.
+    fn next_attempt(
+        &mut self,
+        landing: Option<(f64, usize)>,
+        t_stop: f64,
+    ) -> Result<Option<(f64, bool)>> {
+        if self.steps_this_call >= self.opts.max_steps {
+            return Err(Error::Integration(IntegrationError::TooManySteps {
+                t: self.t,
+                t_end: t_stop,
+                max_steps: self.opts.max_steps,
+            }));
+        }
+        let remaining = t_stop - self.t;
+        if remaining.abs() <= 4.0 * f64::EPSILON * self.t.abs() {
+            return Ok(None);
+        }
+        let (h, last) = match landing {
+            Some((h, _)) => (h, false),
+            None => {
+                let h = self.dir * self.replay_step(self.h.abs()).min(self.opts.h_max);
+                let last = self.dir * (self.t + h * (1.0 + 1e-8) - t_stop) >= 0.0;
+                (if last { remaining } else { h }, last)
+            }
+        };
+        if h.abs() <= 4.0 * f64::EPSILON * self.t.abs().max(1e-300) {
+            return Err(Error::Integration(IntegrationError::StepSizeTooSmall {
+                t: self.t,
+                h,
+            }));
+        }
+        Ok(Some((h, last)))
+    }
+
+    /// The candidate step of size `h` into `ytmp` and its scaled error (0 for fixed
+    /// steps, infinite for a non-finite state).
+    fn attempt<O: Ode + ?Sized>(&mut self, ode: &mut O, h: f64) -> f64 {
+        self.try_step(ode, h);
+        let finite = self.ytmp.iter().all(|v| v.is_finite());
+        if self.opts.fixed_step && finite {
+            0.0
+        } else if finite {
+            self.error_norm(h)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// A rejected attempt of size `h` with error `err`: the step shrinks (by at most 3
+    /// for a finite error, by 10 for a non-finite state); with fixed steps, an error.
+    fn reject(&mut self, h: f64, err: f64) -> Result<()> {
+        self.stats.rejected += 1;
+        self.last_rejected = true;
+        if self.opts.fixed_step {
+            return Err(Error::Integration(IntegrationError::NonFiniteState {
+                t: self.t + h,
+            }));
+        }
+        let root = err.powf(1.0 / 8.0);
+        let fac = if err.is_finite() {
+            (root / SAFE).min(3.0)
+        } else {
+            10.0
+        };
+        self.record_attempt(h, root);
+        self.h = h / fac;
+        Ok(())
+    }
+
+    /// Accepts the candidate step of size `h` as ending at `t_new`: the derivative at the
+    /// new point is stage 12 (also the next step's k0), on the piece beyond switching
+    /// surface `landed_on` where the step lands on one.
+    fn accept<O: Ode + ?Sized>(
+        &mut self,
+        ode: &mut O,
+        h: f64,
+        t_new: f64,
+        landed_on: Option<usize>,
+        root: f64,
+    ) {
+        self.step_piece = self.piece;
+        if let Some(i) = landed_on {
+            self.piece = self.piece.across(i);
+            ode.set_piece(Some(self.piece));
+            self.stats.landings += 1;
+        }
+        {
+            let (_, rest) = self.k.split_at_mut(STAGES);
+            ode.rhs(t_new, &self.ytmp, &mut rest[0]);
+        }
+        self.stats.evaluations += 1;
+        self.stats.steps += 1;
+        self.steps_this_call += 1;
+        self.record_attempt(h, root);
+        self.t_old = self.t;
+        self.h_old = h;
+        std::mem::swap(&mut self.y_old, &mut self.y);
+        self.y.copy_from_slice(&self.ytmp);
+        self.f.copy_from_slice(&self.k[STAGES]);
+        self.t = t_new;
+        self.dense_ready = false;
+        if self.switches > 0 {
+            ode.switching(&self.y, &mut self.sw);
+        }
+    }
+
+    /// The size of the step after an accepted step of size `h` with error `err` and
+    /// factor `fac`: Hairer's proposal, no longer than the predictive control allows.
+    fn next_step(&mut self, h: f64, err: f64, fac: f64) -> f64 {
+        let next = proposal(h, fac, self.last_rejected);
+        if self.opts.predictive {
+            let predicted = self
+                .trend
+                .and_then(|(h_prev, err_prev)| predictive_step(h.abs(), err, h_prev, err_prev));
+            self.trend = Some((h.abs(), err));
+            predicted.map_or(next, |p| next.min(p))
+        } else {
+            next
         }
     }
 
