@@ -365,7 +365,7 @@ pub fn run(args: Args) -> Result<()> {
             out,
             checkpoint,
         }) => {
-            let (i, n) = parse_shard(&shard).map_err(InputError)?;
+            let (i, n) = parse_shard(&shard).map_err(|e| InputError(e.to_string()))?;
             check_output_path("--out", &out, "json")?;
             let plan: StudyPlan = read_json("plan file", &plan)?;
             let part = eval_shard(&plan, i, n, checkpoint.as_deref())?;

@@ -152,7 +152,8 @@ pub fn adaptive_estimate(
         }
         r
     };
-    let r = adaptive(Family::GenzKeister, d, 2, opts, &mut eval).map_err(anyhow::Error::msg)?;
+    let r =
+        adaptive(Family::GenzKeister, d, 2, opts, &mut eval).map_err(|e| anyhow::anyhow!("{e}"))?;
     let e = estimate(
         "adaptive",
         format!("{:.0e}", opts.tolerance),
@@ -347,7 +348,7 @@ pub fn test_function_comparison(d: usize, opts: &GridTableOptions) -> GridCompar
     }
     let mut history = Vec::new();
     for &tol in &opts.tolerances {
-        let mut eval = |zs: &[Vec<f64>]| Ok(zs.iter().map(|z| vec![f(z)]).collect());
+        let mut eval = |zs: &[Vec<f64>]| Ok::<_, String>(zs.iter().map(|z| vec![f(z)]).collect());
         let r = adaptive(
             Family::GenzKeister,
             d,

@@ -80,22 +80,50 @@ pub struct AdaptiveResult {
 
 type Coefficients = BTreeMap<Vec<usize>, f64>;
 
-/// The batch evaluator: the outputs at each node of a batch, or why it failed.
-pub type BatchEval<'a> = dyn FnMut(&[Vec<f64>]) -> Result<Vec<Vec<f64>>, String> + 'a;
+/// The batch evaluator: the outputs at each node of a batch, or why it failed (`E`, the
+/// caller's error, returned inside [`AdaptiveError::Evaluation`]).
+pub type BatchEval<'a, E> = dyn FnMut(&[Vec<f64>]) -> Result<Vec<Vec<f64>>, E> + 'a;
 
-struct State<'a> {
+/// Why an adaptive construction failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AdaptiveError<E> {
+    /// No input or no output.
+    #[error(
+        "an adaptive grid needs at least one input and one output (got {inputs} and {outputs})"
+    )]
+    Empty { inputs: usize, outputs: usize },
+    /// The evaluator returned the wrong number of results.
+    #[error(
+        "the evaluator returned {results} results for {nodes} nodes (each with {outputs} outputs expected)"
+    )]
+    WrongResults {
+        results: usize,
+        nodes: usize,
+        outputs: usize,
+    },
+    /// The evaluator failed on a batch of `nodes` nodes.
+    #[error("{source}")]
+    Evaluation {
+        /// The size of the batch.
+        nodes: usize,
+        /// The evaluator's error.
+        source: E,
+    },
+}
+
+struct State<'a, E> {
     family: Family,
     outputs: usize,
     table: NodeTable,
     nodes: Vec<Vec<f64>>,
     values: Vec<Vec<f64>>,
     projections: HashMap<Vec<usize>, Vec<Coefficients>>,
-    eval: &'a mut BatchEval<'a>,
+    eval: &'a mut BatchEval<'a, E>,
 }
 
-impl State<'_> {
+impl<E> State<'_, E> {
     /// Evaluates the nodes of the tensor grids of `betas` not yet known, in one batch.
-    fn evaluate(&mut self, betas: &[Vec<usize>]) -> Result<(), String> {
+    fn evaluate(&mut self, betas: &[Vec<usize>]) -> Result<(), AdaptiveError<E>> {
         let mut batch: Vec<Vec<f64>> = Vec::new();
         let mut pending = NodeTable::new();
         for beta in betas {
@@ -109,14 +137,16 @@ impl State<'_> {
         if batch.is_empty() {
             return Ok(());
         }
-        let out = (self.eval)(&batch)?;
+        let out = (self.eval)(&batch).map_err(|source| AdaptiveError::Evaluation {
+            nodes: batch.len(),
+            source,
+        })?;
         if out.len() != batch.len() || out.iter().any(|v| v.len() != self.outputs) {
-            return Err(format!(
-                "the evaluator returned {} results for {} nodes (each with {} outputs expected)",
-                out.len(),
-                batch.len(),
-                self.outputs
-            ));
+            return Err(AdaptiveError::WrongResults {
+                results: out.len(),
+                nodes: batch.len(),
+                outputs: self.outputs,
+            });
         }
         for (z, v) in batch.into_iter().zip(out) {
             self.table.insert(&z, v.clone());
@@ -179,17 +209,21 @@ fn l2(c: &Coefficients) -> f64 {
 }
 
 /// Builds the adaptive approximation of a function of d standard normal inputs with
-/// `outputs` outputs. `eval` gets a batch of nodes and returns their outputs (or why it
-/// failed, which ends the construction with that error).
-pub fn adaptive(
+/// `outputs` outputs (Gerstner and Griebel's dimension-adaptive construction driven by
+/// the surplus of the sparse pseudo-spectral projection). `eval` gets a batch of nodes
+/// and returns their outputs (or why it failed, which ends the construction with that
+/// error). Each step refines the active index with the largest indicator (the L2 norm of
+/// its surplus over the output's standard deviation) until the indicators' sum falls
+/// below `opts.tolerance` or the next step would exceed `opts.max_nodes`.
+pub fn adaptive<E>(
     family: Family,
     d: usize,
     outputs: usize,
     opts: &AdaptiveOptions,
-    eval: &mut BatchEval<'_>,
-) -> Result<AdaptiveResult, String> {
+    eval: &mut BatchEval<'_, E>,
+) -> Result<AdaptiveResult, AdaptiveError<E>> {
     if d == 0 || outputs == 0 {
-        return Err("an adaptive grid needs at least one input and one output".into());
+        return Err(AdaptiveError::Empty { inputs: d, outputs });
     }
     let mut st = State {
         family,
@@ -203,15 +237,81 @@ pub fn adaptive(
     let root = vec![0; d];
     st.evaluate(std::slice::from_ref(&root))?;
     // the running sum of surpluses is the current approximation
-    let mut total: Vec<Coefficients> = st.surplus(&root);
-    let mut old: Vec<Vec<usize>> = Vec::new();
-    let mut active: BTreeMap<Vec<usize>, f64> = BTreeMap::new();
-    let mut surpluses: HashMap<Vec<usize>, Vec<Coefficients>> = HashMap::new();
-    surpluses.insert(root.clone(), total.clone());
-    active.insert(root, f64::INFINITY);
+    let mut grid = Grid {
+        total: st.surplus(&root),
+        old: Vec::new(),
+        active: BTreeMap::new(),
+        surpluses: HashMap::new(),
+    };
+    grid.surpluses.insert(root.clone(), grid.total.clone());
+    grid.active.insert(root, f64::INFINITY);
     let mut history = Vec::new();
-    let std_of = |total: &[Coefficients]| -> Vec<f64> {
-        total
+    let mut converged = false;
+    loop {
+        let estimate = grid.rescale();
+        history.push(AdaptiveStep {
+            nodes: st.nodes.len(),
+            error_estimate: estimate,
+            means: grid
+                .total
+                .iter()
+                .map(|c| c.get(&vec![0; d]).copied().unwrap_or(0.0))
+                .collect(),
+            variances: grid.total.iter().map(variance_of).collect(),
+        });
+        if estimate <= opts.tolerance && !grid.old.is_empty() {
+            converged = true;
+            break;
+        }
+        let Some(best) = grid.most_important(family, d) else {
+            break;
+        };
+        let candidates = grid.forward_neighbours(&best, family, d);
+        if st.nodes.len() + st.new_nodes(&candidates) > opts.max_nodes {
+            // put the index back: the set stays downward closed and the estimate honest
+            grid.old.pop();
+            grid.active.insert(best, 0.0);
+            break;
+        }
+        st.evaluate(&candidates)?;
+        for c in candidates {
+            let s = st.surplus(&c);
+            for (t, sk) in grid.total.iter_mut().zip(&s) {
+                add_scaled(t, sk, 1.0);
+            }
+            grid.surpluses.insert(c.clone(), s);
+            grid.active.insert(c, 0.0);
+        }
+    }
+    let error_estimate = grid.rescale();
+    let mut set = grid.old;
+    set.extend(grid.active.into_keys());
+    Ok(AdaptiveResult {
+        chaos: grid.total.into_iter().map(|c| chaos_from(c, d)).collect(),
+        set,
+        nodes: st.nodes,
+        values: st.values,
+        error_estimate,
+        converged,
+        history,
+    })
+}
+
+/// The state of the construction: the approximation (the sum of the surpluses), the
+/// old (refined) indices, the active ones with their indicators, and every surplus.
+struct Grid {
+    total: Vec<Coefficients>,
+    old: Vec<Vec<usize>>,
+    active: BTreeMap<Vec<usize>, f64>,
+    surpluses: HashMap<Vec<usize>, Vec<Coefficients>>,
+}
+
+impl Grid {
+    /// The active indicators re-scaled by the current standard deviations; returns their
+    /// sum, the error estimate.
+    fn rescale(&mut self) -> f64 {
+        let sd: Vec<f64> = self
+            .total
             .iter()
             .map(|c| {
                 let v = variance_of(c);
@@ -220,108 +320,73 @@ pub fn adaptive(
                 let size = c.values().map(|x| x.abs()).sum::<f64>();
                 v.sqrt().max(1e-8 * size).max(f64::MIN_POSITIVE)
             })
-            .collect()
-    };
-    let indicator = |s: &[Coefficients], sd: &[f64]| -> f64 {
-        s.iter()
-            .zip(sd)
-            .map(|(c, sd)| l2(c) / sd)
-            .fold(0.0, f64::max)
-    };
-    let mut converged = false;
-    loop {
-        let sd = std_of(&total);
-        // re-scale the active indicators by the current standard deviations
-        for (beta, eta) in active.iter_mut() {
-            *eta = indicator(&surpluses[beta], &sd);
-        }
-        let estimate: f64 = active.values().sum();
-        history.push(AdaptiveStep {
-            nodes: st.nodes.len(),
-            error_estimate: estimate,
-            means: total
+            .collect();
+        for (beta, eta) in self.active.iter_mut() {
+            *eta = self.surpluses[beta]
                 .iter()
-                .map(|c| c.get(&vec![0; d]).copied().unwrap_or(0.0))
-                .collect(),
-            variances: total.iter().map(variance_of).collect(),
-        });
-        if estimate <= opts.tolerance && !old.is_empty() {
-            converged = true;
-            break;
+                .zip(&sd)
+                .map(|(c, sd)| l2(c) / sd)
+                .fold(0.0, f64::max);
         }
-        // the active index with the largest indicator that can still be refined
+        self.active.values().sum()
+    }
+
+    /// The active index with the largest indicator that can still be refined, moved to
+    /// the old set.
+    fn most_important(&mut self, family: Family, d: usize) -> Option<Vec<usize>> {
         let refinable =
             |beta: &Vec<usize>| (0..d).any(|k| family.max_level().is_none_or(|m| beta[k] < m));
-        let Some(best) = active
+        let best = self
+            .active
             .iter()
             .filter(|(b, _)| refinable(b))
             .max_by(|a, b| a.1.total_cmp(b.1))
-            .map(|(b, _)| b.clone())
-        else {
-            break;
-        };
-        active.remove(&best);
-        old.push(best.clone());
-        let is_old = |b: &[usize], old: &[Vec<usize>]| old.iter().any(|o| o == b);
+            .map(|(b, _)| b.clone())?;
+        self.active.remove(&best);
+        self.old.push(best.clone());
+        Some(best)
+    }
+
+    /// The forward neighbours of `best` that keep the set downward closed and are not
+    /// active yet.
+    fn forward_neighbours(&self, best: &[usize], family: Family, d: usize) -> Vec<Vec<usize>> {
+        let is_old = |b: &[usize]| self.old.iter().any(|o| o == b);
         let mut candidates = Vec::new();
         for k in 0..d {
             if family.max_level().is_some_and(|m| best[k] >= m) {
                 continue;
             }
-            let mut fwd = best.clone();
+            let mut fwd = best.to_vec();
             fwd[k] += 1;
             let admissible = (0..d).all(|j| {
                 fwd[j] == 0 || {
                     let mut b = fwd.clone();
                     b[j] -= 1;
-                    is_old(&b, &old)
+                    is_old(&b)
                 }
             });
-            if admissible && !active.contains_key(&fwd) {
+            if admissible && !self.active.contains_key(&fwd) {
                 candidates.push(fwd);
             }
         }
-        let new_nodes: usize = {
-            let mut seen = NodeTable::new();
-            candidates
-                .iter()
-                .flat_map(|b| tensor_grid(family, b).nodes)
-                .filter(|z| {
-                    let fresh = !st.table.contains(z) && !seen.contains(z);
-                    seen.insert(z, Vec::new());
-                    fresh
-                })
-                .count()
-        };
-        if st.nodes.len() + new_nodes > opts.max_nodes {
-            // put the index back: the set stays downward closed and the estimate honest
-            old.pop();
-            active.insert(best, 0.0);
-            break;
-        }
-        st.evaluate(&candidates)?;
-        for c in candidates {
-            let s = st.surplus(&c);
-            for (t, sk) in total.iter_mut().zip(&s) {
-                add_scaled(t, sk, 1.0);
-            }
-            surpluses.insert(c.clone(), s);
-            active.insert(c, 0.0);
-        }
+        candidates
     }
-    let sd = std_of(&total);
-    let error_estimate: f64 = active.keys().map(|b| indicator(&surpluses[b], &sd)).sum();
-    let mut set = old;
-    set.extend(active.into_keys());
-    Ok(AdaptiveResult {
-        chaos: total.into_iter().map(|c| chaos_from(c, d)).collect(),
-        set,
-        nodes: st.nodes,
-        values: st.values,
-        error_estimate,
-        converged,
-        history,
-    })
+}
+
+impl<E> State<'_, E> {
+    /// How many nodes the tensor grids of `candidates` add to those known.
+    fn new_nodes(&self, candidates: &[Vec<usize>]) -> usize {
+        let mut seen = NodeTable::new();
+        candidates
+            .iter()
+            .flat_map(|b| tensor_grid(self.family, b).nodes)
+            .filter(|z| {
+                let fresh = !self.table.contains(z) && !seen.contains(z);
+                seen.insert(z, Vec::new());
+                fresh
+            })
+            .count()
+    }
 }
 
 #[cfg(test)]
@@ -348,7 +413,7 @@ mod tests {
     fn adaptive_beats_isotropic_on_an_anisotropic_function() {
         let a = [0.4, 0.2, 0.1, 0.05, 0.02, 0.01];
         let (f, mean, var) = exponential(&a);
-        let mut eval = |zs: &[Vec<f64>]| Ok(zs.iter().map(|z| vec![f(z)]).collect());
+        let mut eval = |zs: &[Vec<f64>]| Ok::<_, String>(zs.iter().map(|z| vec![f(z)]).collect());
         let opts = AdaptiveOptions {
             tolerance: 1e-2,
             max_nodes: 5000,
@@ -394,7 +459,8 @@ mod tests {
     #[test]
     fn exact_for_polynomials_and_honest_about_budgets() {
         let f = |z: &[f64]| 1.0 + z[0] + 0.5 * z[1] * z[1] + 0.1 * z[2] + 0.1 * z[0] * z[2];
-        let mut eval = |zs: &[Vec<f64>]| Ok(zs.iter().map(|z| vec![f(z), 2.0]).collect());
+        let mut eval =
+            |zs: &[Vec<f64>]| Ok::<_, String>(zs.iter().map(|z| vec![f(z), 2.0]).collect());
         let r = adaptive(
             Family::GenzKeister,
             3,
@@ -409,7 +475,7 @@ mod tests {
         assert!((r.chaos[0].mean() - 1.5).abs() < 1e-12);
         assert!((r.chaos[1].mean() - 2.0).abs() < 1e-12);
         let (g, _, _) = exponential(&[1.0, 1.0]);
-        let mut eval = |zs: &[Vec<f64>]| Ok(zs.iter().map(|z| vec![g(z)]).collect());
+        let mut eval = |zs: &[Vec<f64>]| Ok::<_, String>(zs.iter().map(|z| vec![g(z)]).collect());
         let r = adaptive(
             Family::GenzKeister,
             2,

@@ -17,4 +17,4 @@ pub use checkpoint::Checkpoint;
 pub use design::{Design, Method, Nodes, PlanError, nodes};
 pub use digest::digest;
 pub use evaluate::{Failure, NodeError, NodeResult, Observer, Silent, evaluate, evaluate_chained};
-pub use shard::{ShardError, merge_values, parse_shard, shard_chains};
+pub use shard::{ShardError, ShardSpecError, merge_values, parse_shard, shard_chains};

@@ -16,21 +16,36 @@ pub fn shard_chains(chains: &[Vec<usize>], shard: usize, shards: usize) -> Vec<V
         .collect()
 }
 
+/// A `--shard I/N` that is not one.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum ShardSpecError {
+    /// Not of the form I/N.
+    #[error("--shard '{0}' is not of the form I/N (e.g. 2/8)")]
+    Form(String),
+    /// I or N is not a whole number.
+    #[error("--shard '{spec}': '{part}' is not a whole number")]
+    NotANumber { spec: String, part: String },
+    /// Not 1 <= I <= N.
+    #[error("--shard '{0}' is invalid: it needs 1 <= I <= N")]
+    OutOfRange(String),
+}
+
 /// Parses `I/N` with 1 <= I <= N.
-pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+pub fn parse_shard(s: &str) -> Result<(usize, usize), ShardSpecError> {
     let (i, n) = s
         .split_once('/')
-        .ok_or_else(|| format!("--shard '{s}' is not of the form I/N (e.g. 2/8)"))?;
-    let (i, n): (usize, usize) = (
-        i.trim()
-            .parse()
-            .map_err(|_| format!("--shard '{s}': '{i}' is not a whole number"))?,
-        n.trim()
-            .parse()
-            .map_err(|_| format!("--shard '{s}': '{n}' is not a whole number"))?,
-    );
+        .ok_or_else(|| ShardSpecError::Form(s.into()))?;
+    let number = |part: &str| {
+        part.trim()
+            .parse::<usize>()
+            .map_err(|_| ShardSpecError::NotANumber {
+                spec: s.into(),
+                part: part.into(),
+            })
+    };
+    let (i, n) = (number(i)?, number(n)?);
     if n == 0 || i == 0 || i > n {
-        return Err(format!("--shard '{s}' is invalid: it needs 1 <= I <= N"));
+        return Err(ShardSpecError::OutOfRange(s.into()));
     }
     Ok((i, n))
 }
@@ -144,10 +159,22 @@ mod tests {
             assert_eq!(all, (0..23).collect::<Vec<_>>());
         }
         assert_eq!(parse_shard("2/3"), Ok((2, 3)));
-        assert!(parse_shard("0/3").is_err());
-        assert!(parse_shard("4/3").is_err());
-        assert!(parse_shard("x/3").unwrap_err().contains("'x'"));
-        assert!(parse_shard("3").is_err());
+        assert_eq!(
+            parse_shard("0/3"),
+            Err(ShardSpecError::OutOfRange("0/3".into()))
+        );
+        assert_eq!(
+            parse_shard("4/3"),
+            Err(ShardSpecError::OutOfRange("4/3".into()))
+        );
+        assert_eq!(
+            parse_shard("x/3"),
+            Err(ShardSpecError::NotANumber {
+                spec: "x/3".into(),
+                part: "x".into()
+            })
+        );
+        assert_eq!(parse_shard("3"), Err(ShardSpecError::Form("3".into())));
         let a: Vec<(usize, f64)> = shard_indices(5, 1, 2)
             .into_iter()
             .map(|i| (i, i as f64))
