@@ -145,7 +145,10 @@ enum PointResult {
 }
 
 /// The curves of `param` over [from, to] around `base`, with the speeds at `at`.
-/// `progress` sees (points done, points).
+/// `progress` sees (points done, points). The grid is traced from the point nearest the
+/// nominal value up, then from there down, each point warm from its neighbour's fold
+/// where that is certified; generalized Hopf points are located between neighbours of
+/// different Hopf kinds.
 pub fn critical_curve(
     base: &BogieParams,
     param: &str,
@@ -158,20 +161,15 @@ pub fn critical_curve(
     let Some(nominal) = base.get(param) else {
         bail!("unknown parameter '{param}'");
     };
-    let at_q = |q: f64| -> Result<BogieParams> {
-        let mut p = base.clone();
-        p.set(param, q)?;
-        p.validate()?;
-        Ok(p)
-    };
     let mut grid: Vec<f64> = (0..opts.points.max(2))
         .map(|i| from + (to - from) * i as f64 / (opts.points.max(2) - 1) as f64)
         .chain(at.iter().copied())
         .collect();
     grid.sort_by(f64::total_cmp);
     grid.dedup();
+    let curve = Curve { base, param, opts };
     for &q in &grid {
-        at_q(q)?;
+        curve.params_at(q)?;
     }
     let n = grid.len();
     let start = (0..n)
@@ -181,144 +179,188 @@ pub fn critical_curve(
                 .total_cmp(&(grid[b] - nominal).abs())
         })
         .expect("a grid of at least two points");
-    let mut hopf: Vec<Option<HopfCurvePoint>> = vec![None; n];
-    let mut kinds: Vec<Option<HopfKind>> = vec![None; n];
-    let mut fold: Vec<Option<FoldCurvePoint>> = vec![None; n];
-    let mut gaps = Vec::new();
+    let mut points = CurvePoints {
+        hopf: vec![None; n],
+        kinds: vec![None; n],
+        fold: vec![None; n],
+        gaps: Vec::new(),
+    };
     let mut done = 0;
-    let order: Vec<Vec<usize>> = vec![(start..n).collect(), (0..start).rev().collect()];
     // The downward run starts from the start point's fold, found on the upward run.
     let mut start_prev: Option<(f64, FoldSeed)> = None;
-    for (r, run) in order.into_iter().enumerate() {
+    let runs: [Vec<usize>; 2] = [(start..n).collect(), (0..start).rev().collect()];
+    for (r, run) in runs.into_iter().enumerate() {
         let mut prev: Option<(f64, FoldSeed)> = if r == 0 { None } else { start_prev.take() };
         for i in run {
-            let q = grid[i];
-            let params = at_q(q)?;
-            let lin = match linear_outcome(&params, &opts.critical)? {
-                LinearOutcome::Hopf(l) => l,
-                LinearOutcome::None(no) => {
-                    gaps.push(CurveGap {
-                        value: q,
-                        reason: no.reason,
-                    });
-                    prev = None;
-                    done += 1;
-                    progress(done, n);
-                    continue;
-                }
-            };
-            hopf[i] = Some(HopfCurvePoint {
-                value: q,
-                v_linear: lin.v_linear,
-                omega: lin.hopf_omega,
-            });
-            let mut result = None;
-            if let Some((q0, seed)) = &prev {
-                let path = |s: f64| {
-                    let mut p = base.clone();
-                    p.set(param, q0 + s * (q - q0)).map_err(|e| e.to_string())?;
-                    Ok(p)
-                };
-                if let Ok((v, next, _)) =
-                    warm_nonlinear(seed, &path, &lin, &opts.branch, &WarmOptions::default())
-                {
-                    let period = next.folds[next.v_nl_fold].period;
-                    kinds[i] = hopf_kind(&params, &lin, &opts.branch).ok();
-                    result = Some(PointResult::Fold {
-                        v,
-                        period,
-                        path: SpeedPath::Warm,
-                        seed: Some(next),
-                    });
-                }
-            }
-            let result = match result {
-                Some(r) => r,
-                None => {
-                    let path = if prev.is_some() {
-                        SpeedPath::Fallback
-                    } else {
-                        SpeedPath::Cold
-                    };
-                    let (r, kind) = cold_point(&params, opts, path);
-                    kinds[i] = kind;
-                    r
-                }
-            };
-            match result {
-                PointResult::Fold {
-                    v,
-                    period,
-                    path,
-                    seed,
-                } => {
-                    fold[i] = Some(FoldCurvePoint {
-                        value: q,
-                        v_nonlinear: v,
-                        period,
-                        path,
-                    });
-                    prev = seed.map(|s| (q, s));
-                    if i == start {
-                        start_prev = prev.clone();
-                    }
-                }
-                PointResult::NoFold(reason) => {
-                    gaps.push(CurveGap { value: q, reason });
-                    prev = None;
-                }
+            prev = curve.point(&mut points, i, grid[i], prev.as_ref())?;
+            if i == start {
+                start_prev = prev.clone();
             }
             done += 1;
             progress(done, n);
         }
     }
-    // Generalized Hopf points: between neighbours of different kinds.
-    let mut codim2 = Vec::new();
-    for i in 1..n {
-        if let (Some(a), Some(b)) = (kinds[i - 1], kinds[i]) {
-            if a != b {
-                codim2.push(locate_kind_change(
-                    base,
-                    param,
-                    grid[i - 1],
-                    grid[i],
-                    a,
-                    opts,
-                )?);
-            }
-        }
-    }
-    gaps.sort_by(|a, b| a.value.total_cmp(&b.value));
-    let at = at
-        .iter()
-        .map(|&q| {
-            let i = grid
-                .iter()
-                .position(|&g| g == q)
-                .expect("at values are grid points");
-            AtPoint {
-                value: q,
-                v_linear: hopf[i].as_ref().map(|h| h.v_linear),
-                v_nonlinear: fold[i].as_ref().map(|f| f.v_nonlinear).or_else(|| {
-                    // v_NL = v_L at a supercritical Hopf point with no fold below it
-                    (kinds[i] == Some(HopfKind::Supercritical))
-                        .then(|| hopf[i].as_ref().map(|h| h.v_linear))
-                        .flatten()
-                }),
-            }
-        })
-        .collect();
+    let codim2 = curve.kind_changes(&grid, &points.kinds)?;
+    points.gaps.sort_by(|a, b| a.value.total_cmp(&b.value));
+    let at = at.iter().map(|&q| points.at(&grid, q)).collect();
     Ok(CriticalCurve {
         param: param.into(),
         unit: BogieParams::unit(param).unwrap_or("").into(),
         nominal,
-        hopf: hopf.into_iter().flatten().collect(),
-        fold: fold.into_iter().flatten().collect(),
+        hopf: points.hopf.into_iter().flatten().collect(),
+        fold: points.fold.into_iter().flatten().collect(),
         at,
         codim2,
-        gaps,
+        gaps: points.gaps,
         params: base.clone(),
     })
+}
+
+/// What a curve is computed for: the base bogie, the parameter and the options.
+struct Curve<'a> {
+    base: &'a BogieParams,
+    param: &'a str,
+    opts: &'a CurveOptions,
+}
+
+/// The results at the grid's points, by index, as they are computed.
+struct CurvePoints {
+    hopf: Vec<Option<HopfCurvePoint>>,
+    kinds: Vec<Option<HopfKind>>,
+    fold: Vec<Option<FoldCurvePoint>>,
+    gaps: Vec<CurveGap>,
+}
+
+impl CurvePoints {
+    /// Both speeds at the grid value `q`.
+    fn at(&self, grid: &[f64], q: f64) -> AtPoint {
+        let i = grid
+            .iter()
+            .position(|&g| g == q)
+            .expect("at values are grid points");
+        let v_linear = self.hopf[i].as_ref().map(|h| h.v_linear);
+        AtPoint {
+            value: q,
+            v_linear,
+            v_nonlinear: self.fold[i].as_ref().map(|f| f.v_nonlinear).or_else(|| {
+                // v_NL = v_L at a supercritical Hopf point with no fold below it
+                (self.kinds[i] == Some(HopfKind::Supercritical))
+                    .then_some(v_linear)
+                    .flatten()
+            }),
+        }
+    }
+}
+
+impl Curve<'_> {
+    /// The bogie at the parameter value `q`, checked.
+    fn params_at(&self, q: f64) -> Result<BogieParams> {
+        let mut p = self.base.clone();
+        p.set(self.param, q)?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Both speeds at grid point `i` (value `q`) into `points`, warm from `prev` (the
+    /// neighbour's value and fold) where that is certified, cold otherwise; returns what
+    /// the next point starts from.
+    fn point(
+        &self,
+        points: &mut CurvePoints,
+        i: usize,
+        q: f64,
+        prev: Option<&(f64, FoldSeed)>,
+    ) -> Result<Option<(f64, FoldSeed)>> {
+        let params = self.params_at(q)?;
+        let lin = match linear_outcome(&params, &self.opts.critical)? {
+            LinearOutcome::Hopf(l) => l,
+            LinearOutcome::None(no) => {
+                points.gaps.push(CurveGap {
+                    value: q,
+                    reason: no.reason,
+                });
+                return Ok(None);
+            }
+        };
+        points.hopf[i] = Some(HopfCurvePoint {
+            value: q,
+            v_linear: lin.v_linear,
+            omega: lin.hopf_omega,
+        });
+        let warm = prev.and_then(|(q0, seed)| {
+            let path = |s: f64| {
+                let mut p = self.base.clone();
+                p.set(self.param, q0 + s * (q - q0))
+                    .map_err(|e| e.to_string())?;
+                Ok(p)
+            };
+            let (v, next, _) = warm_nonlinear(
+                seed,
+                &path,
+                &lin,
+                &self.opts.branch,
+                &WarmOptions::default(),
+            )
+            .ok()?;
+            points.kinds[i] = hopf_kind(&params, &lin, &self.opts.branch).ok();
+            Some(PointResult::Fold {
+                v,
+                period: next.folds[next.v_nl_fold].period,
+                path: SpeedPath::Warm,
+                seed: Some(next),
+            })
+        });
+        let result = warm.unwrap_or_else(|| {
+            let path = if prev.is_some() {
+                SpeedPath::Fallback
+            } else {
+                SpeedPath::Cold
+            };
+            let (r, kind) = cold_point(&params, self.opts, path);
+            points.kinds[i] = kind;
+            r
+        });
+        Ok(match result {
+            PointResult::Fold {
+                v,
+                period,
+                path,
+                seed,
+            } => {
+                points.fold[i] = Some(FoldCurvePoint {
+                    value: q,
+                    v_nonlinear: v,
+                    period,
+                    path,
+                });
+                seed.map(|s| (q, s))
+            }
+            PointResult::NoFold(reason) => {
+                points.gaps.push(CurveGap { value: q, reason });
+                None
+            }
+        })
+    }
+
+    /// The generalized Hopf points between neighbours of different Hopf kinds.
+    fn kind_changes(&self, grid: &[f64], kinds: &[Option<HopfKind>]) -> Result<Vec<Codim2Point>> {
+        let mut codim2 = Vec::new();
+        for i in 1..grid.len() {
+            if let (Some(a), Some(b)) = (kinds[i - 1], kinds[i]) {
+                if a != b {
+                    codim2.push(locate_kind_change(
+                        self.base,
+                        self.param,
+                        grid[i - 1],
+                        grid[i],
+                        a,
+                        self.opts,
+                    )?);
+                }
+            }
+        }
+        Ok(codim2)
+    }
 }
 
 /// The cold definition at one point: the fold that gives v_NL, or why there is none.

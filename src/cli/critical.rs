@@ -4,7 +4,10 @@
 use super::ParamArgs;
 use super::input::{WindowArgs, orbit_progress, positive};
 use crate::critical::verify::{Verification, verify};
-use crate::critical::{BranchOptions, CriticalAnalysis, analyze};
+use crate::critical::{
+    BranchOptions, CriticalAnalysis, LinearCritical, NoHopf, NonlinearCritical, analyze,
+};
+use crate::model::BogieParams;
 use anyhow::Result;
 use serde_json::json;
 
@@ -81,28 +84,7 @@ pub fn run(args: Args) -> Result<()> {
         &mut orbit_progress("periodic branch"),
     )?;
     let (lin, nl, branch) = match analysis {
-        CriticalAnalysis::NoHopf(none) => {
-            if args.json {
-                let out = json!({
-                    "v_linear": null,
-                    "v_nonlinear": null,
-                    "reason": none.reason,
-                    "v_range": [none.v_min, none.v_max],
-                    "max_real_part": none.max_real_part,
-                    "max_complex_real_part": none.max_complex_real_part,
-                    "params": params,
-                });
-                println!("{}", serde_json::to_string_pretty(&out)?);
-            } else {
-                println!(
-                    "linear critical speed    v_L  = none in [{}, {}] m/s",
-                    none.v_min, none.v_max
-                );
-                println!("nonlinear critical speed v_NL = none (no Hopf point, no hunting branch)");
-                println!("  {}", none.reason);
-            }
-            return Ok(());
-        }
+        CriticalAnalysis::NoHopf(none) => return print_no_hopf(&none, &params, args.json),
         CriticalAnalysis::Found {
             linear,
             nonlinear,
@@ -138,67 +120,9 @@ pub fn run(args: Args) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        let tau = std::f64::consts::TAU;
-        println!(
-            "linear critical speed    v_L  = {:.10} m/s (Hopf point of the trivial solution)",
-            lin.v_linear
-        );
-        println!(
-            "  Hopf frequency omega        = {:.10} rad/s ({:.6} Hz), period {:.10} s",
-            lin.hopf_omega,
-            lin.hopf_omega / tau,
-            lin.hopf_period
-        );
-        println!(
-            "  Hopf kind                   = {} (amplitude-equation coefficient {:.6e}, order {:.3})",
-            nl.hopf_kind, nl.lyapunov_coefficient, nl.amplitude_order
-        );
-        println!("nonlinear critical speed v_NL = {:.10} m/s", nl.v_nonlinear);
-        println!("  case: {}", nl.case.describe(nl.hopf_kind));
-        if nl.fold_amplitude_q1 > 0.0 {
-            println!(
-                "  orbit at v_NL: period {:.10} s, max |q1| {:.6} mm",
-                nl.fold_period,
-                nl.fold_amplitude_q1 * 1e3
-            );
-        }
-        for (k, f) in nl.folds.iter().enumerate() {
-            let side = |s: bool| if s { "stable" } else { "unstable" };
-            println!(
-                "  fold {}: v = {:.10} m/s, period {:.6} s, max |q1| {:.4} mm, {} -> {} along the branch",
-                k + 1,
-                f.v,
-                f.period,
-                f.amplitude_q1 * 1e3,
-                side(f.stable_before),
-                side(f.stable_after)
-            );
-        }
-        println!(
-            "  {} (trivial eigenpair defect at most {:.1e}; multiplier closest to 1 within {:.1e} of it)",
-            nl.method, nl.max_trivial_defect, nl.max_trivial_multiplier_distance
-        );
+        print_speeds(&lin, &nl);
         if let Some(v) = &verification {
-            println!(
-                "verification by simulation: {} ({:.2} s)",
-                if v.verified {
-                    "verified"
-                } else {
-                    "NOT verified"
-                },
-                v.wall_time_s
-            );
-            for r in [&v.above, &v.below].into_iter().chain(&v.below_other) {
-                println!(
-                    "  v = {:.4} m/s for {:.0} s: max |q1| {:.4} mm -> {:.4} mm; expected {}: {}",
-                    r.v,
-                    r.t_end,
-                    r.initial_amplitude_q1 * 1e3,
-                    r.final_amplitude_q1 * 1e3,
-                    r.expected,
-                    if r.as_expected { "yes" } else { "NO" }
-                );
-            }
+            print_verification(v);
         }
     }
     if let Some(v) = &verification {
@@ -210,4 +134,96 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The result without a Hopf point in the window, as JSON or text.
+fn print_no_hopf(none: &NoHopf, params: &BogieParams, json: bool) -> Result<()> {
+    if json {
+        let out = json!({
+            "v_linear": null,
+            "v_nonlinear": null,
+            "reason": none.reason,
+            "v_range": [none.v_min, none.v_max],
+            "max_real_part": none.max_real_part,
+            "max_complex_real_part": none.max_complex_real_part,
+            "params": params,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!(
+            "linear critical speed    v_L  = none in [{}, {}] m/s",
+            none.v_min, none.v_max
+        );
+        println!("nonlinear critical speed v_NL = none (no Hopf point, no hunting branch)");
+        println!("  {}", none.reason);
+    }
+    Ok(())
+}
+
+/// Both speeds with the Hopf data and every fold, as text.
+fn print_speeds(lin: &LinearCritical, nl: &NonlinearCritical) {
+    let tau = std::f64::consts::TAU;
+    println!(
+        "linear critical speed    v_L  = {:.10} m/s (Hopf point of the trivial solution)",
+        lin.v_linear
+    );
+    println!(
+        "  Hopf frequency omega        = {:.10} rad/s ({:.6} Hz), period {:.10} s",
+        lin.hopf_omega,
+        lin.hopf_omega / tau,
+        lin.hopf_period
+    );
+    println!(
+        "  Hopf kind                   = {} (amplitude-equation coefficient {:.6e}, order {:.3})",
+        nl.hopf_kind, nl.lyapunov_coefficient, nl.amplitude_order
+    );
+    println!("nonlinear critical speed v_NL = {:.10} m/s", nl.v_nonlinear);
+    println!("  case: {}", nl.case.describe(nl.hopf_kind));
+    if nl.fold_amplitude_q1 > 0.0 {
+        println!(
+            "  orbit at v_NL: period {:.10} s, max |q1| {:.6} mm",
+            nl.fold_period,
+            nl.fold_amplitude_q1 * 1e3
+        );
+    }
+    for (k, f) in nl.folds.iter().enumerate() {
+        let side = |s: bool| if s { "stable" } else { "unstable" };
+        println!(
+            "  fold {}: v = {:.10} m/s, period {:.6} s, max |q1| {:.4} mm, {} -> {} along the branch",
+            k + 1,
+            f.v,
+            f.period,
+            f.amplitude_q1 * 1e3,
+            side(f.stable_before),
+            side(f.stable_after)
+        );
+    }
+    println!(
+        "  {} (trivial eigenpair defect at most {:.1e}; multiplier closest to 1 within {:.1e} of it)",
+        nl.method, nl.max_trivial_defect, nl.max_trivial_multiplier_distance
+    );
+}
+
+/// What the `--verify` runs saw, as text.
+fn print_verification(v: &Verification) {
+    println!(
+        "verification by simulation: {} ({:.2} s)",
+        if v.verified {
+            "verified"
+        } else {
+            "NOT verified"
+        },
+        v.wall_time_s
+    );
+    for r in [&v.above, &v.below].into_iter().chain(&v.below_other) {
+        println!(
+            "  v = {:.4} m/s for {:.0} s: max |q1| {:.4} mm -> {:.4} mm; expected {}: {}",
+            r.v,
+            r.t_end,
+            r.initial_amplitude_q1 * 1e3,
+            r.final_amplitude_q1 * 1e3,
+            r.expected,
+            if r.as_expected { "yes" } else { "NO" }
+        );
+    }
 }

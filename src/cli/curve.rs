@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::{InputError, WindowArgs, check_figure_paths};
-use crate::curve::{CurveOptions, critical_curve};
+use crate::curve::{CriticalCurve, CurveOptions, critical_curve};
 use crate::model::BogieParams;
 use crate::output::write_figure;
 use crate::plot::curve::curve_svg;
@@ -55,52 +55,7 @@ pub struct Args {
 /// Runs `bifur curve`.
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
-    if base.get(&args.param).is_none() || BogieParams::is_derived(&args.param) {
-        return Err(InputError(format!(
-            "--param {}: not a model parameter that can be set (see `bifur params`)",
-            args.param
-        ))
-        .into());
-    }
-    if !(args.from.is_finite() && args.to.is_finite() && args.from < args.to) {
-        return Err(InputError(format!(
-            "--from {} --to {}: needs finite FROM < TO",
-            args.from, args.to
-        ))
-        .into());
-    }
-    if !(2..=2001).contains(&args.points) {
-        return Err(InputError(format!(
-            "--points {} must be between 2 and 2001",
-            args.points
-        ))
-        .into());
-    }
-    let at: Vec<f64> = match &args.at {
-        None => Vec::new(),
-        Some(s) => s
-            .split(',')
-            .map(|t| {
-                let v: f64 = t
-                    .trim()
-                    .parse()
-                    .map_err(|_| InputError(format!("--at '{t}' is not a number")))?;
-                if !(v >= args.from && v <= args.to) {
-                    return Err(InputError(format!(
-                        "--at {v} lies outside [--from {}, --to {}]",
-                        args.from, args.to
-                    )));
-                }
-                Ok(v)
-            })
-            .collect::<Result<_, InputError>>()?,
-    };
-    for q in [args.from, args.to] {
-        let mut p = base.clone();
-        p.set(&args.param, q)
-            .and_then(|_| p.validate())
-            .map_err(|e| InputError(format!("--param {} = {q}: {e}", args.param)))?;
-    }
+    let at = check_args(&args, &base)?;
     check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
     let opts = CurveOptions {
         points: args.points,
@@ -127,7 +82,68 @@ pub fn run(args: Args) -> Result<()> {
             }
         },
     )?;
-    println!("{} [{}]   v_L [m/s]   v_NL [m/s]", args.param, curve.unit);
+    print_curve(&curve, &args.param);
+    write_figure(args.json.as_deref(), args.out.as_deref(), &curve, curve_svg)?;
+    eprintln!(
+        "{} points in {:.1} s",
+        curve.hopf.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// The parameter, its range and the grid checked against `base`; returns the `--at`
+/// values.
+fn check_args(args: &Args, base: &BogieParams) -> Result<Vec<f64>, InputError> {
+    if base.get(&args.param).is_none() || BogieParams::is_derived(&args.param) {
+        return Err(InputError(format!(
+            "--param {}: not a model parameter that can be set (see `bifur params`)",
+            args.param
+        )));
+    }
+    if !(args.from.is_finite() && args.to.is_finite() && args.from < args.to) {
+        return Err(InputError(format!(
+            "--from {} --to {}: needs finite FROM < TO",
+            args.from, args.to
+        )));
+    }
+    if !(2..=2001).contains(&args.points) {
+        return Err(InputError(format!(
+            "--points {} must be between 2 and 2001",
+            args.points
+        )));
+    }
+    let at: Vec<f64> = match &args.at {
+        None => Vec::new(),
+        Some(s) => s
+            .split(',')
+            .map(|t| {
+                let v: f64 = t
+                    .trim()
+                    .parse()
+                    .map_err(|_| InputError(format!("--at '{t}' is not a number")))?;
+                if !(v >= args.from && v <= args.to) {
+                    return Err(InputError(format!(
+                        "--at {v} lies outside [--from {}, --to {}]",
+                        args.from, args.to
+                    )));
+                }
+                Ok(v)
+            })
+            .collect::<Result<_, InputError>>()?,
+    };
+    for q in [args.from, args.to] {
+        let mut p = base.clone();
+        p.set(&args.param, q)
+            .and_then(|_| p.validate())
+            .map_err(|e| InputError(format!("--param {} = {q}: {e}", args.param)))?;
+    }
+    Ok(at)
+}
+
+/// The curves as a table on stdout, the gaps on stderr.
+fn print_curve(curve: &CriticalCurve, param: &str) {
+    println!("{param} [{}]   v_L [m/s]   v_NL [m/s]", curve.unit);
     for h in &curve.hopf {
         let f = curve.fold.iter().find(|f| f.value == h.value);
         println!(
@@ -142,8 +158,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     for a in &curve.at {
         println!(
-            "at {} = {}: v_L = {}, v_NL = {}",
-            args.param,
+            "at {param} = {}: v_L = {}, v_NL = {}",
             a.value,
             a.v_linear.map_or("none".into(), |v| format!("{v:.10} m/s")),
             a.v_nonlinear
@@ -152,18 +167,11 @@ pub fn run(args: Args) -> Result<()> {
     }
     for c in &curve.codim2 {
         println!(
-            "{} at {} = {:.6e} (+- {:.1e})",
-            c.kind, args.param, c.value, c.uncertainty
+            "{} at {param} = {:.6e} (+- {:.1e})",
+            c.kind, c.value, c.uncertainty
         );
     }
     for g in &curve.gaps {
-        eprintln!("no v_NL fold at {} = {}: {}", args.param, g.value, g.reason);
+        eprintln!("no v_NL fold at {param} = {}: {}", g.value, g.reason);
     }
-    write_figure(args.json.as_deref(), args.out.as_deref(), &curve, curve_svg)?;
-    eprintln!(
-        "{} points in {:.1} s",
-        curve.hopf.len(),
-        start.elapsed().as_secs_f64()
-    );
-    Ok(())
 }

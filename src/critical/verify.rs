@@ -103,99 +103,10 @@ pub fn verify(
     let start = std::time::Instant::now();
     let (above, below, below_other) = match nl.case {
         NonlinearCase::HopfPoint => {
-            let v_up = lin.v_linear * 1.01;
-            // The stable orbit of the first stretch closest to v_up.
-            let orbit = branch
-                .orbits
-                .iter()
-                .take_while(|o| o.stable)
-                .min_by(|a, b| (a.v - v_up).abs().total_cmp(&(b.v - v_up).abs()))
-                .ok_or_else(|| anyhow::anyhow!("no stable orbit next to the Hopf point"))?;
-            let a0 = orbit.amplitude_q1;
-            let x0 = state(&orbit.x0, 0.1);
-            let a_init = 0.1 * a0;
-            let up = amplitude_after(params, orbit.v, x0, t_end)?;
-            let down_v = lin.v_linear * 0.99;
-            let down = amplitude_after(params, down_v, x0, t_end)?;
-            (
-                VerifyRun {
-                    v: orbit.v,
-                    t_end,
-                    initial_amplitude_q1: a_init,
-                    final_amplitude_q1: up,
-                    expected: format!(
-                        "a small perturbation grows or holds, staying below twice the small orbit's amplitude {a0:.3e} m"
-                    ),
-                    as_expected: up >= 0.9 * a_init && up <= 2.0 * a0,
-                },
-                VerifyRun {
-                    v: down_v,
-                    t_end,
-                    initial_amplitude_q1: a_init,
-                    final_amplitude_q1: down,
-                    expected: "the perturbation decays".into(),
-                    as_expected: down < a_init,
-                },
-                Vec::new(),
-            )
+            let (above, below) = verify_hopf_point(params, lin, branch, t_end)?;
+            (above, below, Vec::new())
         }
-        _ => {
-            let a_f = nl.fold_amplitude_q1;
-            let x0 = state(&nl.fold_x0, 1.0);
-            let dv = 2e-3 * nl.v_nonlinear;
-            let up = amplitude_after(params, nl.v_nonlinear + dv, x0, t_end)?;
-            let v_test = nl.v_nonlinear - dv;
-            let t_below = below_time(params, v_test, t_end)?;
-            let down = amplitude_after(params, v_test, x0, t_below)?;
-            let mut below_other = Vec::new();
-            // The stretch that starts at the fold itself is the one checked from x_f.
-            let own: Vec<usize> = branch
-                .special_points
-                .iter()
-                .filter(|s| s.orbit.v == nl.v_nonlinear)
-                .flat_map(|s| [s.after, s.after + 1])
-                .collect();
-            for run in branch.stable_runs() {
-                if run.clone().any(|i| own.contains(&i)) {
-                    continue;
-                }
-                let o = branch.orbits[run]
-                    .iter()
-                    .min_by(|a, b| (a.v - v_test).abs().total_cmp(&(b.v - v_test).abs()))
-                    .expect("runs are not empty");
-                let end = amplitude_after(params, v_test, state(&o.x0, 1.0), t_below)?;
-                below_other.push(VerifyRun {
-                    v: v_test,
-                    t_end: t_below,
-                    initial_amplitude_q1: o.amplitude_q1,
-                    final_amplitude_q1: end,
-                    expected: format!(
-                        "hunting dies from the stable orbit of the branch at {:.3} m/s too",
-                        o.v
-                    ),
-                    as_expected: end < 0.5 * o.amplitude_q1.min(a_f),
-                });
-            }
-            (
-                VerifyRun {
-                    v: nl.v_nonlinear + dv,
-                    t_end,
-                    initial_amplitude_q1: a_f,
-                    final_amplitude_q1: up,
-                    expected: "hunting persists (amplitude at least half the fold orbit's)".into(),
-                    as_expected: up >= 0.5 * a_f,
-                },
-                VerifyRun {
-                    v: v_test,
-                    t_end: t_below,
-                    initial_amplitude_q1: a_f,
-                    final_amplitude_q1: down,
-                    expected: "hunting dies (amplitude below half the fold orbit's)".into(),
-                    as_expected: down < 0.5 * a_f,
-                },
-                below_other,
-            )
-        }
+        _ => verify_fold(params, nl, branch, t_end)?,
     };
     Ok(Verification {
         verified: above.as_expected
@@ -206,4 +117,112 @@ pub fn verify(
         below_other,
         wall_time_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// v_NL = v_L at a supercritical Hopf point: a small perturbation (a tenth of the stable
+/// orbit of the first stretch closest to 1.01 v_L) holds above v_L and decays below.
+fn verify_hopf_point(
+    params: &BogieParams,
+    lin: &LinearCritical,
+    branch: &HuntingBranch,
+    t_end: f64,
+) -> Result<(VerifyRun, VerifyRun)> {
+    let v_up = lin.v_linear * 1.01;
+    let orbit = branch
+        .orbits
+        .iter()
+        .take_while(|o| o.stable)
+        .min_by(|a, b| (a.v - v_up).abs().total_cmp(&(b.v - v_up).abs()))
+        .ok_or_else(|| anyhow::anyhow!("no stable orbit next to the Hopf point"))?;
+    let a0 = orbit.amplitude_q1;
+    let x0 = state(&orbit.x0, 0.1);
+    let a_init = 0.1 * a0;
+    let up = amplitude_after(params, orbit.v, x0, t_end)?;
+    let down_v = lin.v_linear * 0.99;
+    let down = amplitude_after(params, down_v, x0, t_end)?;
+    Ok((
+        VerifyRun {
+            v: orbit.v,
+            t_end,
+            initial_amplitude_q1: a_init,
+            final_amplitude_q1: up,
+            expected: format!(
+                "a small perturbation grows or holds, staying below twice the small orbit's amplitude {a0:.3e} m"
+            ),
+            as_expected: up >= 0.9 * a_init && up <= 2.0 * a0,
+        },
+        VerifyRun {
+            v: down_v,
+            t_end,
+            initial_amplitude_q1: a_init,
+            final_amplitude_q1: down,
+            expected: "the perturbation decays".into(),
+            as_expected: down < a_init,
+        },
+    ))
+}
+
+/// v_NL at a fold: from the fold orbit, hunting persists at v_NL (1 + 2e-3) and dies at
+/// v_NL (1 - 2e-3); below, it dies from an orbit of every other stable stretch too.
+fn verify_fold(
+    params: &BogieParams,
+    nl: &NonlinearCritical,
+    branch: &HuntingBranch,
+    t_end: f64,
+) -> Result<(VerifyRun, VerifyRun, Vec<VerifyRun>)> {
+    let a_f = nl.fold_amplitude_q1;
+    let x0 = state(&nl.fold_x0, 1.0);
+    let dv = 2e-3 * nl.v_nonlinear;
+    let up = amplitude_after(params, nl.v_nonlinear + dv, x0, t_end)?;
+    let v_test = nl.v_nonlinear - dv;
+    let t_below = below_time(params, v_test, t_end)?;
+    let down = amplitude_after(params, v_test, x0, t_below)?;
+    let mut below_other = Vec::new();
+    // The stretch that starts at the fold itself is the one checked from x_f.
+    let own: Vec<usize> = branch
+        .special_points
+        .iter()
+        .filter(|s| s.orbit.v == nl.v_nonlinear)
+        .flat_map(|s| [s.after, s.after + 1])
+        .collect();
+    for run in branch.stable_runs() {
+        if run.clone().any(|i| own.contains(&i)) {
+            continue;
+        }
+        let o = branch.orbits[run]
+            .iter()
+            .min_by(|a, b| (a.v - v_test).abs().total_cmp(&(b.v - v_test).abs()))
+            .expect("runs are not empty");
+        let end = amplitude_after(params, v_test, state(&o.x0, 1.0), t_below)?;
+        below_other.push(VerifyRun {
+            v: v_test,
+            t_end: t_below,
+            initial_amplitude_q1: o.amplitude_q1,
+            final_amplitude_q1: end,
+            expected: format!(
+                "hunting dies from the stable orbit of the branch at {:.3} m/s too",
+                o.v
+            ),
+            as_expected: end < 0.5 * o.amplitude_q1.min(a_f),
+        });
+    }
+    Ok((
+        VerifyRun {
+            v: nl.v_nonlinear + dv,
+            t_end,
+            initial_amplitude_q1: a_f,
+            final_amplitude_q1: up,
+            expected: "hunting persists (amplitude at least half the fold orbit's)".into(),
+            as_expected: up >= 0.5 * a_f,
+        },
+        VerifyRun {
+            v: v_test,
+            t_end: t_below,
+            initial_amplitude_q1: a_f,
+            final_amplitude_q1: down,
+            expected: "hunting dies (amplitude below half the fold orbit's)".into(),
+            as_expected: down < 0.5 * a_f,
+        },
+        below_other,
+    ))
 }

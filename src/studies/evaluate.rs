@@ -48,6 +48,35 @@ struct Progress {
 }
 
 impl Progress {
+    /// Progress of `count` points under `label` (None: silent): a bar on a terminal,
+    /// else a line every few seconds.
+    fn new(label: Option<&str>, count: usize) -> Result<Self> {
+        let silent = label.is_none();
+        let label = label.unwrap_or("");
+        let bar = if silent {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(count as u64)
+        };
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{msg} [{bar:30}] {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
+            )
+            .map_err(|e| anyhow::anyhow!("progress bar template: {e}"))?
+            .progress_chars("=> "),
+        );
+        bar.set_message(label.to_string());
+        Ok(Self {
+            silent,
+            terminal: std::io::stderr().is_terminal(),
+            bar,
+            label: label.to_string(),
+            total: AtomicUsize::new(0),
+            done: AtomicUsize::new(0),
+            last: Mutex::new((Instant::now(), 0)),
+        })
+    }
+
     fn say(&self, line: String) {
         if self.terminal {
             self.bar.println(line);
@@ -158,21 +187,7 @@ fn evaluate_with(
                 .map_err(anyhow::Error::from)
         })
         .transpose()?;
-    let silent = label.is_none();
-    let label = label.unwrap_or("");
-    let bar = if silent {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(indices.len() as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{msg} [{bar:30}] {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
-        )
-        .map_err(|e| anyhow::anyhow!("progress bar template: {e}"))?
-        .progress_chars("=> "),
-    );
-    bar.set_message(label.to_string());
+    let progress = Progress::new(label, indices.len())?;
     let o = &plan.options;
     let params_at = |z: &[f64]| inputs.params_at(&plan.base, z);
     // The engine carries (v_L, v_NL, path code) per point.
@@ -184,26 +199,7 @@ fn evaluate_with(
             state,
         )
     };
-    let progress = Progress {
-        silent,
-        terminal: std::io::stderr().is_terminal(),
-        bar,
-        label: label.to_string(),
-        total: AtomicUsize::new(0),
-        done: AtomicUsize::new(0),
-        last: Mutex::new((Instant::now(), 0)),
-    };
-    // The plan's chains (they depend on the points alone), restricted to `indices`.
-    let wanted: std::collections::HashSet<usize> = indices.iter().copied().collect();
-    let chains: Vec<Vec<usize>> = default_chains(&plan.points)
-        .into_iter()
-        .map(|c| {
-            c.into_iter()
-                .filter(|i| wanted.contains(i))
-                .collect::<Vec<_>>()
-        })
-        .filter(|c| !c.is_empty())
-        .collect();
+    let chains = plan_chains(plan, indices);
     // Every chain starts from the folds at the centre of the inputs (z = 0), computed
     // once, cold; without them (a failure there) the chains start cold.
     let centre = vec![0.0; inputs.dim()];
@@ -224,7 +220,31 @@ fn evaluate_with(
     let position: BTreeMap<usize, usize> =
         indices.iter().enumerate().map(|(k, &i)| (i, k)).collect();
     results.sort_by_key(|(i, _)| position[i]);
-    let mut values = Vec::with_capacity(indices.len());
+    collect_results(plan, indices.len(), results)
+}
+
+/// The plan's chains (they depend on the points alone), restricted to `indices`.
+fn plan_chains(plan: &StudyPlan, indices: &[usize]) -> Vec<Vec<usize>> {
+    let wanted: std::collections::HashSet<usize> = indices.iter().copied().collect();
+    default_chains(&plan.points)
+        .into_iter()
+        .map(|c| {
+            c.into_iter()
+                .filter(|i| wanted.contains(i))
+                .collect::<Vec<_>>()
+        })
+        .filter(|c| !c.is_empty())
+        .collect()
+}
+
+/// The engine's results as the points' speeds, failed points as `None` with their
+/// failure; an error naming the first failure unless the plan allows failures.
+fn collect_results(
+    plan: &StudyPlan,
+    count: usize,
+    results: Vec<uq::engine::NodeResult>,
+) -> Result<(Vec<IndexedValue>, Vec<NodeFailure>)> {
+    let mut values = Vec::with_capacity(count);
     let mut failures = Vec::new();
     for (index, r) in results {
         match r {
@@ -238,7 +258,7 @@ fn evaluate_with(
             )),
             Err(Failure { kind, reason }) => {
                 let zi = &plan.points[index];
-                let params = inputs.named_values_at(zi);
+                let params = plan.inputs.named_values_at(zi);
                 failures.push(NodeFailure {
                     index,
                     z: zi.clone(),
@@ -254,7 +274,7 @@ fn evaluate_with(
         anyhow::bail!(
             "{} of {} points failed; the first, point {} at {:?}: {} (rerun with --allow-failures to exclude failed points)",
             failures.len(),
-            indices.len(),
+            count,
             f.index,
             f.params,
             f.reason

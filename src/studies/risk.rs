@@ -157,7 +157,10 @@ fn count_le(sorted: &[f64], x: f64) -> usize {
     sorted.partition_point(|&v| v <= x)
 }
 
-/// Runs the risk study.
+/// Runs the risk study: the chaos surrogates of `opts.order` and one order below
+/// (whose difference estimates the truncation error), sampled `surrogate_samples` times,
+/// the probability curves with their bands, the direct Monte Carlo check and the speed of
+/// a given risk.
 pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Result<RiskResult> {
     let start = Instant::now();
     if !matches!(opts.method, Method::Scm | Method::Sparse) {
@@ -187,118 +190,22 @@ pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Re
     let (high, [hl, hn]) = surrogate_at(opts.order)?;
     let (_, [ll, ln]) = surrogate_at(opts.order - 1)?;
     let evaluations = cache.evaluations;
-    let d = inputs.dim();
     let n = opts.surrogate_samples;
     eprintln!("risk: {n} samples of the surrogates");
-    let z = monte_carlo(d, n, opts.seed.wrapping_add(1));
-    let (sl, sn) = (sorted_samples(&hl, &z), sorted_samples(&hn, &z));
-    let (tl, tn) = (sorted_samples(&ll, &z), sorted_samples(&ln, &z));
+    let z = monte_carlo(inputs.dim(), n, opts.seed.wrapping_add(1));
+    let samples = Samples {
+        linear: sorted_samples(&hl, &z),
+        nonlinear: sorted_samples(&hn, &z),
+        linear_lower: sorted_samples(&ll, &z),
+        nonlinear_lower: sorted_samples(&ln, &z),
+    };
     drop(z);
-    let curve = |s: &[f64], t: &[f64]| -> (Vec<f64>, Vec<Band>) {
-        opts.speeds
-            .iter()
-            .map(|&v| {
-                let k = count_le(s, v);
-                let p = k as f64 / n as f64;
-                let truncation = (p - count_le(t, v) as f64 / n as f64).abs();
-                let (lo, hi) = wilson_interval(k, n, Z95);
-                (
-                    p,
-                    Band {
-                        lower: (lo - truncation).max(0.0),
-                        upper: (hi + truncation).min(1.0),
-                    },
-                )
-            })
-            .unzip()
-    };
-    let (p_nonlinear, p_nonlinear_band) = curve(&sn, &tn);
-    let (p_linear, p_linear_band) = curve(&sl, &tl);
-    let p_at = |s: &[f64], v: f64| count_le(s, v) as f64 / n as f64;
-    // the check
-    let mut monte_carlo = Vec::new();
-    if opts.mc_samples >= 2 {
-        let check_speeds = if opts.check_speeds.is_empty() {
-            let mut v: Vec<f64> = [0.05, 0.25, 0.5, 0.75, 0.95]
-                .iter()
-                .map(|&q| {
-                    let v = sn[((q * n as f64) as usize).min(n - 1)];
-                    // to 0.25 m/s, the default speed grid's resolution
-                    (v * 4.0).round() / 4.0
-                })
-                .collect();
-            // a narrow distribution can round two quantiles to one speed
-            v.dedup();
-            v
-        } else {
-            opts.check_speeds.clone()
-        };
-        eprintln!("risk: {} direct Monte Carlo runs", opts.mc_samples);
-        let mc = run_study(
-            inputs,
-            base,
-            &StudyOptions {
-                method: Method::Mc,
-                samples: opts.mc_samples,
-                seed: opts.seed,
-                ..opts.study.clone()
-            },
-        )?;
-        let vals = |f: fn(&super::study::NodeRecord) -> Option<f64>| -> Vec<f64> {
-            mc.nodes.iter().filter_map(f).collect()
-        };
-        let (ml, mn) = (vals(|r| r.v_linear), vals(|r| r.v_nonlinear));
-        for v in check_speeds {
-            let prob = |vals: &[f64]| {
-                let k = vals.iter().filter(|&&x| x <= v).count();
-                let (lo, hi) = wilson_interval(k, vals.len(), Z95);
-                (
-                    k as f64 / vals.len() as f64,
-                    Band {
-                        lower: lo,
-                        upper: hi,
-                    },
-                )
-            };
-            let ((pn, bn), (pl, bl)) = (prob(&mn), prob(&ml));
-            let (sn_v, sl_v) = (p_at(&sn, v), p_at(&sl, v));
-            let inside = |p: f64, b: &Band| p >= b.lower && p <= b.upper;
-            monte_carlo.push(MonteCarloCheck {
-                speed: v,
-                p_nonlinear: pn,
-                p_nonlinear_band: bn,
-                p_linear: pl,
-                p_linear_band: bl,
-                surrogate_p_nonlinear: sn_v,
-                surrogate_p_linear: sl_v,
-                agrees: inside(sn_v, &bn) && inside(sl_v, &bl),
-            });
-        }
-    }
-    let risk = match opts.risk {
-        None => None,
-        Some(r) => {
-            let speed = |s: &[f64], t: &[f64]| {
-                let (lo, q, hi) = quantile_interval(s, r, Z95);
-                let truncation = (q - quantile_interval(t, r, Z95).1).abs();
-                (
-                    q,
-                    Band {
-                        lower: lo - truncation,
-                        upper: hi + truncation,
-                    },
-                )
-            };
-            let ((vn, bn), (vl, bl)) = (speed(&sn, &tn), speed(&sl, &tl));
-            Some(RiskSpeed {
-                risk: r,
-                v_nonlinear: vn,
-                v_nonlinear_band: bn,
-                v_linear: vl,
-                v_linear_band: bl,
-            })
-        }
-    };
+    let (p_nonlinear, p_nonlinear_band) =
+        probability_curve(&opts.speeds, &samples.nonlinear, &samples.nonlinear_lower);
+    let (p_linear, p_linear_band) =
+        probability_curve(&opts.speeds, &samples.linear, &samples.linear_lower);
+    let monte_carlo = monte_carlo_check(inputs, base, opts, &samples)?;
+    let risk = opts.risk.map(|r| samples.risk_speed(r));
     let all_checks_agree = monte_carlo.iter().all(|c| c.agrees);
     let method = format!(
         "{} chaos of order {} sampled {n} times (band: 95 % Wilson interval of that sampling widened by the change from order {}); check: {} direct Monte Carlo runs, 95 % Wilson intervals",
@@ -329,4 +236,139 @@ pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Re
         },
         wall_time_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The sorted samples of both surrogates (and of those one order lower) at one set of
+/// germ points.
+struct Samples {
+    linear: Vec<f64>,
+    nonlinear: Vec<f64>,
+    linear_lower: Vec<f64>,
+    nonlinear_lower: Vec<f64>,
+}
+
+impl Samples {
+    /// The speeds where P(v_NL <= v) and P(v_L <= v) reach `r`, each with its quantile
+    /// interval widened by the change from the lower order.
+    fn risk_speed(&self, r: f64) -> RiskSpeed {
+        let speed = |s: &[f64], t: &[f64]| {
+            let (lo, q, hi) = quantile_interval(s, r, Z95);
+            let truncation = (q - quantile_interval(t, r, Z95).1).abs();
+            (
+                q,
+                Band {
+                    lower: lo - truncation,
+                    upper: hi + truncation,
+                },
+            )
+        };
+        let (vn, bn) = speed(&self.nonlinear, &self.nonlinear_lower);
+        let (vl, bl) = speed(&self.linear, &self.linear_lower);
+        RiskSpeed {
+            risk: r,
+            v_nonlinear: vn,
+            v_nonlinear_band: bn,
+            v_linear: vl,
+            v_linear_band: bl,
+        }
+    }
+}
+
+/// P(v <= speed) at each of `speeds` from the sorted sample `s`, with the Wilson
+/// interval of that sampling widened on both sides by the change from the sample `t` of
+/// the surrogate one order lower.
+fn probability_curve(speeds: &[f64], s: &[f64], t: &[f64]) -> (Vec<f64>, Vec<Band>) {
+    let n = s.len();
+    speeds
+        .iter()
+        .map(|&v| {
+            let k = count_le(s, v);
+            let p = k as f64 / n as f64;
+            let truncation = (p - count_le(t, v) as f64 / n as f64).abs();
+            let (lo, hi) = wilson_interval(k, n, Z95);
+            (
+                p,
+                Band {
+                    lower: (lo - truncation).max(0.0),
+                    upper: (hi + truncation).min(1.0),
+                },
+            )
+        })
+        .unzip()
+}
+
+/// Direct Monte Carlo of the model at the check speeds (by default where the
+/// surrogate's P(v_NL <= v) is near 5, 25, 50, 75 and 95 %), each probability with its
+/// 95 % Wilson interval and whether the surrogate lies inside both.
+fn monte_carlo_check(
+    inputs: &RandomInputs,
+    base: &BogieParams,
+    opts: &RiskOptions,
+    samples: &Samples,
+) -> Result<Vec<MonteCarloCheck>> {
+    if opts.mc_samples < 2 {
+        return Ok(Vec::new());
+    }
+    let (sn, sl) = (&samples.nonlinear, &samples.linear);
+    let n = sn.len();
+    let check_speeds = if opts.check_speeds.is_empty() {
+        let mut v: Vec<f64> = [0.05, 0.25, 0.5, 0.75, 0.95]
+            .iter()
+            .map(|&q| {
+                let v = sn[((q * n as f64) as usize).min(n - 1)];
+                // to 0.25 m/s, the default speed grid's resolution
+                (v * 4.0).round() / 4.0
+            })
+            .collect();
+        // a narrow distribution can round two quantiles to one speed
+        v.dedup();
+        v
+    } else {
+        opts.check_speeds.clone()
+    };
+    eprintln!("risk: {} direct Monte Carlo runs", opts.mc_samples);
+    let mc = run_study(
+        inputs,
+        base,
+        &StudyOptions {
+            method: Method::Mc,
+            samples: opts.mc_samples,
+            seed: opts.seed,
+            ..opts.study.clone()
+        },
+    )?;
+    let vals = |f: fn(&super::study::NodeRecord) -> Option<f64>| -> Vec<f64> {
+        mc.nodes.iter().filter_map(f).collect()
+    };
+    let (ml, mn) = (vals(|r| r.v_linear), vals(|r| r.v_nonlinear));
+    let p_at = |s: &[f64], v: f64| count_le(s, v) as f64 / n as f64;
+    Ok(check_speeds
+        .into_iter()
+        .map(|v| {
+            let prob = |vals: &[f64]| {
+                let k = vals.iter().filter(|&&x| x <= v).count();
+                let (lo, hi) = wilson_interval(k, vals.len(), Z95);
+                (
+                    k as f64 / vals.len() as f64,
+                    Band {
+                        lower: lo,
+                        upper: hi,
+                    },
+                )
+            };
+            let ((pn, bn), (pl, bl)) = (prob(&mn), prob(&ml));
+            let (sn_v, sl_v) = (p_at(sn, v), p_at(sl, v));
+            let inside = |p: f64, b: &Band| p >= b.lower && p <= b.upper;
+            MonteCarloCheck {
+                speed: v,
+                p_nonlinear: pn,
+                p_nonlinear_band: bn,
+                p_linear: pl,
+                p_linear_band: bl,
+                surrogate_p_nonlinear: sn_v,
+                surrogate_p_linear: sl_v,
+                agrees: inside(sn_v, &bn) && inside(sl_v, &bl),
+            }
+        })
+        .collect())
 }

@@ -217,7 +217,6 @@ pub fn assemble(
     let opts = &plan.options;
     let inputs = &plan.inputs;
     let names = inputs.names();
-    let d = inputs.dim();
     if values.len() != plan.points.len() {
         bail!("{} values for {} points", values.len(), plan.points.len());
     }
@@ -227,45 +226,12 @@ pub fn assemble(
         Method::Adaptive => {
             bail!("an adaptive study has no plan to assemble (studies::study::run_adaptive)")
         }
-        Method::Scm => {
-            let rule = Cubature {
-                nodes: plan.points.clone(),
-                weights: plan.weights.clone(),
+        Method::Scm | Method::Sparse => {
+            let [cl, cn] = if opts.method == Method::Scm {
+                tensor_chaos(plan, values)?
+            } else {
+                sparse_chaos(plan, values)?
             };
-            let (rule_ok, vals) = surviving(&rule, values);
-            if vals.is_empty() {
-                bail!("every collocation node failed");
-            }
-            let project = |f: fn(&CriticalSpeeds) -> f64| {
-                Chaos::project(
-                    &rule_ok,
-                    &vals.iter().map(f).collect::<Vec<_>>(),
-                    tensor(d, opts.order),
-                )
-            };
-            let (cl, cn) = (project(|v| v.v_linear), project(|v| v.v_nonlinear));
-            let (ml, mn) = (
-                spectral_moments(&cl, indexed),
-                spectral_moments(&cn, indexed),
-            );
-            (ml, mn, Some([cl, cn]), Some(opts.order), None)
-        }
-        Method::Sparse => {
-            // the pseudo-spectral projection needs the value at every node
-            let failed = values.iter().filter(|v| v.is_none()).count();
-            if failed > 0 {
-                bail!(
-                    "{failed} of {} sparse-grid nodes failed; the sparse projection needs every node (use --method scm with --allow-failures)",
-                    values.len()
-                );
-            }
-            let mut table = NodeTable::new();
-            for (z, v) in plan.points.iter().zip(values.iter().flatten()) {
-                table.insert(z, vec![v.v_linear, v.v_nonlinear]);
-            }
-            let set = isotropic_set(Family::GenzKeister, d, opts.order);
-            let project = |k| pseudo_spectral(Family::GenzKeister, &set, &|z| table.get(z, k));
-            let (cl, cn) = (project(0), project(1));
             let (ml, mn) = (
                 spectral_moments(&cl, indexed),
                 spectral_moments(&cn, indexed),
@@ -273,30 +239,7 @@ pub fn assemble(
             (ml, mn, Some([cl, cn]), Some(opts.order), None)
         }
         Method::Mc | Method::Qmc => {
-            let pick = |f: fn(&CriticalSpeeds) -> f64| -> Vec<Vec<f64>> {
-                plan.groups
-                    .iter()
-                    .map(|&(a, b)| values[a..b].iter().flatten().map(f).collect())
-                    .collect()
-            };
-            let (gl, gn) = (pick(|v| v.v_linear), pick(|v| v.v_nonlinear));
-            if gn.iter().any(|g| g.len() < 2) {
-                bail!("fewer than 2 successful samples");
-            }
-            let (ml, mn) = if opts.method == Method::Mc {
-                (sample_moments(&gl.concat()), sample_moments(&gn.concat()))
-            } else if opts.scrambles >= 1 {
-                (replicate_moments(&gl), replicate_moments(&gn))
-            } else {
-                // the plain sequence is deterministic: the standard errors of independent
-                // samples do not apply to it, and it has none of its own
-                let plain = |g: &[Vec<f64>]| Moments {
-                    std_error_mean: None,
-                    std_error_variance: None,
-                    ..sample_moments(&g.concat())
-                };
-                (plain(&gl), plain(&gn))
-            };
+            let (ml, mn) = sampled_moments(plan, values)?;
             (ml, mn, None, None, Some(opts.samples))
         }
     };
@@ -314,6 +257,78 @@ pub fn assemble(
         failures,
         chaos,
         adaptive: None,
+    })
+}
+
+/// The chaos of v_L and v_NL projected on the tensor rule's surviving nodes (the
+/// weights renormalized over them).
+fn tensor_chaos(plan: &StudyPlan, values: &[Option<CriticalSpeeds>]) -> Result<[Chaos; 2]> {
+    let rule = Cubature {
+        nodes: plan.points.clone(),
+        weights: plan.weights.clone(),
+    };
+    let (rule_ok, vals) = surviving(&rule, values);
+    if vals.is_empty() {
+        bail!("every collocation node failed");
+    }
+    let project = |f: fn(&CriticalSpeeds) -> f64| {
+        Chaos::project(
+            &rule_ok,
+            &vals.iter().map(f).collect::<Vec<_>>(),
+            tensor(plan.inputs.dim(), plan.options.order),
+        )
+    };
+    Ok([project(|v| v.v_linear), project(|v| v.v_nonlinear)])
+}
+
+/// The chaos of v_L and v_NL by the sparse pseudo-spectral projection, which needs the
+/// value at every node.
+fn sparse_chaos(plan: &StudyPlan, values: &[Option<CriticalSpeeds>]) -> Result<[Chaos; 2]> {
+    let failed = values.iter().filter(|v| v.is_none()).count();
+    if failed > 0 {
+        bail!(
+            "{failed} of {} sparse-grid nodes failed; the sparse projection needs every node (use --method scm with --allow-failures)",
+            values.len()
+        );
+    }
+    let mut table = NodeTable::new();
+    for (z, v) in plan.points.iter().zip(values.iter().flatten()) {
+        table.insert(z, vec![v.v_linear, v.v_nonlinear]);
+    }
+    let set = isotropic_set(Family::GenzKeister, plan.inputs.dim(), plan.options.order);
+    let project = |k| pseudo_spectral(Family::GenzKeister, &set, &|z| table.get(z, k));
+    Ok([project(0), project(1)])
+}
+
+/// The sample moments of v_L and v_NL: of all samples (MC), of the scrambled replicates
+/// (QMC), or of the plain Sobol sequence without standard errors (it is deterministic:
+/// those of independent samples do not apply to it, and it has none of its own).
+fn sampled_moments(
+    plan: &StudyPlan,
+    values: &[Option<CriticalSpeeds>],
+) -> Result<(Moments, Moments)> {
+    let opts = &plan.options;
+    let pick = |f: fn(&CriticalSpeeds) -> f64| -> Vec<Vec<f64>> {
+        plan.groups
+            .iter()
+            .map(|&(a, b)| values[a..b].iter().flatten().map(f).collect())
+            .collect()
+    };
+    let (gl, gn) = (pick(|v| v.v_linear), pick(|v| v.v_nonlinear));
+    if gn.iter().any(|g| g.len() < 2) {
+        bail!("fewer than 2 successful samples");
+    }
+    Ok(if opts.method == Method::Mc {
+        (sample_moments(&gl.concat()), sample_moments(&gn.concat()))
+    } else if opts.scrambles >= 1 {
+        (replicate_moments(&gl), replicate_moments(&gn))
+    } else {
+        let plain = |g: &[Vec<f64>]| Moments {
+            std_error_mean: None,
+            std_error_variance: None,
+            ..sample_moments(&g.concat())
+        };
+        (plain(&gl), plain(&gn))
     })
 }
 
