@@ -81,72 +81,8 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
             &format!("{} [{unit}]", c.param),
             "speed v [m/s]",
         )?;
-        // The bistable band: v_NL <= v < v_L, where q has both.
-        // The band and curves at sub-pixel precision (see `FineGroup`); the series
-        // plotters draws are empty and carry the legend entries.
-        let mut fine = FineGroup::open(&mut chart, "curve")?;
-        let none = std::iter::empty::<(f64, f64)>;
-        let band_top: Vec<(f64, f64)> = fold
-            .iter()
-            .filter_map(|&(x, _)| hopf.iter().find(|h| h.0 == x).copied())
-            .collect();
-        if band_top.len() >= 2 {
-            let mut poly: Vec<(f64, f64)> = fold
-                .iter()
-                .filter(|f| band_top.iter().any(|h| h.0 == f.0))
-                .copied()
-                .collect();
-            poly.extend(band_top.iter().rev().copied());
-            fine.polygon(poly, BAND, 0.45);
-            chart
-                .draw_series(LineSeries::new(none(), BAND.stroke_width(1)))
-                .map_err(e)?
-                .label("bistable: stable running and stable hunting")
-                .legend(|(x, y)| {
-                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], BAND.mix(0.45).filled())
-                });
-        }
-        fine.line(hopf.clone(), LINEAR, 3.0, None);
-        chart
-            .draw_series(LineSeries::new(none(), LINEAR.stroke_width(3)))
-            .map_err(e)?
-            .label("v_L, linear critical speed (Hopf point)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LINEAR.stroke_width(3)));
-        if !fold.is_empty() {
-            fine.line(fold.clone(), NONLINEAR, 3.0, None);
-            chart
-                .draw_series(LineSeries::new(none(), NONLINEAR.stroke_width(3)))
-                .map_err(e)?
-                .label("v_NL, nonlinear critical speed (fold of cycles)")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], NONLINEAR.stroke_width(3))
-                });
-        }
-        let codim2: Vec<(f64, f64)> = c
-            .codim2
-            .iter()
-            .filter_map(|p| {
-                c.hopf
-                    .iter()
-                    .min_by(|a, b| {
-                        (a.value - p.value)
-                            .abs()
-                            .total_cmp(&(b.value - p.value).abs())
-                    })
-                    .map(|h| (q(p.value), h.v_linear))
-            })
-            .collect();
-        if !codim2.is_empty() {
-            chart
-                .draw_series(
-                    codim2
-                        .iter()
-                        .map(|&pt| Circle::new(pt, 7, NONLINEAR.filled())),
-                )
-                .map_err(e)?
-                .label("generalized Hopf point (sub- to supercritical)")
-                .legend(|(x, y)| Circle::new((x + 10, y), 6, NONLINEAR.filled()));
-        }
+        let fine = draw_speeds(&mut chart, &hopf, &fold)?;
+        draw_codim2(&mut chart, c, &q)?;
         let xn = q(c.nominal);
         if xn >= x0 && xn <= x1 {
             chart
@@ -171,6 +107,87 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
         g.write_into(&mut svg)?;
     }
     Ok(svg)
+}
+
+/// The bistable band (v_NL <= v < v_L, where q has both) and the two curves at
+/// sub-pixel precision (the returned `FineGroup`); the series plotters draws are empty
+/// and carry the legend entries.
+fn draw_speeds(
+    chart: &mut Chart<'_, '_>,
+    hopf: &[(f64, f64)],
+    fold: &[(f64, f64)],
+) -> Result<FineGroup> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let mut fine = FineGroup::open(chart, "curve")?;
+    let none = std::iter::empty::<(f64, f64)>;
+    let band_top: Vec<(f64, f64)> = fold
+        .iter()
+        .filter_map(|&(x, _)| hopf.iter().find(|h| h.0 == x).copied())
+        .collect();
+    if band_top.len() >= 2 {
+        let mut poly: Vec<(f64, f64)> = fold
+            .iter()
+            .filter(|f| band_top.iter().any(|h| h.0 == f.0))
+            .copied()
+            .collect();
+        poly.extend(band_top.iter().rev().copied());
+        fine.polygon(poly, BAND, 0.45);
+        chart
+            .draw_series(LineSeries::new(none(), BAND.stroke_width(1)))
+            .map_err(e)?
+            .label("bistable: stable running and stable hunting")
+            .legend(|(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 20, y + 6)], BAND.mix(0.45).filled())
+            });
+    }
+    fine.line(hopf.to_vec(), LINEAR, 3.0, None);
+    chart
+        .draw_series(LineSeries::new(none(), LINEAR.stroke_width(3)))
+        .map_err(e)?
+        .label("v_L, linear critical speed (Hopf point)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LINEAR.stroke_width(3)));
+    if !fold.is_empty() {
+        fine.line(fold.to_vec(), NONLINEAR, 3.0, None);
+        chart
+            .draw_series(LineSeries::new(none(), NONLINEAR.stroke_width(3)))
+            .map_err(e)?
+            .label("v_NL, nonlinear critical speed (fold of cycles)")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], NONLINEAR.stroke_width(3))
+            });
+    }
+    Ok(fine)
+}
+
+/// The generalized Hopf points, on the v_L curve.
+fn draw_codim2(chart: &mut Chart<'_, '_>, c: &CriticalCurve, q: &dyn Fn(f64) -> f64) -> Result<()> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let codim2: Vec<(f64, f64)> = c
+        .codim2
+        .iter()
+        .filter_map(|p| {
+            c.hopf
+                .iter()
+                .min_by(|a, b| {
+                    (a.value - p.value)
+                        .abs()
+                        .total_cmp(&(b.value - p.value).abs())
+                })
+                .map(|h| (q(p.value), h.v_linear))
+        })
+        .collect();
+    if !codim2.is_empty() {
+        chart
+            .draw_series(
+                codim2
+                    .iter()
+                    .map(|&pt| Circle::new(pt, 7, NONLINEAR.filled())),
+            )
+            .map_err(e)?
+            .label("generalized Hopf point (sub- to supercritical)")
+            .legend(|(x, y)| Circle::new((x + 10, y), 6, NONLINEAR.filled()));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -2,7 +2,9 @@
 //! Hopf and fold points marked and labelled with their speeds; an optional ramping
 //! trajectory in grey.
 
-use super::{FineGroup, LABEL_FONT, TICK_FONT, densify, draw_mesh, free_box, overrides, titled};
+use super::{
+    Chart, FineGroup, LABEL_FONT, TICK_FONT, densify, draw_mesh, free_box, overrides, titled,
+};
 use crate::diagram::Diagram;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
@@ -88,7 +90,9 @@ fn stability_runs(d: &Diagram) -> Vec<(bool, Vec<(f64, f64)>)> {
     clipped
 }
 
-/// Renders the diagram as an SVG document.
+/// Renders the diagram as an SVG document: the trivial and periodic branches solid where
+/// stable and dashed where not, the ramp, the Hopf and fold markers with their speeds,
+/// and a legend where the data leave room.
 pub fn diagram_svg(d: &Diagram) -> Result<String> {
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
     let mut svg = String::new();
@@ -123,186 +127,200 @@ pub fn diagram_svg(d: &Diagram) -> Result<String> {
             .build_cartesian_2d(d.v_min..d.v_max, -0.02 * a_max..a_max)
             .map_err(e)?;
         draw_mesh(&mut chart, "speed v [m/s]", "amplitude max |q1| [mm]")?;
-
-        // The data lines at sub-pixel precision (see `FineGroup`).
-        let mut fine = FineGroup::open(&mut chart, "diagram")?;
-        if let Some(r) = &d.ramp {
-            fine.line(
-                r.peaks
-                    .iter()
-                    .filter(|p| p.v >= d.v_min)
-                    .map(|p| (p.v, p.amplitude * 1e3)),
-                RAMP,
-                1.0,
-                None,
-            );
-        }
-        // trivial branch: stable below v_L, unstable above
-        let v_l = d.v_linear.clamp(d.v_min, d.v_max);
-        fine.line([(d.v_min, 0.0), (v_l, 0.0)], TRIVIAL, 3.0, None);
-        fine.line([(v_l, 0.0), (d.v_max, 0.0)], TRIVIAL, 2.0, Some((8.0, 6.0)));
-        for (stable, run) in stability_runs(d) {
-            if stable {
-                fine.line(run, BRANCH, 3.0, None);
-            } else {
-                fine.line(run, BRANCH, 2.0, Some((8.0, 6.0)));
-            }
-        }
-        groups.push(fine);
-
-        // Hopf and fold markers with their speeds
-        let font = ("sans-serif", LABEL_FONT).into_font().color(&MARK);
-        let w = d.v_max - d.v_min;
-        if (d.v_min..=d.v_max).contains(&d.v_linear) {
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    (d.v_linear, 0.0),
-                    6,
-                    MARK.filled(),
-                )))
-                .map_err(e)?;
-            // the label to the right of the marker, or to its left near the right edge
-            let x = if d.v_linear < d.v_max - 0.3 * w {
-                d.v_linear + 0.012 * w
-            } else {
-                d.v_linear - 0.3 * w
-            };
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    format!("Hopf v_L = {:.3} m/s", d.v_linear),
-                    (x, 0.05 * a_max),
-                    font.clone(),
-                )))
-                .map_err(e)?;
-        } else {
-            let side = if d.v_linear < d.v_min {
-                "below"
-            } else {
-                "above"
-            };
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    format!("Hopf v_L = {:.3} m/s, {side} the plotted range", d.v_linear),
-                    (d.v_min + 0.012 * w, 0.05 * a_max),
-                    font.clone(),
-                )))
-                .map_err(e)?;
-        }
-        for f in d
-            .branch
-            .folds
-            .iter()
-            .filter(|f| f.v >= d.v_min && f.v <= d.v_max)
-        {
-            let a = f.amplitude_q1 * 1e3;
-            let is_vnl = d.v_nonlinear == Some(f.v);
-            chart
-                .draw_series(std::iter::once(TriangleMarker::new(
-                    (f.v, a),
-                    8,
-                    MARK.filled(),
-                )))
-                .map_err(e)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    if is_vnl {
-                        format!("fold v_NL = {:.3} m/s", f.v)
-                    } else {
-                        format!("fold {:.3} m/s", f.v)
-                    },
-                    (f.v + 0.012 * (d.v_max - d.v_min), a + 0.12 * a_max),
-                    font.clone(),
-                )))
-                .map_err(e)?;
-        }
-        // The legend, drawn in data coordinates so that dashed entries look dashed, in
-        // the corner of the plot the data leave free.
-        let (w, h) = (d.v_max - d.v_min, a_max);
-        let mut entries: Vec<(String, RGBColor, bool)> = vec![
-            ("trivial solution x = 0, stable".into(), TRIVIAL, true),
-            ("trivial solution x = 0, unstable".into(), TRIVIAL, false),
-            ("hunting orbits, stable".into(), BRANCH, true),
-            ("hunting orbits, unstable".into(), BRANCH, false),
-        ];
-        if let Some(r) = &d.ramp {
-            entries.push((
-                format!(
-                    "ramp, {} m/s²: below {} mm at {:.3} m/s",
-                    r.options.rate,
-                    r.options.threshold * 1e3,
-                    r.v_drop
-                ),
-                RAMP,
-                true,
-            ));
-        }
-        let rows = entries.len() + 1;
-        let row_h = 0.055;
-        let size = (0.42, row_h * rows as f64 + 0.03);
-        let mut data: Vec<(f64, f64)> = stability_runs(d)
-            .into_iter()
-            .flat_map(|(_, run)| densify(&run))
-            .collect();
-        data.extend(densify(&[(d.v_min, 0.0), (d.v_max, 0.0)]));
-        if let Some(r) = &d.ramp {
-            data.extend(r.peaks.iter().map(|p| (p.v, p.amplitude * 1e3)));
-        }
-        for f in &d.branch.folds {
-            // the fold labels, to the upper right of each fold marker
-            for k in 0..10 {
-                data.push((f.v + 0.03 * w * k as f64, f.amplitude_q1 * 1e3 + 0.12 * h));
-            }
-        }
-        let y_lo = -0.02 * a_max;
-        let (fx, fy) = free_box(&data, (d.v_min, d.v_max), (y_lo, a_max), size);
-        let at = |x: f64, y: f64| (d.v_min + x * w, y_lo + y * (a_max - y_lo));
-        let top = fy + size.1;
-        let (x0, x1, xt) = (fx + 0.01, fx + 0.06, fx + 0.075);
-        let text = ("sans-serif", TICK_FONT).into_font();
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [at(fx, top), at(fx + size.0, fy)],
-                ShapeStyle::from(&WHITE.mix(0.92)).filled(),
-            )))
-            .map_err(e)?;
-        for (i, (label, color, solid)) in entries.iter().enumerate() {
-            let y = top - row_h * (i as f64 + 0.8);
-            let seg = vec![at(x0, y), at(x1, y)];
-            if *solid {
-                chart
-                    .draw_series(LineSeries::new(seg, color.stroke_width(3)))
-                    .map_err(e)?;
-            } else {
-                chart
-                    .draw_series(DashedLineSeries::new(seg, 8, 6, color.stroke_width(2)))
-                    .map_err(e)?;
-            }
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    label.clone(),
-                    at(xt, y + 0.018),
-                    text.clone(),
-                )))
-                .map_err(e)?;
-        }
-        let y = top - row_h * (entries.len() as f64 + 0.8);
-        chart
-            .draw_series([
-                Circle::new(at(x0 + 0.012, y), 5, MARK.filled()).into_dyn(),
-                TriangleMarker::new(at(x0 + 0.035, y), 7, MARK.filled()).into_dyn(),
-            ])
-            .map_err(e)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                "Hopf point (v_L), fold (v_NL)",
-                at(xt, y + 0.018),
-                text,
-            )))
-            .map_err(e)?;
+        groups.push(data_lines(&mut chart, d)?);
+        draw_markers(&mut chart, d, a_max)?;
+        draw_diagram_legend(&mut chart, d, a_max)?;
         root.present().map_err(e)?;
     }
     for g in groups {
         g.write_into(&mut svg)?;
     }
     Ok(svg)
+}
+
+/// The data lines at sub-pixel precision (see `FineGroup`): the ramp, the trivial
+/// branch (stable below v_L, unstable above) and the periodic branch's stability runs.
+fn data_lines(chart: &mut Chart<'_, '_>, d: &Diagram) -> Result<FineGroup> {
+    let mut fine = FineGroup::open(chart, "diagram")?;
+    if let Some(r) = &d.ramp {
+        fine.line(
+            r.peaks
+                .iter()
+                .filter(|p| p.v >= d.v_min)
+                .map(|p| (p.v, p.amplitude * 1e3)),
+            RAMP,
+            1.0,
+            None,
+        );
+    }
+    let v_l = d.v_linear.clamp(d.v_min, d.v_max);
+    fine.line([(d.v_min, 0.0), (v_l, 0.0)], TRIVIAL, 3.0, None);
+    fine.line([(v_l, 0.0), (d.v_max, 0.0)], TRIVIAL, 2.0, Some((8.0, 6.0)));
+    for (stable, run) in stability_runs(d) {
+        if stable {
+            fine.line(run, BRANCH, 3.0, None);
+        } else {
+            fine.line(run, BRANCH, 2.0, Some((8.0, 6.0)));
+        }
+    }
+    Ok(fine)
+}
+
+/// The Hopf point and the folds with their speeds.
+fn draw_markers(chart: &mut Chart<'_, '_>, d: &Diagram, a_max: f64) -> Result<()> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let font = ("sans-serif", LABEL_FONT).into_font().color(&MARK);
+    let w = d.v_max - d.v_min;
+    if (d.v_min..=d.v_max).contains(&d.v_linear) {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (d.v_linear, 0.0),
+                6,
+                MARK.filled(),
+            )))
+            .map_err(e)?;
+        // the label to the right of the marker, or to its left near the right edge
+        let x = if d.v_linear < d.v_max - 0.3 * w {
+            d.v_linear + 0.012 * w
+        } else {
+            d.v_linear - 0.3 * w
+        };
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("Hopf v_L = {:.3} m/s", d.v_linear),
+                (x, 0.05 * a_max),
+                font.clone(),
+            )))
+            .map_err(e)?;
+    } else {
+        let side = if d.v_linear < d.v_min {
+            "below"
+        } else {
+            "above"
+        };
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("Hopf v_L = {:.3} m/s, {side} the plotted range", d.v_linear),
+                (d.v_min + 0.012 * w, 0.05 * a_max),
+                font.clone(),
+            )))
+            .map_err(e)?;
+    }
+    for f in d
+        .branch
+        .folds
+        .iter()
+        .filter(|f| f.v >= d.v_min && f.v <= d.v_max)
+    {
+        let a = f.amplitude_q1 * 1e3;
+        let is_vnl = d.v_nonlinear == Some(f.v);
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                (f.v, a),
+                8,
+                MARK.filled(),
+            )))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                if is_vnl {
+                    format!("fold v_NL = {:.3} m/s", f.v)
+                } else {
+                    format!("fold {:.3} m/s", f.v)
+                },
+                (f.v + 0.012 * (d.v_max - d.v_min), a + 0.12 * a_max),
+                font.clone(),
+            )))
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+/// The legend, drawn in data coordinates so that dashed entries look dashed, in the
+/// corner of the plot the data leave free.
+fn draw_diagram_legend(chart: &mut Chart<'_, '_>, d: &Diagram, a_max: f64) -> Result<()> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let (w, h) = (d.v_max - d.v_min, a_max);
+    let mut entries: Vec<(String, RGBColor, bool)> = vec![
+        ("trivial solution x = 0, stable".into(), TRIVIAL, true),
+        ("trivial solution x = 0, unstable".into(), TRIVIAL, false),
+        ("hunting orbits, stable".into(), BRANCH, true),
+        ("hunting orbits, unstable".into(), BRANCH, false),
+    ];
+    if let Some(r) = &d.ramp {
+        entries.push((
+            format!(
+                "ramp, {} m/s²: below {} mm at {:.3} m/s",
+                r.options.rate,
+                r.options.threshold * 1e3,
+                r.v_drop
+            ),
+            RAMP,
+            true,
+        ));
+    }
+    let rows = entries.len() + 1;
+    let row_h = 0.055;
+    let size = (0.42, row_h * rows as f64 + 0.03);
+    let mut data: Vec<(f64, f64)> = stability_runs(d)
+        .into_iter()
+        .flat_map(|(_, run)| densify(&run))
+        .collect();
+    data.extend(densify(&[(d.v_min, 0.0), (d.v_max, 0.0)]));
+    if let Some(r) = &d.ramp {
+        data.extend(r.peaks.iter().map(|p| (p.v, p.amplitude * 1e3)));
+    }
+    for f in &d.branch.folds {
+        // the fold labels, to the upper right of each fold marker
+        for k in 0..10 {
+            data.push((f.v + 0.03 * w * k as f64, f.amplitude_q1 * 1e3 + 0.12 * h));
+        }
+    }
+    let y_lo = -0.02 * a_max;
+    let (fx, fy) = free_box(&data, (d.v_min, d.v_max), (y_lo, a_max), size);
+    let at = |x: f64, y: f64| (d.v_min + x * w, y_lo + y * (a_max - y_lo));
+    let top = fy + size.1;
+    let (x0, x1, xt) = (fx + 0.01, fx + 0.06, fx + 0.075);
+    let text = ("sans-serif", TICK_FONT).into_font();
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [at(fx, top), at(fx + size.0, fy)],
+            ShapeStyle::from(&WHITE.mix(0.92)).filled(),
+        )))
+        .map_err(e)?;
+    for (i, (label, color, solid)) in entries.iter().enumerate() {
+        let y = top - row_h * (i as f64 + 0.8);
+        let seg = vec![at(x0, y), at(x1, y)];
+        if *solid {
+            chart
+                .draw_series(LineSeries::new(seg, color.stroke_width(3)))
+                .map_err(e)?;
+        } else {
+            chart
+                .draw_series(DashedLineSeries::new(seg, 8, 6, color.stroke_width(2)))
+                .map_err(e)?;
+        }
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                at(xt, y + 0.018),
+                text.clone(),
+            )))
+            .map_err(e)?;
+    }
+    let y = top - row_h * (entries.len() as f64 + 0.8);
+    chart
+        .draw_series([
+            Circle::new(at(x0 + 0.012, y), 5, MARK.filled()).into_dyn(),
+            TriangleMarker::new(at(x0 + 0.035, y), 7, MARK.filled()).into_dyn(),
+        ])
+        .map_err(e)?;
+    chart
+        .draw_series(std::iter::once(Text::new(
+            "Hopf point (v_L), fold (v_NL)",
+            at(xt, y + 0.018),
+            text,
+        )))
+        .map_err(e)?;
+    Ok(())
 }

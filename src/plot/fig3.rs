@@ -37,152 +37,168 @@ pub fn fig3_svg(r: &TransientResult) -> Result<String> {
         );
         let root = root.titled(&title, ("sans-serif", TITLE_FONT)).map_err(e)?;
         let (left, right) = root.split_horizontally(600);
-        let t_end = *r.t.last().unwrap_or(&1.0);
-
-        // left: variances in mm^2, or in um^2 when they are small (a variance of 1e-3
-        // mm^2 reads as 1000 um^2), with room above the data for the legend
-        let peak_m2 =
-            r.mc.iter()
-                .flat_map(|m| m.var_q1.iter())
-                .chain(&r.gpc.var_q1)
-                .fold(0.0f64, |a, &b| a.max(b));
-        let (to_mm2, var_unit) = if peak_m2 * 1e6 >= 0.5 {
-            (1e6, "mm²")
-        } else {
-            (1e12, "µm²")
-        };
-        let vmax = peak_m2 * to_mm2 * 1.45;
-        let mut chart = ChartBuilder::on(&left)
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(90)
-            .build_cartesian_2d(0.0..t_end, 0.0..vmax.max(1e-12))
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("time t [s]")
-            .y_desc(format!("variance of q1 [{var_unit}]"))
-            .x_label_formatter(&|v| super::tick_label(*v))
-            .y_label_formatter(&|v| super::tick_label(*v))
-            .label_style(("sans-serif", TICK_FONT))
-            .axis_desc_style(("sans-serif", LABEL_FONT))
-            .light_line_style(RGBColor(238, 238, 238))
-            .draw()
-            .map_err(e)?;
-        // the data at sub-pixel precision (see `FineGroup`); the series plotters draws
-        // are empty and carry the legend entries
-        let none = std::iter::empty::<(f64, f64)>;
-        let mut fine = FineGroup::open(&mut chart, "variance")?;
-        for (i, m) in r.mc.iter().enumerate() {
-            let c = MC[i.min(2)];
-            fine.line(
-                r.t.iter().zip(&m.var_q1).map(|(t, v)| (*t, v * to_mm2)),
-                c,
-                1.0,
-                None,
-            );
-            chart
-                .draw_series(LineSeries::new(none(), c.stroke_width(1)))
-                .map_err(e)?
-                .label(format!("Monte Carlo, {} realizations", m.solves))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-        }
-        fine.line(
-            r.t.iter().zip(&r.gpc.var_q1).map(|(t, v)| (*t, v * to_mm2)),
-            GPC,
-            2.0,
-            None,
-        );
-        groups.push(fine);
-        chart
-            .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
-            .map_err(e)?
-            .label("gPC (Galerkin)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-
-        // right: mean +- std in mm
-        let to_mm = 1e3;
-        let upper: Vec<f64> = r
-            .gpc
-            .mean_q1
-            .iter()
-            .zip(&r.gpc.var_q1)
-            .map(|(m, v)| (m + v.sqrt()) * to_mm)
-            .collect();
-        let lower: Vec<f64> = r
-            .gpc
-            .mean_q1
-            .iter()
-            .zip(&r.gpc.var_q1)
-            .map(|(m, v)| (m - v.sqrt()) * to_mm)
-            .collect();
-        let amax = upper
-            .iter()
-            .chain(&lower)
-            .fold(0.0f64, |a, b| a.max(b.abs()))
-            * 1.1;
-        // room above the data for the legend
-        let (y_lo, y_hi) = (-amax, 1.5 * amax);
-        let mut chart = ChartBuilder::on(&right)
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, y_lo..y_hi)
-            .map_err(e)?;
-        draw_mesh(&mut chart, "time t [s]", "q1 [mm]")?;
-        let band: Vec<(f64, f64)> =
-            r.t.iter()
-                .copied()
-                .zip(upper.iter().copied())
-                .chain(r.t.iter().copied().zip(lower.iter().copied()).rev())
-                .collect();
-        let mut fine = FineGroup::open(&mut chart, "mean")?;
-        fine.polygon(band, BAND, 1.0);
-        // the band's edges, so that a narrow band stays visible
-        for edge in [&upper, &lower] {
-            fine.line(
-                r.t.iter().copied().zip(edge.iter().copied()),
-                BAND_EDGE,
-                1.0,
-                None,
-            );
-        }
-        chart
-            .draw_series(LineSeries::new(none(), BAND.stroke_width(1)))
-            .map_err(e)?
-            .label("gPC mean ± one standard deviation")
-            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BAND.filled()));
-        fine.line(
-            r.t.iter().zip(&r.gpc.mean_q1).map(|(t, m)| (*t, m * to_mm)),
-            GPC,
-            2.0,
-            None,
-        );
-        chart
-            .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
-            .map_err(e)?
-            .label("gPC mean")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
-        fine.line(
-            r.t.iter().zip(&r.scm.mean_q1).map(|(t, m)| (*t, m * to_mm)),
-            SCM,
-            2.0,
-            Some((6.0, 4.0)),
-        );
-        groups.push(fine);
-        chart
-            .draw_series(LineSeries::new(none(), SCM.stroke_width(2)))
-            .map_err(e)?
-            .label(format!("collocation mean, {} nodes", r.scm.solves))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SCM.stroke_width(2)));
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        groups.push(variance_panel(&left, r)?);
+        groups.push(mean_panel(&right, r)?);
         root.present().map_err(e)?;
     }
     for g in groups {
         g.write_into(&mut svg)?;
     }
     Ok(svg)
+}
+
+/// The panel's drawing area.
+type Area<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
+
+/// The left panel: the Monte Carlo variances against gPC's. The data are drawn at
+/// sub-pixel precision (the returned `FineGroup`); the series plotters draws are empty
+/// and carry the legend entries.
+fn variance_panel(left: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let t_end = *r.t.last().unwrap_or(&1.0);
+    // left: variances in mm^2, or in um^2 when they are small (a variance of 1e-3
+    // mm^2 reads as 1000 um^2), with room above the data for the legend
+    let peak_m2 =
+        r.mc.iter()
+            .flat_map(|m| m.var_q1.iter())
+            .chain(&r.gpc.var_q1)
+            .fold(0.0f64, |a, &b| a.max(b));
+    let (to_mm2, var_unit) = if peak_m2 * 1e6 >= 0.5 {
+        (1e6, "mm²")
+    } else {
+        (1e12, "µm²")
+    };
+    let vmax = peak_m2 * to_mm2 * 1.45;
+    let mut chart = ChartBuilder::on(left)
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(90)
+        .build_cartesian_2d(0.0..t_end, 0.0..vmax.max(1e-12))
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("time t [s]")
+        .y_desc(format!("variance of q1 [{var_unit}]"))
+        .x_label_formatter(&|v| super::tick_label(*v))
+        .y_label_formatter(&|v| super::tick_label(*v))
+        .label_style(("sans-serif", TICK_FONT))
+        .axis_desc_style(("sans-serif", LABEL_FONT))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()
+        .map_err(e)?;
+    // the data at sub-pixel precision (see `FineGroup`); the series plotters draws
+    // are empty and carry the legend entries
+    let none = std::iter::empty::<(f64, f64)>;
+    let mut fine = FineGroup::open(&mut chart, "variance")?;
+    for (i, m) in r.mc.iter().enumerate() {
+        let c = MC[i.min(2)];
+        fine.line(
+            r.t.iter().zip(&m.var_q1).map(|(t, v)| (*t, v * to_mm2)),
+            c,
+            1.0,
+            None,
+        );
+        chart
+            .draw_series(LineSeries::new(none(), c.stroke_width(1)))
+            .map_err(e)?
+            .label(format!("Monte Carlo, {} realizations", m.solves))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    fine.line(
+        r.t.iter().zip(&r.gpc.var_q1).map(|(t, v)| (*t, v * to_mm2)),
+        GPC,
+        2.0,
+        None,
+    );
+    chart
+        .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
+        .map_err(e)?
+        .label("gPC (Galerkin)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+
+    Ok(fine)
+}
+
+/// The right panel: the gPC mean with a band of one standard deviation, and the
+/// collocation mean, in mm.
+fn mean_panel(right: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
+    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let t_end = *r.t.last().unwrap_or(&1.0);
+    let none = std::iter::empty::<(f64, f64)>;
+    let to_mm = 1e3;
+    let upper: Vec<f64> = r
+        .gpc
+        .mean_q1
+        .iter()
+        .zip(&r.gpc.var_q1)
+        .map(|(m, v)| (m + v.sqrt()) * to_mm)
+        .collect();
+    let lower: Vec<f64> = r
+        .gpc
+        .mean_q1
+        .iter()
+        .zip(&r.gpc.var_q1)
+        .map(|(m, v)| (m - v.sqrt()) * to_mm)
+        .collect();
+    let amax = upper
+        .iter()
+        .chain(&lower)
+        .fold(0.0f64, |a, b| a.max(b.abs()))
+        * 1.1;
+    // room above the data for the legend
+    let (y_lo, y_hi) = (-amax, 1.5 * amax);
+    let mut chart = ChartBuilder::on(right)
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t_end, y_lo..y_hi)
+        .map_err(e)?;
+    draw_mesh(&mut chart, "time t [s]", "q1 [mm]")?;
+    let band: Vec<(f64, f64)> =
+        r.t.iter()
+            .copied()
+            .zip(upper.iter().copied())
+            .chain(r.t.iter().copied().zip(lower.iter().copied()).rev())
+            .collect();
+    let mut fine = FineGroup::open(&mut chart, "mean")?;
+    fine.polygon(band, BAND, 1.0);
+    // the band's edges, so that a narrow band stays visible
+    for edge in [&upper, &lower] {
+        fine.line(
+            r.t.iter().copied().zip(edge.iter().copied()),
+            BAND_EDGE,
+            1.0,
+            None,
+        );
+    }
+    chart
+        .draw_series(LineSeries::new(none(), BAND.stroke_width(1)))
+        .map_err(e)?
+        .label("gPC mean ± one standard deviation")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BAND.filled()));
+    fine.line(
+        r.t.iter().zip(&r.gpc.mean_q1).map(|(t, m)| (*t, m * to_mm)),
+        GPC,
+        2.0,
+        None,
+    );
+    chart
+        .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
+        .map_err(e)?
+        .label("gPC mean")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
+    fine.line(
+        r.t.iter().zip(&r.scm.mean_q1).map(|(t, m)| (*t, m * to_mm)),
+        SCM,
+        2.0,
+        Some((6.0, 4.0)),
+    );
+    chart
+        .draw_series(LineSeries::new(none(), SCM.stroke_width(2)))
+        .map_err(e)?
+        .label(format!("collocation mean, {} nodes", r.scm.solves))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SCM.stroke_width(2)));
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    Ok(fine)
 }
