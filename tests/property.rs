@@ -4,7 +4,8 @@
 //! failure with a reason.
 
 use bifur::critical::{
-    BranchOptions, CriticalOptions, NonlinearCase, critical_speeds, linear_critical_speed,
+    BranchOptions, CriticalError, CriticalOptions, NonlinearCase, critical_speeds,
+    linear_critical_speed,
 };
 use bifur::model::BogieParams;
 use bifur::studies::inputs::{Preset, RandomInputs};
@@ -40,8 +41,21 @@ proptest! {
                 prop_assert!(nl.max_trivial_defect < 1e-4, "{}", nl.max_trivial_defect);
             }
             Err(e) => {
-                let reason = format!("{e:#}");
-                prop_assert!(!reason.is_empty());
+                // Only the documented failures of a branch at the UQ options: a branch
+                // that fails, runs out of budget, cannot be certified or is inaccurate,
+                // each naming the speed where it happened.
+                prop_assert!(
+                    matches!(
+                        e,
+                        CriticalError::Branch { .. }
+                            | CriticalError::Budget { .. }
+                            | CriticalError::Uncertified(_)
+                            | CriticalError::Inaccurate { .. }
+                            | CriticalError::Retried { .. }
+                    ),
+                    "an undocumented kind of failure: {e:?}"
+                );
+                prop_assert!(e.to_string().contains("m/s"), "no speed in: {e}");
             }
         }
     }

@@ -50,6 +50,7 @@ fn node_files(d: &Path) -> Vec<(PathBuf, SystemTime)> {
 }
 
 #[test]
+#[cfg(unix)]
 fn killed_run_resumes_from_its_checkpoint() {
     let d = dir("resume");
     let (ck, out, reference) = (
@@ -78,20 +79,29 @@ fn killed_run_resumes_from_its_checkpoint() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
+    // The run is frozen (SIGSTOP) the moment 8 points are on disk, so that the kill
+    // lands with a known set of finished points: the listing is polled without a pause,
+    // and a directory listing takes far less time than a point's analysis, so the run
+    // cannot finish between two polls.
     let start = Instant::now();
     while node_files(&ck).len() < 8 {
         assert!(
             start.elapsed() < Duration::from_secs(120),
             "no checkpoint files appeared"
         );
-        std::thread::sleep(Duration::from_millis(5));
+        std::thread::yield_now();
     }
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: sending a signal to our own child process, which has not been waited for.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGSTOP) }, 0);
+    let before = node_files(&ck);
     child.kill().unwrap(); // SIGKILL: no chance to clean up
     child.wait().unwrap();
-    let before = node_files(&ck);
+    assert_eq!(node_files(&ck), before, "a frozen run wrote on");
     assert!(
-        before.len() < 60,
-        "the run finished before it could be killed"
+        (8..60).contains(&before.len()),
+        "{} of 60 points were done when the run was killed",
+        before.len()
     );
     assert!(!out.exists(), "a killed run left a result file");
 

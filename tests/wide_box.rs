@@ -18,9 +18,8 @@ use bifur::critical::{
     NonlinearCritical, analyze, is_fold_pair,
 };
 use bifur::model::BogieParams;
+use bifur::studies::wide_box::random_bogies;
 use continuation::periodic::HopfKind;
-use rand::{Rng, SeedableRng};
-use rand_pcg::Pcg64;
 
 /// v_NL and its data at `opts`, for a bogie with a Hopf point.
 fn nonlinear_at(p: &BogieParams, opts: &BranchOptions) -> NonlinearCritical {
@@ -275,45 +274,40 @@ fn check_random(p: &BogieParams, label: &str, opts: &BranchOptions) -> Outcome {
     }
 }
 
-/// Seeded random bogies in the box: each of the nine parameters times 4^u, u uniform
-/// in [-1, 1].
-fn random_bogies(seed: u64, count: usize) -> Vec<(String, BogieParams)> {
-    let names = ["m", "I", "k4", "k6", "D2", "muN", "Gpiab", "lambda", "a"];
-    let mut rng = Pcg64::seed_from_u64(seed);
-    (0..count)
-        .map(|i| {
-            let mut p = BogieParams::default();
-            let mut label = format!("bogie {i} (seed {seed}):");
-            for n in names {
-                let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-                let f = 4f64.powf(2.0 * u - 1.0);
-                let v = p.get(n).unwrap() * f;
-                p.set(n, v).unwrap();
-                label.push_str(&format!(" --set {n}={v:.6e}"));
-            }
-            (label, p)
-        })
+/// Each bogie's outcome, in order.
+fn run_box(seed: u64, count: usize, opts: &BranchOptions) -> Vec<Outcome> {
+    random_bogies(seed, count)
+        .iter()
+        .map(|(label, p)| check_random(p, label, opts))
         .collect()
 }
 
-fn run_box(
-    seed: u64,
-    count: usize,
-    opts: &BranchOptions,
-) -> std::collections::BTreeMap<Outcome, usize> {
+/// How many bogies had each outcome.
+fn counts(outcomes: &[Outcome]) -> std::collections::BTreeMap<Outcome, usize> {
     let mut counts = std::collections::BTreeMap::new();
-    for (label, p) in random_bogies(seed, count) {
-        *counts.entry(check_random(&p, &label, opts)).or_insert(0) += 1;
+    for &o in outcomes {
+        *counts.entry(o).or_insert(0) += 1;
     }
     counts
 }
 
+/// Four bogies of the box (seed 2026) at the UQ options, each with the outcome it has
+/// (three verified folds and one verified supercritical Hopf point), none a failure:
+/// a bogie that starts failing, or whose verdict changes, fails this test.
 #[test]
 fn random_bogies_in_the_wide_box() {
-    let counts = run_box(2026, 4, &BranchOptions::fold_search());
-    eprintln!("{counts:?}");
-    assert_eq!(counts.values().sum::<usize>(), 4);
+    let outcomes = run_box(2026, 4, &BranchOptions::fold_search());
+    eprintln!("{outcomes:?}");
+    assert_eq!(outcomes, QUICK_BOX_OUTCOMES);
 }
+
+/// The outcomes of the four bogies of `random_bogies_in_the_wide_box`.
+const QUICK_BOX_OUTCOMES: [Outcome; 4] = [
+    Outcome::Fold,
+    Outcome::Supercritical,
+    Outcome::Fold,
+    Outcome::Fold,
+];
 
 /// The same box at the options of `bifur critical` (the branch traced at looser
 /// tolerances, the folds refined) and at those of the UQ studies.
@@ -326,13 +320,23 @@ fn many_random_bogies_in_the_wide_box() {
     ] {
         RETRACED.store(0, std::sync::atomic::Ordering::Relaxed);
         let started = std::time::Instant::now();
-        let counts = run_box(12, 100, &opts);
+        let counts = counts(&run_box(12, 100, &opts));
         eprintln!(
             "outcomes of 100 random bogies at the options of {name}: {counts:?} ({:.1} s, {} branches traced again at the accurate tier)",
             started.elapsed().as_secs_f64(),
             RETRACED.load(std::sync::atomic::Ordering::Relaxed)
         );
-        assert_eq!(counts.values().sum::<usize>(), 100);
+        // The counts docs/validation.md and the README state.
+        let expected = [
+            (Outcome::Fold, 53),
+            (Outcome::Supercritical, 44),
+            (Outcome::NoHopf, 3),
+        ];
+        assert_eq!(
+            counts,
+            expected.into_iter().collect(),
+            "at the options of {name}"
+        );
     }
 }
 

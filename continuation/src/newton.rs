@@ -157,6 +157,9 @@ mod tests {
             &mut x,
             &NewtonOptions::default(),
         );
-        assert!(diverged.is_err());
+        assert!(
+            matches!(diverged, Err(Error::Newton(NewtonError::Diverged { .. }))),
+            "{diverged:?}"
+        );
     }
 }

@@ -112,6 +112,17 @@ mod tests {
 
     #[test]
     fn rejects_non_bracket() {
-        assert!(brent(|x| Ok(x * x + 1.0), -1.0, 1.0, 2.0, 2.0, 1e-12).is_err());
+        let e = brent(|x| Ok(x * x + 1.0), -1.0, 1.0, 2.0, 2.0, 1e-12).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::RootNotBracketed {
+                    a: -1.0,
+                    b: 1.0,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 }

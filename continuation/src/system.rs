@@ -5,8 +5,8 @@ use nalgebra::DMatrix;
 
 /// A vector field x' = f(x, p) of run-time dimension with analytic derivatives.
 ///
-/// The dimension is a run-time value because the same code serves the 4-state bogie and
-/// Galerkin systems of hundreds of states; the hot paths write into caller-owned buffers,
+/// The dimension is a run-time value because the same code serves systems of a few states
+/// and Galerkin systems of hundreds; the hot paths write into caller-owned buffers,
 /// so nothing is allocated per evaluation. Methods take `&self`: a field is immutable
 /// data, safe to share between threads.
 pub trait VectorField {

@@ -148,7 +148,8 @@ fn bad_step_settings_are_rejected() {
         ds_max: 0.5,
         ..Default::default()
     };
-    assert!(continuation(&mut parabola(), &u0, 1.0, None, params, &mut |_| {}).is_err());
+    let e = continuation(&mut parabola(), &u0, 1.0, None, params, &mut |_| {}).unwrap_err();
+    assert!(matches!(e, continuation::Error::InvalidArgument(_)), "{e}");
 }
 
 /// The stepper: every event in order, a caller's test function located in closed form,

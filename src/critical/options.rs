@@ -172,30 +172,24 @@ impl Default for BranchOptions {
 }
 
 /// Where the trace of a two-tier analysis hands the branch over to the stretch traced
-/// down from the window's top ([`BranchOptions::upper_split`]): 0.15 of the way from v_L
-/// to the top, where the printed bogie's two threads finish about together (0.1, 0.2 and
-/// 0.25 gave the same whole-process times within the noise).
+/// down from the window's top ([`BranchOptions::upper_split`]): this fraction of the
+/// way from v_L to the top, where the two threads finish about together on the printed
+/// bogie (docs/decisions.md).
 pub const UPPER_SPLIT: f64 = 0.15;
 
-/// (rtol, atol) of the branch trace. Measured on the printed bogie against tracing at
-/// `FOLD_TOLERANCES` throughout: the trivial eigenpair's defect stays within 2.9e-7 and
-/// the trivial multiplier within 3.9e-7 of 1 on the whole branch (8.6e-9 at the tight
-/// ones; the gate is [`TRACE_TRIVIAL_TOL`]), the fold the trace locates lies
-/// within 1e-9 m/s of the refined one, and `bifur critical` takes 40 % less time. At
-/// 1e-8 / 1e-11 the trivial multiplier reaches 3.4e-6 in flange contact.
+/// (rtol, atol) of the branch trace: loose enough to see where the branch turns and which
+/// orbits are stable at a fraction of the accurate tier's cost, tight enough to keep the
+/// trivial eigenpair's defect below [`TRACE_TRIVIAL_TOL`] on the whole branch (the folds
+/// are located at the accurate tier; docs/method.md, "Two tiers").
 pub const TRACE_TOLERANCES: (f64, f64) = (1e-9, 1e-12);
 
 /// The coarse evaluations of a corrector's predictor integrate at this many times the
 /// tolerances (rtol 1e-5 for the trace), where the predictor's residual is expected
 /// above [`COARSE_FIRST_ABOVE`] (max |R|, the state's units, scaled like the state in
-/// [`BranchOptions::for_bogie`]); a coarse residual below it is computed again
-/// accurately, and no orbit is accepted on a coarse evaluation. Measured on five wide
-/// boxes of 100 random bogies (seeds 12-16): 10-11 % fewer variational step attempts
-/// and 9-17 % less time, every v_NL the same to 1e-8 m/s, the same three branches
-/// traced again in all (seed 15's bogie instead of seed 16's); on the printed bogie
-/// 8,438 step attempts instead of 10,105, v_NL the same to 1e-12 m/s. At 100 and 1000
-/// times the tolerances 8.5 % and 11 % fewer attempts; at a threshold of 1e-4 or 1e-7,
-/// fewer predictors are coarse or more are computed twice.
+/// [`BranchOptions::for_bogie`]): the first Newton update from a predictor far from the
+/// branch needs a direction, not ten digits. A coarse residual below the threshold is
+/// computed again accurately, and no orbit is accepted on a coarse evaluation
+/// (docs/decisions.md has the measurement).
 pub const COARSE_TOLERANCE_FACTOR: f64 = 1e4;
 
 /// See [`COARSE_TOLERANCE_FACTOR`].

@@ -489,15 +489,20 @@ mod tests {
         .unwrap();
         assert!(!r.converged && r.nodes.len() <= 30);
         let mut failing = |_: &[Vec<f64>]| Err("no".to_string());
-        assert!(
-            adaptive(
-                Family::GenzKeister,
-                2,
-                1,
-                &AdaptiveOptions::default(),
-                &mut failing
-            )
-            .is_err()
+        let e = adaptive(
+            Family::GenzKeister,
+            2,
+            1,
+            &AdaptiveOptions::default(),
+            &mut failing,
+        )
+        .unwrap_err();
+        assert_eq!(
+            e,
+            AdaptiveError::Evaluation {
+                nodes: 1,
+                source: "no".to_string()
+            }
         );
     }
 }

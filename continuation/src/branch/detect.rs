@@ -9,9 +9,8 @@ use crate::eigen::is_real;
 /// Complex multipliers closer than this to +1 are not watched by the Neimark-Sacker
 /// test: they are the two multipliers of a fold of cycles, a Jordan block at +1 that the
 /// integration error e splits into 1 +- sqrt(e) i (1e-5 at e = 1e-10), not a torus
-/// bifurcation (whose angle would make the period ratio thousands). Measured: a point of a
-/// fine trace 1.6e-7 m/s from a fold of a random bogie showed such a pair just outside
-/// the unit circle and was located as a Neimark-Sacker point.
+/// bifurcation (whose angle would make the period ratio thousands): an orbit of a fine
+/// trace next to a fold can show such a pair just outside the unit circle.
 pub const JORDAN_PAIR_RADIUS: f64 = 1e-3;
 
 fn torus_candidate(m: &nalgebra::Complex<f64>) -> bool {

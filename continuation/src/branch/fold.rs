@@ -28,14 +28,12 @@
 //! step h is at most `fd_step` in the scaled norm of the problem's unknowns: the
 //! truncation error is O(h) and the rounding error O(tol / h) for an integrator of
 //! tolerance tol, so the first step, `fd_step` = 1e-4, puts both near 1e-4 relative for
-//! the bogie's traces (tol 1e-9). From the second iteration on h follows the error Newton
+//! a tolerance of 1e-9. From the second iteration on h follows the error Newton
 //! is expected to leave (the last update times the last contraction, down to
 //! fd_step / 100), so that the gradient's error shrinks with the updates and the
 //! convergence stays quadratic. An error in the gradient only slows Newton down; it does
-//! not move the solution, which R = 0 and g = 0 alone define. A central difference (one evaluation more per
-//! iteration, the gradient to 1e-7) took the same iterations on the printed bogie and
-//! five wide boxes of 100 random bogies, and 4-6 % more integration steps in all, for
-//! the same v_NL to 1e-8 m/s (1e-12 on the printed bogie).
+//! not move the solution, which R = 0 and g = 0 alone define, so a central difference
+//! (one evaluation more per iteration) buys nothing (docs/decisions.md).
 //!
 //! The same directional derivative gives the curvature of the branch at the fold (to
 //! the difference's O(fd_step) relative),
@@ -52,11 +50,9 @@ use serde::{Deserialize, Serialize};
 /// The fold solver's error estimate takes the quadratic model of Newton's convergence
 /// (the error left is theta^2 of the last update, theta the contraction of the last two
 /// updates) only where theta is below the inverse of this, and then with this safety
-/// factor, 10 theta^2; the linear model (theta of the update) otherwise. On the printed
-/// bogie's fold at the accurate tier the updates of p were 1.4e-4, 9.7e-6, 2.2e-8 and
-/// 1e-12 m/s: after the third the linear model estimated 1.8e-10 (above p_tol 1e-10),
-/// the quadratic one 1e-12, the error that the fourth update then showed. One Newton
-/// iteration fewer, two of the nine integrations of the variational equations.
+/// factor, 10 theta^2; the linear model (theta of the update) otherwise. Near quadratic
+/// convergence the linear model overestimates the error by 1/theta and costs a Newton
+/// iteration that the quadratic one does not (docs/decisions.md).
 const QUADRATIC_SAFETY: f64 = 10.0;
 
 /// Tolerances and limits of the fold solver.
@@ -488,12 +484,9 @@ fn joined_norm(scales: &[f64], param_scale: f64, v: impl Fn(usize) -> f64) -> f6
 /// `b` (their points and unit tangents, parametrized by the chord's length in the scaled
 /// norm of `scales` and `param_scale`): where its p component is extreme. The fold
 /// solver starts there. Where p turns at the fold it lies below (or above) both ends of
-/// the step, which the linear interpolation ([`interpolate`]) can never reach: on the
-/// printed bogie's sharp turn at the flange that start lay 1.8e-3 m/s above the fold
-/// and the accurate tier's solve took five iterations, and from this one, 1.5e-4 m/s
-/// below it, four (1.2-9.3 % fewer step attempts in all on five wide boxes of 100 random
-/// bogies, every v_NL the same to 1e-9 m/s); see the test
-/// `the_hermite_start_is_closer_than_the_linear_one`. The step's tangents bracket the
+/// the step, which the linear interpolation ([`interpolate`]) can never reach, so the
+/// cubic's turn starts the solver closer (the test
+/// `the_hermite_start_is_closer_than_the_linear_one`). The step's tangents bracket the
 /// turn (opposite p components), so the derivative of the cubic's p component, a
 /// quadratic, has exactly one zero in (0, 1); where rounding hides it, the linear
 /// interpolation is the start.
@@ -562,8 +555,7 @@ fn hermite_turn(
 /// chord's midpoint (in the scaled norm, p scaled by `opts.param_scale`) and the extreme
 /// of p on the step (below both ends where p turns from falling to rising, above both
 /// where it turns from rising to falling); a solve that lands on another fold nearby
-/// (a tight S of the branch next to the bracketed turn, 0.02 m/s away on a random bogie)
-/// is a [`FoldError::NotInStep`].
+/// (a tight S of the branch next to the bracketed turn) is a [`FoldError::NotInStep`].
 pub fn solve_fold_in_step<P: ContinuationProblem>(
     problem: &mut P,
     a: &BranchPoint,
@@ -683,8 +675,7 @@ pub fn singular_borders<P: ContinuationProblem>(
 /// singular vectors of dR/du at `near`) and checked to be the step's turn like
 /// [`solve_fold_in_step`]. Brent's zero of the tangent's p component is only as accurate
 /// as the corrector that puts its points on the branch, which may accept a residual
-/// stalled at the integration noise: on a random bogie it lay 1.5e-8 m/s from the fold
-/// that the fold system gives at three integration tolerances to 1e-11.
+/// stalled at the integration noise, so the fold system is solved again from Brent's point.
 pub fn polish_fold_in_step<P: ContinuationProblem>(
     problem: &mut P,
     a: &BranchPoint,

@@ -75,12 +75,9 @@ struct State {
 }
 
 /// A corrector whose residual stalls at no more than this many times `newton_tol` has
-/// converged to the integration noise. Measured on the wide box's random bogies at the
-/// trace's rtol 1e-9: locating a fold or a Neimark-Sacker point, the corrector's residual
-/// stalled at 1.0e-9 to 5.7e-9 against newton_tol 1e-9 while its update wandered by 3e-8
-/// to 3e-7 scaled units, and each such stall made `critical` trace the whole branch again
-/// at the accurate tier (6 of the 9 such retraces in 500 bogies). Taken as converged,
-/// 3 retraces remain and every v_NL is the same to 1e-8 m/s.
+/// converged to the integration noise: its residual cannot fall further at the
+/// integrator's tolerance, and taking the iterate as it is avoids failing a step that
+/// is as accurate as the integration allows (docs/decisions.md).
 const STALL_ACCEPTANCE: f64 = 10.0;
 
 /// A continuation of one problem; see the module documentation.
@@ -572,8 +569,8 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
     /// `ahead` of. (Where the branch's slope dp/ds grows along the step, the tangent's
     /// estimate of the length to p_end is too long and a regular step can pass p_end:
     /// such a step is cut like a failed one, until it stops short of p_end and a later
-    /// one lands; a forced landing at the estimated length instead looped on a random
-    /// bogie. Where the tangent points away from p_end, the branch turned within the
+    /// one lands; a forced landing at the estimated length can loop, its corrector failing
+    /// and the cut step passing p_end again. Where the tangent points away from p_end, the branch turned within the
     /// step: it is a regular one.)
     fn attempt_step(
         &mut self,

@@ -42,7 +42,7 @@ pub struct IntegratorOptions {
     /// allows where that constant grows (as in RADAU5; Hairer and Wanner, Solving ODEs II,
     /// IV.8). It foresees a solution running into a steep stretch, where the standard
     /// controller proposes each step from the last one's error and has every step
-    /// rejected once: the bogie's dead band on its approach to the flange's pole.
+    /// rejected once (a right-hand side approaching a pole).
     /// Default true; false is Hairer's DOP853 controller alone.
     pub predictive: bool,
     /// [`Dop853::integrate`] and [`Dop853::integrate_observed`] only: let the errors of
@@ -573,8 +573,7 @@ impl Dop853 {
     /// located on its dense output and the step is taken again to end there, on the
     /// surface, and the steps after it evaluate the piece beyond. So no step straddles
     /// a kink of the right-hand side, where the error estimate would shrink the steps
-    /// by orders of magnitude (the bogie's flange law: from 3e-5 s to 1e-6 s and 6-9
-    /// rejected attempts at each passage of the clearance).
+    /// by orders of magnitude, with several rejected attempts at each passage.
     pub fn step<O: Ode + ?Sized>(&mut self, ode: &mut O, t_stop: f64) -> Result<f64> {
         // A step cut to end on a switching surface: its size and the surface.
         let mut landing: Option<(f64, usize)> = None;
@@ -1026,9 +1025,8 @@ impl Dop853 {
     /// Why: the orbits a shooting Newton iteration or a continuation step integrates
     /// one after another differ little, and so do the errors along them; the
     /// controller proposes each step from the last one's error, and so meets each jump
-    /// of the error constant with a rejection, on every integration again (the bogie's
-    /// dead band near the flange's pole: a sixth of all step attempts of a branch trace
-    /// were rejected). The last integration's attempts know where those jumps lie. They
+    /// of the error constant with a rejection, on every integration again. The last
+    /// integration's attempts know where those jumps lie. They
     /// only ever shorten the controller's steps, so the error test still decides every
     /// step, and they hold errors, not step sizes: a stretch the last integration took
     /// in short steps after a rejection does not keep this one's steps short.
@@ -1130,7 +1128,7 @@ mod tests {
             tail_tolerance_factor: Some(0.0),
             ..IntegratorOptions::default()
         };
-        assert!(bad.validate().is_err());
+        assert!(matches!(bad.validate(), Err(Error::InvalidArgument(_))));
     }
 
     /// y' = y cos t, y(0) = 1: y = exp(sin t).
@@ -1157,7 +1155,7 @@ mod tests {
     }
 
     /// y' = y^2, y(0) = 1: y = 1 / (1 - t), a pole at t = 1 that the error constant
-    /// grows toward step after step (as the bogie's dead band's toward its pole).
+    /// grows toward step after step.
     struct Pole;
     impl Ode for Pole {
         fn dim(&self) -> usize {
@@ -1372,16 +1370,31 @@ mod tests {
     #[test]
     fn rejects_bad_input() {
         let mut s = Dop853::new(IntegratorOptions::default());
-        assert!(s.integrate(&mut ExpSin, 0.0, &[f64::NAN], 1.0).is_err());
-        assert!(s.integrate(&mut ExpSin, 0.0, &[1.0, 2.0], 1.0).is_err());
+        let invalid = |r: Result<Vec<f64>>| matches!(r, Err(Error::InvalidArgument(_)));
+        assert_eq!(
+            s.integrate(&mut ExpSin, 0.0, &[f64::NAN], 1.0),
+            Err(Error::Integration(IntegrationError::NonFiniteState {
+                t: 0.0
+            }))
+        );
+        assert!(invalid(s.integrate(&mut ExpSin, 0.0, &[1.0, 2.0], 1.0)));
         let mut bad = Dop853::new(IntegratorOptions::with_tolerances(-1.0, 0.0));
-        assert!(bad.integrate(&mut ExpSin, 0.0, &[1.0], 1.0).is_err());
+        assert!(invalid(bad.integrate(&mut ExpSin, 0.0, &[1.0], 1.0)));
     }
 
     /// y' = y^2 blows up at t = 1: the integrator reports it instead of looping.
     #[test]
     fn blow_up_is_an_error() {
         let r = Dop853::new(IntegratorOptions::default()).integrate(&mut Pole, 0.0, &[1.0], 2.0);
-        assert!(r.is_err(), "{r:?}");
+        assert!(
+            matches!(
+                r,
+                Err(Error::Integration(
+                    IntegrationError::StepSizeTooSmall { .. }
+                        | IntegrationError::NonFiniteState { .. }
+                ))
+            ),
+            "{r:?}"
+        );
     }
 }

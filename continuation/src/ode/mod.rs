@@ -5,10 +5,10 @@
 //! state-transition matrix and d/dp integrated on one step sequence, so that the matrix is
 //! the derivative of the very map Newton solves, (ii) dense output on every step for
 //! Poincare sections and threshold crossings, (iii) steps held to one piece of a
-//! piecewise-smooth field and ended on its switching surfaces (the bogie's flange
-//! clearance; [`Dop853::step`]), and (iv) no allocation per step. The Rust
-//! ODE crates checked for this project (`ode_solvers`, `differential-equations`,
-//! `diffsol`, `russell_ode`) each miss one of these; see the README.
+//! piecewise-smooth field and ended on its switching surfaces ([`Dop853::step`]), and
+//! (iv) no allocation per step. The Rust ODE crates checked for this project
+//! (`ode_solvers`, `differential-equations`, `diffsol`, `russell_ode`) each miss one of
+//! these; see docs/decisions.md.
 
 mod dop853;
 // The tableau keeps the published 30 digits (rounded by the compiler).

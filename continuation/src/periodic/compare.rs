@@ -25,7 +25,7 @@ pub struct OrbitMatch {
 /// f(x_b) (in the direction of f(x_b)) within `tol.point` of x_b. The crossing is found
 /// on the cubic Hermite interpolant of each step and put on the hyperplane by Newton's
 /// method in time on the flow from the step's start, so the distance has the
-/// integration's accuracy (one orbit from two start points: 1e-14 on the bogie).
+/// integration's accuracy (one orbit from two start points: about 1e-14).
 /// `scales` has one entry per state component (empty: all 1).
 pub fn same_orbit<F: VectorField>(
     field: &F,

@@ -90,7 +90,7 @@ pub fn extents<F: VectorField>(
 /// dt, then Newton steps in time, delta = -x_c' / x_c'' with x_c'' = (J f)_c, a short
 /// one taken on the second-order Taylor polynomial: x_c - x_c'^2 / (2 x_c''). The
 /// interpolant's time
-/// is off by about (h / period)^3 of a period (6e-7 s on the bogie's branch), so the
+/// is off by about (h / period)^3 of a period (6e-7 s at a hundred steps), so the
 /// polynomial's error, delta^3 x_c''' / 6, is of order 1e-16 there, far below the
 /// integrator's. Integrating the Newton steps instead, each from a new start of the
 /// integrator, took 0.3 of the 0.45 ms that the extents of the trace's orbits cost

@@ -2,7 +2,7 @@
 //!
 //! Unknowns u = (x_0, ..., x_{M-1}, T): the starts of M segments of equal duration and the
 //! period. With a spatio-temporal symmetry S (an involution with f(S x) = S f(x), and
-//! orbits with x(t + T/2) = S x(t), like the symmetric hunting orbits of a bogie) only half
+//! orbits with x(t + T/2) = S x(t), such as the symmetric orbits of an odd field) only half
 //! the period is shot, which halves the work. Residuals, with tau = T / (M k), k = 2 with
 //! the symmetry and 1 without:
 //!
@@ -421,8 +421,7 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     /// (closure and matrix error along the flow alike). Unlike the distance of the
     /// closest multiplier from 1, it stays well conditioned where a second multiplier
     /// reaches +1: at a fold of cycles the pair splits like the square root of the matrix
-    /// error (5.8e-6 for a defect of 3e-11 on a bogie at a UQ node), which is not an
-    /// inaccuracy of the orbit.
+    /// error (5.8e-6 for a defect of 3e-11), which is not an inaccuracy of the orbit.
     pub fn trivial_defect(&mut self, u: &DVector<f64>, p: f64) -> Result<f64> {
         let flows = self.segment_flows(u, p)?;
         let v0 = DVector::from_vec(self.field.eval_vec(self.segment_start(u, 0), p));
