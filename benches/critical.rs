@@ -53,7 +53,7 @@ fn bench_critical(c: &mut Criterion) {
     let path = |s: f64| {
         let mut q = p.clone();
         q.k6 *= 1.0 + 0.05 * s;
-        Ok(q)
+        Ok::<_, bifur::model::ParamError>(q)
     };
     g.bench_function("v_L + v_NL warm from a neighbour 5 % away in k6", |b| {
         b.iter(|| {

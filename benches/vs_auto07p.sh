@@ -9,7 +9,7 @@
 # NCOL = 4, as two runs of the compiled equation executable (no Python front end, no
 # compilation in the timing). bifur runs `bifur critical`: v_L, the whole periodic
 # branch from the Hopf point to 1.5 v_L past every fold, and v_NL (more work than AUTO's
-# run, which stops at the first fold). Prints the median wall time of each and the ratio.
+# run, which stops at the first fold). Prints the median wall and CPU times and the ratios.
 # Installs auto-07p and gfortran with apt-get when they are missing and it can.
 set -eu
 RUNS=${1:-11}
@@ -30,13 +30,8 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 cd "$WORK"
 cp "$ROOT/crosscheck/auto07p/bogie.f90" .
-# The model for the building machine's CPU without AVX-512, as bifur is built
-# (.cargo/config.toml); AUTO's own library is Debian's, built for any x86-64. On the
-# development VM the model's flags made no difference: 0.167 s against 0.170 s with -O2
-# alone (medians of 8 alternating blocks of 5 runs). Off x86-64 the model gets -O2 only.
-MARCH=""
-if [ "$(uname -m)" = x86_64 ]; then MARCH="-march=native -mno-avx512f"; fi
-gfortran -O2 $MARCH -fopenmp -std=legacy -c bogie.f90 -o bogie.o
+# The model at -O2 for any CPU of the architecture, as bifur and Debian's AUTO library are.
+gfortran -O2 -fopenmp -std=legacy -c bogie.f90 -o bogie.o
 gfortran -O2 -fopenmp bogie.o /usr/lib/auto-07p/lib/*.o -o bogie.exe
 sed 's/NTST = 200/NTST = 100/' "$ROOT/crosscheck/auto07p/c.bogie" > c.eq
 cat > c.po <<'CEOF'
@@ -65,10 +60,9 @@ BIFUR_VNL=$("$BIFUR" critical --json | tr -d ' \n' | sed -n 's/.*"v_nonlinear":\
 BIFUR_VL=$("$BIFUR" critical --json | tr -d ' \n' | sed -n 's/.*"v_linear":\([0-9.eE+-]*\).*/\1/p')
 NEAR="5,$(awk -v v="$BIFUR_VL" 'BEGIN { printf "%.4f", v + 0.2 }')"
 
-# The clock: bash's EPOCHREALTIME, read without starting a process. Under a shell
-# without it the script falls back to `date`, whose own start (about 1.3 ms on the
-# development VM, as much as /bin/true) then lands in every interval measured, a tenth
-# of bifur's time and a seventieth of AUTO's.
+# Wall time by bash's EPOCHREALTIME, read without starting a process; CPU time (all
+# threads, user and system) by `perf stat -e task-clock` in separate runs, where perf
+# works (its own start is not counted).
 export LC_ALL=C
 : > times.txt
 i=0
@@ -80,18 +74,37 @@ while [ "$i" -lt "$RUNS" ]; do
     echo "$t0 $t1 $t2 $t3 $t4" >> times.txt
     i=$((i + 1))
 done
+cpu() { # task-clock [ms] of one run of the command
+    perf stat -x, -e task-clock -o cpu.txt "$@" >/dev/null 2>&1 && awk -F, '/task-clock/ {print $1}' cpu.txt
+}
+: > cpu_times.txt
+if perf stat -e task-clock true >/dev/null 2>&1; then
+    i=0
+    while [ "$i" -lt "$RUNS" ]; do
+        a=$(cpu bash -c 'cp c.eq fort.2 && ./bogie.exe && cp fort.8 s.eq && cp c.po fort.2 && cp s.eq fort.3 && ./bogie.exe')
+        b=$(cpu "$BIFUR" critical)
+        echo "$a $b" >> cpu_times.txt
+        i=$((i + 1))
+    done
+fi
 awk -v runs="$RUNS" -v lp="$AUTO_LP" -v vnl="$BIFUR_VNL" -v near="$NEAR" '
-    { a[NR] = $2 - $1; b[NR] = $3 - $2; c[NR] = $4 - $3; d[NR] = $5 - $4 }
+    FILENAME == "times.txt" { n++; a[n] = $2 - $1; b[n] = $3 - $2; c[n] = $4 - $3; d[n] = $5 - $4; next }
+    { m++; ca[m] = $1; cb[m] = $2 }
     function median(x, n,   i, j, t) {
         for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (x[j] < x[i]) { t = x[i]; x[i] = x[j]; x[j] = t }
         return (n % 2) ? x[(n + 1) / 2] : (x[n / 2] + x[n / 2 + 1]) / 2
     }
     END {
-        ma = median(a, NR); mb = median(b, NR); mc = median(c, NR); md = median(d, NR)
+        ma = median(a, n); mb = median(b, n); mc = median(c, n); md = median(d, n)
         printf "| run | median wall time [s] | AUTO / run |\n|---|---|---|\n"
         printf "| AUTO-07p, Hopf point to first fold, NTST 100, OpenMP on both cores (fold at %s m/s) | %.4f | 1 |\n", lp, ma
         printf "| AUTO-07p, the same on one core (OMP_NUM_THREADS=1) | %.4f | %.2f |\n", mc, ma / mc
-        printf "| bifur critical (the trace, and a helper thread for the folds and the stretch from the top): v_L, the whole branch to 1.5 v_L, v_NL = %.10f m/s | %.4f | %.2f |\n", vnl, mb, ma / mb
-        printf "| bifur critical --v-range %s: the scope of the AUTO-07p run (Hopf point to the fold, back up to v_L + 0.2 m/s) | %.4f | %.2f |\n", near, md, ma / md
-        printf "\n%d alternating runs of each; bifur critical is %.1fx faster than AUTO-07p on both cores and %.1fx faster than AUTO-07p on one.\n", NR, ma / mb, mc / mb
-    }' times.txt
+        printf "| bifur critical: v_L, the whole branch to 1.5 v_L, v_NL = %.10f m/s | %.4f | %.2f |\n", vnl, mb, ma / mb
+        printf "| bifur critical --v-range %s: the scope of the AUTO-07p run | %.4f | %.2f |\n", near, md, ma / md
+        if (m > 0) {
+            mca = median(ca, m); mcb = median(cb, m)
+            printf "\n| CPU time (all threads) | median [ms] | AUTO / run |\n|---|---|---|\n"
+            printf "| AUTO-07p, both cores | %.1f | 1 |\n| bifur critical | %.1f | %.2f |\n", mca, mcb, mca / mcb
+        }
+        printf "\n%d alternating runs of each.\n", n
+    }' times.txt cpu_times.txt

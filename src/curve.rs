@@ -290,9 +290,8 @@ impl Curve<'_> {
         let warm = prev.and_then(|(q0, seed)| {
             let path = |s: f64| {
                 let mut p = self.base.clone();
-                p.set(self.param, q0 + s * (q - q0))
-                    .map_err(|e| e.to_string())?;
-                Ok(p)
+                p.set(self.param, q0 + s * (q - q0))?;
+                Ok::<_, crate::model::ParamError>(p)
             };
             let (v, next, _) = warm_nonlinear(
                 seed,

@@ -33,7 +33,9 @@ fn warm_equals_cold_away_in_k6() {
     for factor in [1.05, 0.8] {
         let target = scaled(&base, "k6", factor);
         let (lin1, nl1, _) = common::found_at_uq_options(&target);
-        let path = |s: f64| Ok(scaled(&base, "k6", 1.0 + (factor - 1.0) * s));
+        let path = |s: f64| {
+            Ok::<_, bifur::model::ParamError>(scaled(&base, "k6", 1.0 + (factor - 1.0) * s))
+        };
         let (v, next, report) =
             warm_nonlinear(&seed, &path, &lin1, &opts, &WarmOptions::default()).unwrap();
         eprintln!(
@@ -76,7 +78,7 @@ fn a_lower_fold_than_the_neighbours_is_caught() {
     assert_eq!(seed.v_nl_fold, 2);
     let near = scaled(&p, "k6", 1.01);
     let (lin_near, nl_near, _) = common::found_at_uq_options(&near);
-    let path = |s: f64| Ok(scaled(&p, "k6", 1.0 + 0.01 * s));
+    let path = |s: f64| Ok::<_, bifur::model::ParamError>(scaled(&p, "k6", 1.0 + 0.01 * s));
     let (v, _, _) =
         warm_nonlinear(&seed, &path, &lin_near, &opts, &WarmOptions::default()).unwrap();
     assert!(

@@ -187,7 +187,7 @@ pub fn run(args: Args) -> Result<()> {
             &base,
         )?,
         None => RandomInputs::relative(&SENSITIVITY_NAMES, &base, args.relative_std)
-            .map_err(InputError)?,
+            .map_err(|e| InputError(e.to_string()))?,
     };
     if !inputs.correlations.is_empty() {
         return Err(InputError(format!(

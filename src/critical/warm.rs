@@ -264,13 +264,17 @@ fn refused(what: String) -> CriticalError {
     CriticalError::Uncertified(format!("warm start refused: {what}"))
 }
 
+/// The parameters on the straight line between two points of a warm start, at s in
+/// [0, 1], or why there are none there (the caller's error).
+pub type ParamsPath<'a, E> = dyn Fn(f64) -> Result<BogieParams, E> + 'a;
+
 /// v_NL at `path(1)` from the seed solved at `path(0)`, where `path(s)` gives the
 /// parameters on the straight line between the two points, with `lin` the linear
 /// critical speed at `path(1)`. Returns the speed and the seed for the next point, or
 /// the reason the warm result cannot be certified (see the module documentation).
-pub fn warm_nonlinear(
+pub fn warm_nonlinear<E: std::fmt::Display>(
     seed: &FoldSeed,
-    path: &dyn Fn(f64) -> Result<BogieParams, String>,
+    path: &ParamsPath<'_, E>,
     lin: &LinearCritical,
     opts: &BranchOptions,
     wopts: &WarmOptions,
@@ -306,9 +310,9 @@ fn fold_options(wopts: &WarmOptions, params: &BogieParams) -> FoldOptions {
 }
 
 /// Solves every seed fold at path(k / steps), k = 1..steps.
-fn walk(
+fn walk<E: std::fmt::Display>(
     seed: &FoldSeed,
-    path: &dyn Fn(f64) -> Result<BogieParams, String>,
+    path: &ParamsPath<'_, E>,
     steps: usize,
     opts: &BranchOptions,
     wopts: &WarmOptions,

@@ -125,7 +125,12 @@ impl uq::engine::Observer for Progress {
 fn centre_state(
     plan: &StudyPlan,
     centre: &[f64],
-    params_at: &dyn Fn(&[f64]) -> std::result::Result<crate::model::BogieParams, String>,
+    params_at: &dyn Fn(
+        &[f64],
+    ) -> std::result::Result<
+        crate::model::BogieParams,
+        super::inputs::InputsError,
+    >,
 ) -> Option<NodeState> {
     static CACHE: Mutex<Vec<(String, Option<crate::critical::warm::FoldSeed>)>> =
         Mutex::new(Vec::new());

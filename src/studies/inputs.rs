@@ -13,10 +13,126 @@
 //! that cannot either: a normal input is refused when it is negative with a probability
 //! above 1e-9 (the mean within 6 standard deviations of 0); bounded ones need lower >= 0.
 
-use crate::model::BogieParams;
+use crate::model::{BogieParams, ParamError};
 use serde::{Deserialize, Serialize};
 pub use uq::distributions::Distribution;
-use uq::distributions::cholesky;
+use uq::distributions::{DistributionError, cholesky};
+
+/// Why a set of random inputs is refused, with the values that say so.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InputsError {
+    /// No uncertain parameter at all.
+    #[error("no uncertain parameters")]
+    Empty,
+    /// A name that is no model parameter.
+    #[error("unknown parameter '{name}' (valid names: {})", BogieParams::names().join(", "))]
+    UnknownParameter { name: String },
+    /// A preset was asked for a parameter it has no distribution of.
+    #[error(
+        "no built-in distribution for '{name}' (built-in: {}; use --inputs FILE.toml for others)",
+        PRESET_NAMES.join(", ")
+    )]
+    NoPreset { name: String },
+    /// The relative standard deviation of `RandomInputs::relative`.
+    #[error("the relative standard deviation {0} must be finite and positive")]
+    RelativeStd(f64),
+    /// A derived parameter (beta, kappa).
+    #[error("'{name}' is derived from alpha and x_f and cannot be uncertain by itself")]
+    Derived { name: String },
+    /// A parameter listed twice.
+    #[error("parameter '{name}' is listed twice")]
+    Twice { name: String },
+    /// An invalid distribution.
+    #[error("{name} ({family}): {source}")]
+    Distribution {
+        name: String,
+        family: &'static str,
+        source: DistributionError,
+    },
+    /// A normal input of a parameter that cannot be negative, too often negative.
+    #[error(
+        "{name}: a normal with mean {mean} and std {std} is negative with probability {probability:.1e}; a parameter that cannot be negative needs lognormal, truncated-normal (lower >= 0), uniform or beta"
+    )]
+    NegativeNormal {
+        name: String,
+        mean: f64,
+        std: f64,
+        probability: f64,
+    },
+    /// A bounded input of a parameter that cannot be negative reaching below 0.
+    #[error(
+        "{name}: the {family} reaches {lower}, but the parameter cannot be negative (lower >= 0 needed)"
+    )]
+    NegativeSupport {
+        name: String,
+        family: &'static str,
+        lower: f64,
+    },
+    /// A correlation of a parameter that is not an input.
+    #[error("correlation names '{name}', which is not an uncertain input")]
+    CorrelationOfNoInput { name: String },
+    /// A correlation of an input with itself.
+    #[error("correlation of '{name}' with itself")]
+    SelfCorrelation { name: String },
+    /// A correlation outside (-1, 1).
+    #[error("correlation of {a} and {b} = {rho} must lie strictly between -1 and 1")]
+    CorrelationRange { a: String, b: String, rho: f64 },
+    /// A pair correlated twice.
+    #[error("correlation of {a} and {b} is given twice")]
+    CorrelationTwice { a: String, b: String },
+    /// Correlations that are no correlation matrix.
+    #[error(
+        "the correlations are not a valid correlation matrix (not positive definite at '{at}')"
+    )]
+    NotPositiveDefinite { at: String },
+    /// A file that is no TOML.
+    #[error("malformed TOML: {0}")]
+    Toml(String),
+    /// A top-level entry that is not a table.
+    #[error("'{name}' must be a table with its distribution")]
+    NotATable { name: String },
+    /// A correlation key that names no pair.
+    #[error("correlation key '{key}' must name two parameters: \"k4,D2\"")]
+    CorrelationKey { key: String },
+    /// A value that must be a number.
+    #[error("{owner}.{key} must be a number, found {found}")]
+    NotANumber {
+        owner: String,
+        key: String,
+        found: &'static str,
+    },
+    /// `distribution = ...` that is not a string.
+    #[error("{name}.distribution must be a string, found {found}")]
+    FamilyNotAString { name: String, found: &'static str },
+    /// An unknown distribution family.
+    #[error(
+        "{name}: unknown distribution '{family}' (normal, truncated-normal, lognormal, uniform, beta)"
+    )]
+    UnknownFamily { name: String, family: String },
+    /// A key the family does not take.
+    #[error("{name}: unknown key '{key}' for a {family} distribution (expected {expected})")]
+    UnknownKey {
+        name: String,
+        key: String,
+        family: String,
+        expected: String,
+    },
+    /// A key the family needs.
+    #[error("{name} lacks '{key}'")]
+    Lacks { name: String, key: &'static str },
+    /// Both std and variance.
+    #[error("{name}: give std or variance, not both")]
+    StdAndVariance { name: String },
+    /// A variance that is not positive.
+    #[error("variance of {name} = {value} must be finite and positive")]
+    Variance { name: String, value: f64 },
+    /// Neither std nor variance.
+    #[error("{name} lacks 'std' (or 'variance')")]
+    LacksStd { name: String },
+    /// The parameters at a point of the inputs' space are not a valid bogie.
+    #[error("at z = {z:?}: {source}")]
+    Params { z: Vec<f64>, source: ParamError },
+}
 
 /// One uncertain parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -74,7 +190,7 @@ pub const NEGATIVE_PROBABILITY_TOL: f64 = 1e-9;
 impl RandomInputs {
     /// The built-in normal distributions for the given parameter names (a subset of
     /// k6, k4, D2).
-    pub fn preset(names: &[&str], preset: Preset) -> Result<Self, String> {
+    pub fn preset(names: &[&str], preset: Preset) -> Result<Self, InputsError> {
         let side_factor = match preset {
             Preset::IndependentSides => 2.0,
             Preset::CorrelatedSides => 4.0,
@@ -88,12 +204,7 @@ impl RandomInputs {
                 "k4" => (2.0 * 9.12e4, side_factor * 4.15e7),
                 // per side N(1.46e4, 1.07e6)
                 "D2" => (2.0 * 1.46e4, side_factor * 1.07e6),
-                other => {
-                    return Err(format!(
-                        "no built-in distribution for '{other}' (built-in: {}; use --inputs FILE.toml for others)",
-                        PRESET_NAMES.join(", ")
-                    ));
-                }
+                other => return Err(InputsError::NoPreset { name: other.into() }),
             };
             inputs.push(UncertainInput {
                 name: name.to_string(),
@@ -109,18 +220,20 @@ impl RandomInputs {
     /// Lognormal inputs around the parameters' values in `base`, each with the standard
     /// deviation `relative_std` times its value: the default of the sensitivity study
     /// (lognormal because every one of them is positive).
-    pub fn relative(names: &[&str], base: &BogieParams, relative_std: f64) -> Result<Self, String> {
+    pub fn relative(
+        names: &[&str],
+        base: &BogieParams,
+        relative_std: f64,
+    ) -> Result<Self, InputsError> {
         if !(relative_std.is_finite() && relative_std > 0.0) {
-            return Err(format!(
-                "the relative standard deviation {relative_std} must be finite and positive"
-            ));
+            return Err(InputsError::RelativeStd(relative_std));
         }
         let inputs = names
             .iter()
             .map(|&name| {
                 let mean = base
                     .get(name)
-                    .ok_or_else(|| format!("unknown parameter '{name}'"))?;
+                    .ok_or_else(|| InputsError::UnknownParameter { name: name.into() })?;
                 Ok(UncertainInput {
                     name: name.to_string(),
                     distribution: Distribution::LogNormal {
@@ -129,7 +242,7 @@ impl RandomInputs {
                     },
                 })
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, InputsError>>()?;
         Self::new(inputs, Vec::new())
     }
 
@@ -139,31 +252,29 @@ impl RandomInputs {
     pub fn new(
         inputs: Vec<UncertainInput>,
         correlations: Vec<Correlation>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, InputsError> {
         if inputs.is_empty() {
-            return Err("no uncertain parameters".into());
+            return Err(InputsError::Empty);
         }
         let valid = BogieParams::names();
         for (i, g) in inputs.iter().enumerate() {
+            let name = || g.name.clone();
             if !valid.contains(&g.name.as_str()) {
-                return Err(format!(
-                    "unknown parameter '{}' (valid names: {})",
-                    g.name,
-                    valid.join(", ")
-                ));
+                return Err(InputsError::UnknownParameter { name: name() });
             }
             if BogieParams::is_derived(&g.name) {
-                return Err(format!(
-                    "'{}' is derived from alpha and x_f and cannot be uncertain by itself",
-                    g.name
-                ));
+                return Err(InputsError::Derived { name: name() });
             }
             if inputs[..i].iter().any(|h| h.name == g.name) {
-                return Err(format!("parameter '{}' is listed twice", g.name));
+                return Err(InputsError::Twice { name: name() });
             }
             g.distribution
                 .validate()
-                .map_err(|e| format!("{} ({}): {e}", g.name, g.distribution.family()))?;
+                .map_err(|source| InputsError::Distribution {
+                    name: name(),
+                    family: g.distribution.family(),
+                    source,
+                })?;
             check_sign(g)?;
         }
         let out = Self {
@@ -175,7 +286,7 @@ impl RandomInputs {
     }
 
     /// The lower Cholesky factor of the germs' correlation matrix (None: independent).
-    fn correlation_factor(&self) -> Result<Option<Vec<Vec<f64>>>, String> {
+    fn correlation_factor(&self) -> Result<Option<Vec<Vec<f64>>>, InputsError> {
         if self.correlations.is_empty() {
             return Ok(None);
         }
@@ -188,31 +299,34 @@ impl RandomInputs {
             self.inputs
                 .iter()
                 .position(|g| g.name == n)
-                .ok_or_else(|| format!("correlation names '{n}', which is not an uncertain input"))
+                .ok_or_else(|| InputsError::CorrelationOfNoInput { name: n.into() })
         };
         for c in &self.correlations {
             let (i, j) = (index(&c.a)?, index(&c.b)?);
             if i == j {
-                return Err(format!("correlation of '{}' with itself", c.a));
+                return Err(InputsError::SelfCorrelation { name: c.a.clone() });
             }
             if !(c.rho.is_finite() && c.rho.abs() < 1.0) {
-                return Err(format!(
-                    "correlation of {} and {} = {} must lie strictly between -1 and 1",
-                    c.a, c.b, c.rho
-                ));
+                return Err(InputsError::CorrelationRange {
+                    a: c.a.clone(),
+                    b: c.b.clone(),
+                    rho: c.rho,
+                });
             }
             if r[i][j] != 0.0 {
-                return Err(format!("correlation of {} and {} is given twice", c.a, c.b));
+                return Err(InputsError::CorrelationTwice {
+                    a: c.a.clone(),
+                    b: c.b.clone(),
+                });
             }
             r[i][j] = c.rho;
             r[j][i] = c.rho;
         }
-        cholesky(&r).map(Some).map_err(|k| {
-            format!(
-                "the correlations are not a valid correlation matrix (not positive definite at '{}')",
-                self.inputs[k].name
-            )
-        })
+        cholesky(&r)
+            .map(Some)
+            .map_err(|k| InputsError::NotPositiveDefinite {
+                at: self.inputs[k].name.clone(),
+            })
     }
 
     /// Reads inputs from TOML: one table per parameter with its distribution
@@ -220,21 +334,21 @@ impl RandomInputs {
     /// "uniform" or "beta", and its parameters: `mean` and `std` or `variance`; `lower`
     /// and `upper`; `alpha` and `beta`), and an optional table `[correlation]` of
     /// `"name1,name2" = rho`.
-    pub fn from_toml(text: &str) -> Result<Self, String> {
+    pub fn from_toml(text: &str) -> Result<Self, InputsError> {
         let table: toml::Table = text
             .parse()
-            .map_err(|e: toml::de::Error| format!("malformed TOML: {}", e.message()))?;
+            .map_err(|e: toml::de::Error| InputsError::Toml(e.message().into()))?;
         let mut inputs = Vec::new();
         let mut correlations = Vec::new();
         for (name, value) in &table {
             let t = value
                 .as_table()
-                .ok_or_else(|| format!("'{name}' must be a table with its distribution"))?;
+                .ok_or_else(|| InputsError::NotATable { name: name.clone() })?;
             if name == "correlation" {
                 for (pair, rho) in t {
-                    let (a, b) = pair.split_once(',').ok_or_else(|| {
-                        format!("correlation key '{pair}' must name two parameters: \"k4,D2\"")
-                    })?;
+                    let (a, b) = pair
+                        .split_once(',')
+                        .ok_or_else(|| InputsError::CorrelationKey { key: pair.clone() })?;
                     correlations.push(Correlation {
                         a: a.trim().to_string(),
                         b: b.trim().to_string(),
@@ -311,20 +425,23 @@ impl RandomInputs {
     }
 
     /// The model parameters for the standard normal vector z.
-    pub fn params_at(&self, base: &BogieParams, z: &[f64]) -> Result<BogieParams, String> {
+    pub fn params_at(&self, base: &BogieParams, z: &[f64]) -> Result<BogieParams, InputsError> {
+        let at = |source| InputsError::Params {
+            z: z.to_vec(),
+            source,
+        };
         let mut p = base.clone();
         for (g, x) in self.inputs.iter().zip(self.values_at(z)) {
-            p.set(&g.name, x)
-                .map_err(|e| format!("at z = {z:?}: {e}"))?;
+            p.set(&g.name, x).map_err(at)?;
         }
-        p.validate().map_err(|e| e.to_string())?;
+        p.validate().map_err(at)?;
         Ok(p)
     }
 }
 
 /// Refuses a distribution that reaches below the parameter's lower bound (0 for all but
 /// the offsets).
-fn check_sign(g: &UncertainInput) -> Result<(), String> {
+fn check_sign(g: &UncertainInput) -> Result<(), InputsError> {
     let Some(floor) = BogieParams::lower_bound(&g.name) else {
         return Ok(());
     };
@@ -333,46 +450,49 @@ fn check_sign(g: &UncertainInput) -> Result<(), String> {
         Distribution::Normal { mean, std } => {
             let p = d.cdf(floor);
             if p > NEGATIVE_PROBABILITY_TOL {
-                return Err(format!(
-                    "{}: a normal with mean {mean} and std {std} is negative with probability {p:.1e}; a parameter that cannot be negative needs lognormal, truncated-normal (lower >= 0), uniform or beta",
-                    g.name
-                ));
+                return Err(InputsError::NegativeNormal {
+                    name: g.name.clone(),
+                    mean,
+                    std,
+                    probability: p,
+                });
             }
         }
         _ => {
             let (lower, _) = d.support();
             if lower < floor {
-                return Err(format!(
-                    "{}: the {} reaches {lower}, but the parameter cannot be negative (lower >= 0 needed)",
-                    g.name,
-                    d.family()
-                ));
+                return Err(InputsError::NegativeSupport {
+                    name: g.name.clone(),
+                    family: d.family(),
+                    lower,
+                });
             }
         }
     }
     Ok(())
 }
 
-fn number(key: &str, owner: &str, v: &toml::Value) -> Result<f64, String> {
+fn number(key: &str, owner: &str, v: &toml::Value) -> Result<f64, InputsError> {
     match v {
         toml::Value::Float(f) => Ok(*f),
         toml::Value::Integer(i) => Ok(*i as f64),
-        other => Err(format!(
-            "{owner}.{key} must be a number, found {}",
-            other.type_str()
-        )),
+        other => Err(InputsError::NotANumber {
+            owner: owner.into(),
+            key: key.into(),
+            found: other.type_str(),
+        }),
     }
 }
 
-fn distribution_from_toml(name: &str, t: &toml::Table) -> Result<Distribution, String> {
+fn distribution_from_toml(name: &str, t: &toml::Table) -> Result<Distribution, InputsError> {
     let family = match t.get("distribution") {
         None => "normal",
         Some(toml::Value::String(s)) => s.as_str(),
         Some(other) => {
-            return Err(format!(
-                "{name}.distribution must be a string, found {}",
-                other.type_str()
-            ));
+            return Err(InputsError::FamilyNotAString {
+                name: name.into(),
+                found: other.type_str(),
+            });
         }
     };
     let allowed: &[&str] = match family {
@@ -381,31 +501,40 @@ fn distribution_from_toml(name: &str, t: &toml::Table) -> Result<Distribution, S
         "uniform" => &["lower", "upper"],
         "beta" => &["alpha", "beta", "lower", "upper"],
         other => {
-            return Err(format!(
-                "{name}: unknown distribution '{other}' (normal, truncated-normal, lognormal, uniform, beta)"
-            ));
+            return Err(InputsError::UnknownFamily {
+                name: name.into(),
+                family: other.into(),
+            });
         }
     };
     if let Some(extra) = t
         .keys()
         .find(|k| *k != "distribution" && !allowed.contains(&k.as_str()))
     {
-        return Err(format!(
-            "{name}: unknown key '{extra}' for a {family} distribution (expected {})",
-            allowed.join(", ")
-        ));
+        return Err(InputsError::UnknownKey {
+            name: name.into(),
+            key: extra.clone(),
+            family: family.into(),
+            expected: allowed.join(", "),
+        });
     }
     let get = |key: &str| t.get(key).map(|v| number(key, name, v)).transpose();
-    let need = |key: &str| get(key)?.ok_or_else(|| format!("{name} lacks '{key}'"));
-    let std = || -> Result<f64, String> {
+    let need = |key: &'static str| {
+        get(key)?.ok_or_else(|| InputsError::Lacks {
+            name: name.into(),
+            key,
+        })
+    };
+    let std = || -> Result<f64, InputsError> {
         match (get("std")?, get("variance")?) {
-            (Some(_), Some(_)) => Err(format!("{name}: give std or variance, not both")),
+            (Some(_), Some(_)) => Err(InputsError::StdAndVariance { name: name.into() }),
             (Some(s), None) => Ok(s),
             (None, Some(v)) if v > 0.0 => Ok(v.sqrt()),
-            (None, Some(v)) => Err(format!(
-                "variance of {name} = {v} must be finite and positive"
-            )),
-            (None, None) => Err(format!("{name} lacks 'std' (or 'variance')")),
+            (None, Some(v)) => Err(InputsError::Variance {
+                name: name.into(),
+                value: v,
+            }),
+            (None, None) => Err(InputsError::LacksStd { name: name.into() }),
         }
     };
     Ok(match family {
@@ -456,7 +585,10 @@ mod tests {
         assert!((normal(&r, 1).1 / normal(&r, 1).0 - 0.05).abs() < 0.001);
         let c = RandomInputs::preset(&["k4"], Preset::CorrelatedSides).unwrap();
         assert!((normal(&c, 0).1.powi(2) - 1.66e8).abs() < 1e-6);
-        assert!(RandomInputs::preset(&["m"], Preset::IndependentSides).is_err());
+        assert_eq!(
+            RandomInputs::preset(&["m"], Preset::IndependentSides),
+            Err(InputsError::NoPreset { name: "m".into() })
+        );
     }
 
     #[test]
@@ -470,22 +602,51 @@ mod tests {
         assert_eq!(p.k6, 2.7e6 + 1e5);
         assert_eq!(p.m, 4980.0);
         let err = |t: &str| RandomInputs::from_toml(t).unwrap_err();
-        assert!(err("[k6]\nmean = 1\nvariance = 0\n").contains("variance"));
-        assert!(err("[k6]\nmean = 1e6\nstd = -1\n").contains("std"));
-        assert!(err("[k7]\nmean = 1\nvariance = 1\n").contains("k7"));
-        assert!(err("[k6]\nmean = 1\n").contains("std"));
-        assert!(RandomInputs::from_toml("k6 = 3").is_err());
+        use InputsError as E;
+        assert!(matches!(
+            err("[k6]\nmean = 1\nvariance = 0\n"),
+            E::Variance { value: 0.0, .. }
+        ));
+        assert!(matches!(
+            err("[k6]\nmean = 1e6\nstd = -1\n"),
+            E::Distribution {
+                family: "normal",
+                ..
+            }
+        ));
         assert!(
-            err("[k6]\ndistribution = \"uniform\"\nlower = 3e6\nupper = 2e6\n").contains("lower")
+            matches!(err("[k7]\nmean = 1\nvariance = 1\n"), E::UnknownParameter { name } if name == "k7")
         );
-        assert!(err("[k6]\ndistribution = \"gamma\"\nmean = 1\n").contains("gamma"));
-        assert!(err("[k6]\ndistribution = \"uniform\"\nmean = 1\n").contains("mean"));
-        assert!(err("[beta]\nmean = 1\nstd = 0.01\n").contains("derived"));
+        assert!(matches!(err("[k6]\nmean = 1\n"), E::LacksStd { .. }));
+        assert!(matches!(err("k6 = 3"), E::NotATable { name } if name == "k6"));
+        assert!(matches!(
+            err("[k6]\ndistribution = \"uniform\"\nlower = 3e6\nupper = 2e6\n"),
+            E::Distribution {
+                family: "uniform",
+                ..
+            }
+        ));
+        assert!(matches!(
+            err("[k6]\ndistribution = \"gamma\"\nmean = 1\n"),
+            E::UnknownFamily { family, .. } if family == "gamma"
+        ));
+        assert!(matches!(
+            err("[k6]\ndistribution = \"uniform\"\nmean = 1\n"),
+            E::UnknownKey { key, .. } if key == "mean"
+        ));
+        assert!(matches!(
+            err("[beta]\nmean = 1\nstd = 0.01\n"),
+            E::Derived { .. }
+        ));
         // a stiffness that could go negative
-        assert!(err("[k4]\nmean = 1.8e5\nstd = 1e5\n").contains("negative"));
-        assert!(
-            err("[k4]\ndistribution = \"uniform\"\nlower = -1\nupper = 2e5\n").contains("negative")
-        );
+        assert!(matches!(
+            err("[k4]\nmean = 1.8e5\nstd = 1e5\n"),
+            E::NegativeNormal { .. }
+        ));
+        assert!(matches!(
+            err("[k4]\ndistribution = \"uniform\"\nlower = -1\nupper = 2e5\n"),
+            E::NegativeSupport { lower: -1.0, .. }
+        ));
         // the same spread as a lognormal is fine and stays positive
         let r = RandomInputs::from_toml(
             "[k4]\ndistribution = \"lognormal\"\nmean = 1.8e5\nstd = 1e5\n",
@@ -521,11 +682,17 @@ mod tests {
             ))
             .unwrap_err()
         };
-        assert!(bad("\"k4,D2\" = 1.0\n").contains("between"));
-        assert!(bad("\"k4,m\" = 0.5\n").contains("'m'"));
-        assert!(
-            bad("\"k4,D2\" = 0.9\n\"k4,k6\" = 0.9\n\"D2,k6\" = -0.9\n")
-                .contains("positive definite")
-        );
+        assert!(matches!(
+            bad("\"k4,D2\" = 1.0\n"),
+            InputsError::CorrelationRange { rho: 1.0, .. }
+        ));
+        assert!(matches!(
+            bad("\"k4,m\" = 0.5\n"),
+            InputsError::CorrelationOfNoInput { name } if name == "m"
+        ));
+        assert!(matches!(
+            bad("\"k4,D2\" = 0.9\n\"k4,k6\" = 0.9\n\"D2,k6\" = -0.9\n"),
+            InputsError::NotPositiveDefinite { .. }
+        ));
     }
 }

@@ -11,6 +11,7 @@ use crate::critical::{
     analyze, linear_outcome,
 };
 use crate::model::BogieParams;
+use crate::studies::inputs::InputsError;
 use serde::{Deserialize, Serialize};
 
 /// The critical speeds at one input point.
@@ -159,7 +160,7 @@ pub fn cold_speeds(
 pub fn chained_speeds(
     z: &[f64],
     prev: Option<&NodeState>,
-    params_at: &dyn Fn(&[f64]) -> Result<BogieParams, String>,
+    params_at: &dyn Fn(&[f64]) -> Result<BogieParams, InputsError>,
     copts: &CriticalOptions,
     opts: &BranchOptions,
     retry: &RetryPolicy,
@@ -208,7 +209,7 @@ fn warm(
     z: &[f64],
     z0: &[f64],
     seed: &FoldSeed,
-    params_at: &dyn Fn(&[f64]) -> Result<BogieParams, String>,
+    params_at: &dyn Fn(&[f64]) -> Result<BogieParams, InputsError>,
     copts: &CriticalOptions,
     opts: &BranchOptions,
 ) -> CriticalResult<(CriticalSpeeds, FoldSeed)> {
@@ -241,7 +242,7 @@ fn warm(
 #[derive(Debug)]
 pub enum ChainError {
     /// The coordinates give no valid parameter set.
-    Input(String),
+    Input(InputsError),
     /// The (cold) analysis failed.
     Critical(CriticalError),
 }
@@ -249,7 +250,7 @@ pub enum ChainError {
 impl std::fmt::Display for ChainError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ChainError::Input(e) => f.write_str(e),
+            ChainError::Input(e) => e.fmt(f),
             ChainError::Critical(e) => e.fmt(f),
         }
     }
