@@ -9,6 +9,7 @@
 # checkout of another commit holding the same two benchmarks (e.g. `git worktree add
 # /tmp/before COMMIT`), both trees are measured in ROUNDS (default 2) alternating rounds
 # and the table shows both with their ratio. Release builds; nothing else should run.
+# SKIP_AUTO=1 leaves the AUTO-07p comparison out.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BEFORE=${1:-}
@@ -27,14 +28,15 @@ for round in $(seq "$ROUNDS"); do
         echo "round $round: $who" >&2
         (cd "$dir" && cargo bench --quiet --bench critical -- --noplot 2>/dev/null) \
             | awk '/^critical speed\// {sub(/^critical speed\//, ""); name = $0}
-                   /time:/ {v = $5; u = $6; if (u == "ms") v *= 1; else if (u == "µs") v /= 1000; else if (u == "s") v *= 1000;
+                   /time:/ {v = $4; u = $5; if (u == "ms") v *= 1; else if (u == "µs") v /= 1000; else if (u == "s") v *= 1000;
                             print name "\t" v}' >> "$OUT/$who.crit"
         (cd "$dir" && cargo bench --quiet --bench batch 2>/dev/null) \
             | sed -n 's/^wide box, 100 vehicles at the options of \(.*\): .*, \([0-9.]*\) vehicles\/s.*/\1\t\2/p' >> "$OUT/$who.batch"
     done
 done
 table() { # FILE-SUFFIX HEADER UNIT
-    echo "| $2 | ${trees[*]} | $([ -n "$BEFORE" ] && echo 'after / before |' || echo '')"
+    local cols; cols=$(printf ' %s |' "${trees[@]}")
+    echo "| $2 |$cols$([ -n "$BEFORE" ] && echo ' after / before |')"
     echo "|---|$(for _ in "${trees[@]}"; do printf -- '---|'; done)$([ -n "$BEFORE" ] && echo '---|')"
     awk -F'\t' -v before="$BEFORE" -v unit="$3" '
         FNR == 1 { f++ }
@@ -55,7 +57,7 @@ echo
 echo "batch throughput, the 100 wide-box vehicles (seed 12) in one process:"
 echo
 table batch "options" "vehicles/s"
-if command -v gfortran >/dev/null 2>&1 && [ -d /usr/lib/auto-07p/lib ] || [ "$(id -u)" = 0 ]; then
+if [ -z "${SKIP_AUTO:-}" ] && { command -v gfortran >/dev/null 2>&1 && [ -d /usr/lib/auto-07p/lib ] || [ "$(id -u)" = 0 ]; }; then
     echo
     bash "$ROOT/benches/vs_auto07p.sh" 11
 fi

@@ -22,13 +22,43 @@
 //!   there: past it the branch may still fold back below v_L (a supercritical Hopf point
 //!   whose branch folds back), and v_NL stays that fold while it lies below v_L.
 
+use crate::critical::CriticalError;
 use crate::critical::warm::{FoldSeed, SpeedPath, WarmOptions, seed_from_branch, warm_nonlinear};
 use crate::critical::{
     BranchOptions, CriticalAnalysis, CriticalOptions, LinearOutcome, NonlinearCase, analyze,
     hopf_kind, linear_outcome,
 };
-use crate::model::BogieParams;
-use anyhow::{Result, bail};
+use crate::model::{BogieParams, ParamError};
+/// Why a curve could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CurveError {
+    /// The parameter is none of the model's.
+    #[error("unknown parameter '{0}'")]
+    UnknownParameter(String),
+    /// A value of the parameter gives no valid bogie.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The analysis at a grid point failed.
+    #[error(transparent)]
+    Critical(#[from] CriticalError),
+    /// No Hopf point between two grid points of different Hopf kinds.
+    #[error("no Hopf point at {param} = {value}: {reason}")]
+    NoHopfAt {
+        param: String,
+        value: f64,
+        reason: String,
+    },
+    /// The Hopf kind could not be measured next to a generalized Hopf point (the
+    /// amplitude equation degenerates there and the start may be refused).
+    #[error("locating the generalized Hopf point near {param} = {value}: {source}")]
+    Codim2 {
+        param: String,
+        value: f64,
+        source: Box<CriticalError>,
+    },
+}
+
+type Result<T> = std::result::Result<T, CurveError>;
 use continuation::periodic::HopfKind;
 use serde::{Deserialize, Serialize};
 
@@ -159,7 +189,7 @@ pub fn critical_curve(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<CriticalCurve> {
     let Some(nominal) = base.get(param) else {
-        bail!("unknown parameter '{param}'");
+        return Err(CurveError::UnknownParameter(param.into()));
     };
     let mut grid: Vec<f64> = (0..opts.points.max(2))
         .map(|i| from + (to - from) * i as f64 / (opts.points.max(2) - 1) as f64)
@@ -421,12 +451,18 @@ fn locate_kind_change(
         p.set(param, mid)?;
         let lin = match linear_outcome(&p, &opts.critical)? {
             LinearOutcome::Hopf(l) => l,
-            LinearOutcome::None(n) => bail!("no Hopf point at {param} = {mid}: {}", n.reason),
+            LinearOutcome::None(n) => {
+                return Err(CurveError::NoHopfAt {
+                    param: param.into(),
+                    value: mid,
+                    reason: n.reason,
+                });
+            }
         };
-        let kind = hopf_kind(&p, &lin, &opts.branch).map_err(|e| {
-            // next to the generalized Hopf point the amplitude equation degenerates and
-            // the start may be refused
-            anyhow::anyhow!("locating the generalized Hopf point near {param} = {mid}: {e}")
+        let kind = hopf_kind(&p, &lin, &opts.branch).map_err(|source| CurveError::Codim2 {
+            param: param.into(),
+            value: mid,
+            source: Box::new(source),
         })?;
         if kind == a {
             qa = mid;

@@ -2,12 +2,30 @@
 //! Hopf point, the periodic branch from the Hopf point through the fold up to v_max, and
 //! optionally a ramping trajectory.
 
+use crate::critical::CriticalError;
 use crate::critical::{
     BranchOptions, CriticalAnalysis, CriticalOptions, HuntingBranch, NonlinearCritical, analyze,
 };
 use crate::model::BogieParams;
-use crate::ramp::{RampOptions, RampResult, ramp};
-use anyhow::Result;
+use crate::ramp::{RampError, RampOptions, RampResult, ramp};
+/// Why a diagram could not be drawn up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DiagramError {
+    /// No Hopf point, so no periodic branch.
+    #[error("no bifurcation diagram: {reason}")]
+    NoHopf {
+        /// What the spectrum at the window's ends says.
+        reason: String,
+    },
+    /// The critical-speed analysis failed.
+    #[error(transparent)]
+    Critical(#[from] CriticalError),
+    /// The ramp failed.
+    #[error(transparent)]
+    Ramp(#[from] RampError),
+}
+
+type Result<T> = std::result::Result<T, DiagramError>;
 use serde::{Deserialize, Serialize};
 
 /// The numbers behind Fig. 2.
@@ -48,7 +66,7 @@ pub fn diagram(
 ) -> Result<Diagram> {
     let (lin, nonlinear, branch) =
         match analyze(params, copts, opts, Some([v_min, v_max]), progress)? {
-            CriticalAnalysis::NoHopf(n) => anyhow::bail!("no bifurcation diagram: {}", n.reason),
+            CriticalAnalysis::NoHopf(n) => return Err(DiagramError::NoHopf { reason: n.reason }),
             CriticalAnalysis::Found {
                 linear,
                 nonlinear,

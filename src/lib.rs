@@ -16,7 +16,6 @@ pub mod critical;
 pub mod curve;
 pub mod diagram;
 pub mod model;
-pub mod output;
 pub mod plot;
 pub mod ramp;
 pub mod simulate;

@@ -8,7 +8,46 @@
 //! toward the fold from below.
 
 use crate::model::{Bogie, BogieParams};
-use anyhow::{Context, Result, bail};
+/// Why a ramp gave no speed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RampError {
+    /// The settling run at the start speed failed.
+    #[error("settling at v_start = {v_start} m/s: {source}")]
+    Settle {
+        /// The start speed [m/s].
+        v_start: f64,
+        /// The integrator's error.
+        source: continuation::Error,
+    },
+    /// The ramp's integration failed.
+    #[error("ramping down from v = {v} m/s: {source}")]
+    Ramp {
+        /// The speed where the failed stretch began [m/s].
+        v: f64,
+        /// The integrator's error.
+        source: continuation::Error,
+    },
+    /// The oscillation never fell below the threshold.
+    #[error("the oscillation did not fall below {threshold} m before v = {v_floor} m/s")]
+    NeverDropped {
+        /// The threshold [m].
+        threshold: f64,
+        /// The lowest speed of the ramp [m/s].
+        v_floor: f64,
+    },
+    /// No hunting at the start speed.
+    #[error(
+        "no hunting at v_start = {v_start} m/s: after {settle_time} s of settling the amplitude of q1 is {amplitude} m, below the threshold {threshold} m"
+    )]
+    NoHunting {
+        v_start: f64,
+        settle_time: f64,
+        amplitude: f64,
+        threshold: f64,
+    },
+}
+
+type Result<T> = std::result::Result<T, RampError>;
 use continuation::flow::FieldOde;
 use continuation::{Crossing, Dop853, IntegratorOptions, Ode, Piece, VectorField};
 use serde::{Deserialize, Serialize};
@@ -105,7 +144,10 @@ pub fn ramp(params: &BogieParams, opts: &RampOptions) -> Result<RampResult> {
     let mut settle = FieldOde::new(&bogie, opts.v_start);
     let x = integrator
         .integrate(&mut settle, 0.0, &opts.x0, opts.settle_time)
-        .with_context(|| format!("settling at v_start = {} m/s", opts.v_start))?;
+        .map_err(|source| RampError::Settle {
+            v_start: opts.v_start,
+            source,
+        })?;
     let mut ode = RampOde {
         bogie: bogie.clone(),
         rate: opts.rate,
@@ -124,13 +166,12 @@ pub fn ramp(params: &BogieParams, opts: &RampOptions) -> Result<RampResult> {
     loop {
         let hit = integrator
             .integrate_until(&mut ode, t, &y, t_max, |_, y| y[2], crossing, 1e-12)
-            .with_context(|| format!("ramping down from v = {} m/s", y[4]))?;
+            .map_err(|source| RampError::Ramp { v: y[4], source })?;
         let Some(hit) = hit else {
-            bail!(
-                "the oscillation did not fall below {} m before v = {} m/s",
-                opts.threshold,
-                opts.v_floor
-            );
+            return Err(RampError::NeverDropped {
+                threshold: opts.threshold,
+                v_floor: opts.v_floor,
+            });
         };
         let peak = RampPeak {
             t: hit.t,
@@ -139,13 +180,12 @@ pub fn ramp(params: &BogieParams, opts: &RampOptions) -> Result<RampResult> {
         };
         peaks.push(peak);
         if peaks.len() == 1 && peak.amplitude < opts.threshold {
-            bail!(
-                "no hunting at v_start = {} m/s: after {} s of settling the amplitude of q1 is {} m, below the threshold {} m",
-                opts.v_start,
-                opts.settle_time,
-                peak.amplitude,
-                opts.threshold
-            );
+            return Err(RampError::NoHunting {
+                v_start: opts.v_start,
+                settle_time: opts.settle_time,
+                amplitude: peak.amplitude,
+                threshold: opts.threshold,
+            });
         }
         if peak.amplitude < opts.threshold {
             return Ok(RampResult {

@@ -2,7 +2,19 @@
 //! integrator's dense output.
 
 use crate::model::{Bogie, BogieParams};
-use anyhow::{Context, Result};
+/// A simulation whose integration failed: where it started and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("integrating the bogie at v = {v} m/s from x0 = {x0:?}: {source}")]
+pub struct SimulationError {
+    /// The speed [m/s].
+    pub v: f64,
+    /// The initial state.
+    pub x0: [f64; 4],
+    /// The integrator's error.
+    pub source: continuation::Error,
+}
+
+type Result<T> = std::result::Result<T, SimulationError>;
 use continuation::flow::FieldOde;
 use continuation::{Dop853, IntegratorOptions};
 use serde::{Deserialize, Serialize};
@@ -72,7 +84,7 @@ pub fn simulate_window(
         ..IntegratorOptions::with_tolerances(1e-10, 1e-13)
     })
     .sample(&mut ode, 0.0, &x0, &t)
-    .with_context(|| format!("integrating the bogie at v = {v} m/s from x0 = {x0:?}"))?;
+    .map_err(|source| SimulationError { v, x0, source })?;
     let x = ys.into_iter().map(|y| [y[0], y[1], y[2], y[3]]).collect();
     Ok(TimeSeries { v, t, x })
 }

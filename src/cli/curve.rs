@@ -1,13 +1,12 @@
 //! `bifur curve`: v_L and v_NL as curves in a second parameter, with the stability chart.
 
 use super::ParamArgs;
-use super::input::{InputError, WindowArgs, check_figure_paths};
+use super::input::{FigureArgs, InputError, WindowArgs};
+use super::output::write_figure;
 use crate::curve::{CriticalCurve, CurveOptions, critical_curve};
 use crate::model::BogieParams;
-use crate::output::write_figure;
 use crate::plot::curve::curve_svg;
 use anyhow::Result;
-use std::path::PathBuf;
 
 /// Arguments of `bifur curve`.
 #[derive(Debug, clap::Args)]
@@ -38,14 +37,8 @@ pub struct Args {
     /// [from, to]).
     #[arg(long, value_name = "q1,q2,...", allow_hyphen_values = true)]
     at: Option<String>,
-    /// JSON file of the curves (keys param, unit, nominal, hopf [{value, v_linear [m/s],
-    /// omega [rad/s]}], fold [{value, v_nonlinear [m/s], period [s], path}], at [{value,
-    /// v_linear, v_nonlinear}], codim2 [{kind, value, uncertainty}], gaps).
-    #[arg(long, value_name = "FILE.json")]
-    json: Option<PathBuf>,
-    /// SVG file of the stability chart.
-    #[arg(long, value_name = "FILE.svg")]
-    out: Option<PathBuf>,
+    #[command(flatten)]
+    figure: FigureArgs,
     #[command(flatten)]
     params: ParamArgs,
     #[command(flatten)]
@@ -56,7 +49,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
     let at = check_args(&args, &base)?;
-    check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
+    args.figure.check()?;
     let opts = CurveOptions {
         points: args.points,
         critical: args.window.options()?,
@@ -83,7 +76,7 @@ pub fn run(args: Args) -> Result<()> {
         },
     )?;
     print_curve(&curve, &args.param);
-    write_figure(args.json.as_deref(), args.out.as_deref(), &curve, curve_svg)?;
+    write_figure(&args.figure, &curve, curve_svg)?;
     eprintln!(
         "{} points in {:.1} s",
         curve.hopf.len(),

@@ -2,9 +2,9 @@
 
 use super::ParamArgs;
 use super::input::{InputError, WindowArgs, check_output_path, orbit_progress, positive};
+use super::output::write_output;
 use crate::critical::BranchOptions;
 use crate::diagram::diagram;
-use crate::output::write_output;
 use crate::plot::diagram::diagram_svg;
 use crate::ramp::RampOptions;
 use anyhow::Result;

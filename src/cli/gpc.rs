@@ -3,7 +3,7 @@
 use super::ParamArgs;
 use super::choices::PresetArg;
 use super::input::{InputError, check_output_path, parse_vector, positive};
-use crate::output::write_output;
+use super::output::write_output;
 use crate::plot::fig3::fig3_svg;
 use crate::studies::transient::{TransientOptions, transient};
 use anyhow::Result;

@@ -2,7 +2,7 @@
 //! sparse and adaptive grids in 3, 6 and 9 dimensions.
 
 use super::ParamArgs;
-use crate::output::write_output;
+use super::output::write_output;
 use crate::studies::grids::{
     GridTableOptions, grids_markdown, speeds_comparison, test_function_comparison,
 };

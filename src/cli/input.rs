@@ -278,6 +278,37 @@ impl WindowArgs {
     }
 }
 
+/// The figure outputs shared by the commands that draw one: its numbers as JSON and the
+/// figure as SVG (docs/cli.md lists each command's JSON fields).
+#[derive(Debug, Clone, Default, Args)]
+pub struct FigureArgs {
+    /// Write every number behind the figure as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
+    /// Write the figure as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub out: Option<PathBuf>,
+}
+
+impl FigureArgs {
+    /// Checks both paths before any work ([`check_figure_paths`]).
+    pub fn check(&self) -> Result<(), InputError> {
+        check_figure_paths(self.json.as_deref(), self.out.as_deref())
+    }
+}
+
+/// How a study's points are evaluated, shared by `uq` and `table1`.
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct EvaluationArgs {
+    /// Exclude points whose analysis fails (reported in the output) instead of stopping.
+    #[arg(long = "allow-failures")]
+    pub allow_failures: bool,
+    /// Trace every point's branch from its Hopf point instead of starting v_NL from the
+    /// neighbouring point's folds (slower; the results agree to 1e-8 m/s).
+    #[arg(long)]
+    pub cold: bool,
+}
+
 /// A progress reporter for long branch traces: after the first second, one line on
 /// stderr per second (also when stderr is not a terminal, so logs show it).
 pub fn orbit_progress(label: &'static str) -> impl FnMut(usize, f64) {

@@ -8,6 +8,7 @@ mod diagram;
 mod gpc;
 mod grids;
 mod input;
+mod output;
 mod params;
 mod ramp;
 mod risk;

@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::{InputError, check_output_path, positive};
-use crate::output::write_output;
+use super::output::write_output;
 use crate::ramp::{RampOptions, ramp};
 use anyhow::Result;
 use std::fmt::Write as _;

@@ -2,8 +2,8 @@
 
 use super::ParamArgs;
 use super::choices::{MethodArg, PresetArg};
-use super::input::{InputError, check_figure_paths};
-use crate::output::write_figure;
+use super::input::{FigureArgs, InputError};
+use super::output::write_figure;
 use crate::plot::risk::risk_svg;
 use crate::studies::risk::{RiskOptions, RiskResult, risk};
 use crate::studies::study::{Method, StudyOptions};
@@ -67,12 +67,8 @@ pub struct Args {
     /// Trace every point's branch from its Hopf point (no warm starts).
     #[arg(long)]
     cold: bool,
-    /// Write the curves, bands, checks and inputs as JSON.
-    #[arg(long, value_name = "FILE.json")]
-    json: Option<PathBuf>,
-    /// Write the figure as SVG.
-    #[arg(long, value_name = "FILE.svg")]
-    out: Option<PathBuf>,
+    #[command(flatten)]
+    figure: FigureArgs,
     #[command(flatten)]
     params: ParamArgs,
 }
@@ -229,7 +225,7 @@ pub fn run(args: Args) -> Result<()> {
             })
             .collect::<Result<_, _>>()?,
     };
-    check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
+    args.figure.check()?;
     let inputs = super::uq::resolve_inputs(
         &args.uncertain,
         args.preset.into(),
@@ -254,6 +250,6 @@ pub fn run(args: Args) -> Result<()> {
     };
     let r = risk(&inputs, &base, &opts)?;
     print!("{}", summary(&r));
-    write_figure(args.json.as_deref(), args.out.as_deref(), &r, risk_svg)?;
+    write_figure(&args.figure, &r, risk_svg)?;
     Ok(())
 }

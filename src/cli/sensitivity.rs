@@ -1,8 +1,8 @@
 //! `bifur sensitivity`: Sobol indices of v_L and v_NL under many uncertain parameters.
 
 use super::ParamArgs;
-use super::input::{InputError, check_figure_paths};
-use crate::output::write_figure;
+use super::input::{FigureArgs, InputError};
+use super::output::write_figure;
 use crate::plot::sensitivity::sensitivity_svg;
 use crate::studies::inputs::{RandomInputs, SENSITIVITY_NAMES};
 use crate::studies::sensitivity::{SensitivityOptions, SensitivityResult, sensitivity};
@@ -53,12 +53,8 @@ pub struct Args {
     /// Seed of the check's samples.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Write every number (indices, checks, node counts, the adaptive history) as JSON.
-    #[arg(long, value_name = "FILE.json")]
-    json: Option<PathBuf>,
-    /// Write the bar chart as SVG.
-    #[arg(long, value_name = "FILE.svg")]
-    out: Option<PathBuf>,
+    #[command(flatten)]
+    figure: FigureArgs,
     #[command(flatten)]
     params: ParamArgs,
 }
@@ -177,7 +173,7 @@ pub fn run(args: Args) -> Result<()> {
         ))
         .into());
     }
-    check_figure_paths(args.json.as_deref(), args.out.as_deref())?;
+    args.figure.check()?;
     let inputs = match &args.inputs {
         Some(path) => super::uq::resolve_inputs(
             "",
@@ -211,11 +207,6 @@ pub fn run(args: Args) -> Result<()> {
     };
     let r = sensitivity(&inputs, &base, &opts)?;
     print!("{}", summary(&r));
-    write_figure(
-        args.json.as_deref(),
-        args.out.as_deref(),
-        &r,
-        sensitivity_svg,
-    )?;
+    write_figure(&args.figure, &r, sensitivity_svg)?;
     Ok(())
 }

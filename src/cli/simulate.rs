@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::{InputError, check_output_path, parse_vector, positive};
-use crate::output::write_output;
+use super::output::write_output;
 use crate::plot::timeseries::timeseries_svg;
 use crate::simulate::simulate;
 use anyhow::Result;

@@ -1,8 +1,8 @@
 //! `bifur table1`: the paper's Table 1 for v_NL and v_L.
 
 use super::ParamArgs;
-use super::input::InputError;
-use crate::output::write_output;
+use super::input::{EvaluationArgs, InputError};
+use super::output::write_output;
 use crate::studies::table1::{Table1Options, markdown, table1};
 use anyhow::Result;
 use std::path::PathBuf;
@@ -38,13 +38,8 @@ pub struct Args {
     /// Seed of the Monte Carlo samples.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Exclude failed points instead of stopping.
-    #[arg(long = "allow-failures")]
-    allow_failures: bool,
-    /// Trace every point's branch from its Hopf point instead of starting v_NL from the
-    /// neighbouring point's folds (minutes instead of seconds; the results agree to 1e-8 m/s).
-    #[arg(long)]
-    cold: bool,
+    #[command(flatten)]
+    evaluation: EvaluationArgs,
     #[command(flatten)]
     params: ParamArgs,
 }
@@ -86,8 +81,8 @@ pub fn run(args: Args) -> Result<()> {
             Table1Options::default().qmc_scrambles
         },
         seed: args.seed,
-        allow_failures: args.allow_failures,
-        warm_start: !args.cold,
+        allow_failures: args.evaluation.allow_failures,
+        warm_start: !args.evaluation.cold,
         ..Table1Options::default()
     };
     let start = std::time::Instant::now();

@@ -2,8 +2,8 @@
 
 use super::ParamArgs;
 use super::choices::{MethodArg, PresetArg};
-use super::input::{InputError, check_output_path};
-use crate::output::write_output;
+use super::input::{EvaluationArgs, InputError, check_output_path};
+use super::output::write_output;
 use crate::studies::inputs::{Preset, RandomInputs};
 use crate::studies::shard::{ShardPart, eval_shard, merge, parse_shard};
 use crate::studies::study::{
@@ -131,13 +131,8 @@ pub struct StudyArgs {
     /// paper's 250 points: --scrambles 0 --samples 250).
     #[arg(long, default_value_t = StudyOptions::QMC_SCRAMBLES)]
     scrambles: usize,
-    /// Exclude points whose analysis fails (reported in the output) instead of stopping.
-    #[arg(long = "allow-failures")]
-    allow_failures: bool,
-    /// Trace every point's branch from its Hopf point instead of starting v_NL from the
-    /// neighbouring point's folds (slower; the results agree to 1e-8 m/s).
-    #[arg(long)]
-    cold: bool,
+    #[command(flatten)]
+    evaluation: EvaluationArgs,
     #[command(flatten)]
     params: ParamArgs,
 }
@@ -304,7 +299,7 @@ impl StudyArgs {
             )
             .into());
         }
-        plan_study(&inputs, &base, &opts)
+        Ok(plan_study(&inputs, &base, &opts)?)
     }
 
     /// The inputs, base parameters and checked options of the study.
@@ -325,8 +320,8 @@ impl StudyArgs {
                 .unwrap_or(StudyOptions::default_samples(self.method.into())),
             seed: self.seed,
             scrambles: self.scrambles,
-            allow_failures: self.allow_failures,
-            warm_start: !self.cold,
+            allow_failures: self.evaluation.allow_failures,
+            warm_start: !self.evaluation.cold,
             adaptive: uq::adaptive::AdaptiveOptions {
                 tolerance: self.tolerance,
                 max_nodes: self.max_nodes,

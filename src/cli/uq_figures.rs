@@ -2,7 +2,7 @@
 
 use super::ParamArgs;
 use super::input::InputError;
-use crate::output::write_output;
+use super::output::write_output;
 use crate::plot::uq::uq_figure_svg;
 use crate::studies::figures::uq_figure;
 use anyhow::Result;

@@ -20,12 +20,12 @@
 //! leaves a motion that dies only as slowly as x = 0 attracts. Cost: two runs of 300 s plus one per further stable stretch of the branch;
 //! about 0.3 s of wall time for the printed bogie.
 
+use super::error::{CriticalError, CriticalResult as Result, numerical};
 use super::hunting::HuntingBranch;
 use super::linear::LinearCritical;
 use super::nonlinear::{NonlinearCase, NonlinearCritical};
 use crate::model::BogieParams;
 use crate::simulate::simulate_window;
-use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
 /// What one run saw.
@@ -63,7 +63,12 @@ pub struct Verification {
 /// Largest |q1| over the last tenth of a run of `t_end` seconds (only that tenth is
 /// sampled).
 fn amplitude_after(params: &BogieParams, v: f64, x0: [f64; 4], t_end: f64) -> Result<f64> {
-    let ts = simulate_window(params, v, x0, 0.9 * t_end, t_end, 2e-3)?;
+    let ts = simulate_window(params, v, x0, 0.9 * t_end, t_end, 2e-3).map_err(|e| {
+        numerical(format!(
+            "simulating at v = {} m/s from x0 = {:?}",
+            e.v, e.x0
+        ))(e.source)
+    })?;
     Ok(ts.x.iter().map(|x| x[0].abs()).fold(0.0, f64::max))
 }
 
@@ -71,7 +76,8 @@ fn amplitude_after(params: &BogieParams, v: f64, x0: [f64; 4], t_end: f64) -> Re
 /// solution's slowest eigenvalue at `v`, whichever is longer, at most 20 t_end.
 fn below_time(params: &BogieParams, v: f64, t_end: f64) -> Result<f64> {
     let bogie = crate::model::Bogie::new(params.clone());
-    let eq = continuation::solve_equilibrium(&bogie, &[0.0; 4], v, &Default::default())?;
+    let eq = continuation::solve_equilibrium(&bogie, &[0.0; 4], v, &Default::default())
+        .map_err(numerical(format!("the trivial solution at v = {v} m/s")))?;
     let slowest = eq
         .eigenvalues
         .iter()
@@ -133,7 +139,9 @@ fn verify_hopf_point(
         .iter()
         .take_while(|o| o.stable)
         .min_by(|a, b| (a.v - v_up).abs().total_cmp(&(b.v - v_up).abs()))
-        .ok_or_else(|| anyhow::anyhow!("no stable orbit next to the Hopf point"))?;
+        .ok_or_else(|| {
+            CriticalError::Uncertified("no stable orbit next to the Hopf point".into())
+        })?;
     let a0 = orbit.amplitude_q1;
     let x0 = state(&orbit.x0, 0.1);
     let a_init = 0.1 * a0;

@@ -67,25 +67,6 @@ impl std::fmt::Display for SpeedPath {
     }
 }
 
-impl SpeedPath {
-    /// The code the engine carries as the third output.
-    pub fn code(self) -> f64 {
-        match self {
-            SpeedPath::Cold => 0.0,
-            SpeedPath::Warm => 1.0,
-            SpeedPath::Fallback => 2.0,
-        }
-    }
-    /// The path of a code (anything unknown reads as cold).
-    pub fn from_code(c: f64) -> Self {
-        match c as i64 {
-            1 => SpeedPath::Warm,
-            2 => SpeedPath::Fallback,
-            _ => SpeedPath::Cold,
-        }
-    }
-}
-
 /// One fold of a solved branch, as a warm start needs it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SeedFold {

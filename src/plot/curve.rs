@@ -5,8 +5,8 @@
 use super::{
     Chart, FineGroup, densify, draw_legend, draw_mesh, free_corner, overrides, tick_label, titled,
 };
+use super::{PlotError, Result, drawing};
 use crate::curve::CriticalCurve;
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
 const LINEAR: RGBColor = RGBColor(0, 0, 0);
@@ -30,15 +30,13 @@ fn times_ten_to(e: i32) -> String {
 
 /// The chart as an SVG string.
 pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let (exp, factor) = engineering(c.nominal);
     let q = |v: f64| v / factor;
     let hopf: Vec<(f64, f64)> = c.hopf.iter().map(|h| (q(h.value), h.v_linear)).collect();
     let fold: Vec<(f64, f64)> = c.fold.iter().map(|f| (q(f.value), f.v_nonlinear)).collect();
     if hopf.is_empty() {
-        return Err(anyhow!(
-            "no Hopf point anywhere on the range: nothing to draw"
-        ));
+        return Err(PlotError::Empty("no Hopf point anywhere on the range"));
     }
     let xs = hopf.iter().chain(&fold).map(|p| p.0);
     let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
@@ -117,7 +115,7 @@ fn draw_speeds(
     hopf: &[(f64, f64)],
     fold: &[(f64, f64)],
 ) -> Result<FineGroup> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let mut fine = FineGroup::open(chart, "curve")?;
     let none = std::iter::empty::<(f64, f64)>;
     let band_top: Vec<(f64, f64)> = fold
@@ -161,7 +159,7 @@ fn draw_speeds(
 
 /// The generalized Hopf points, on the v_L curve.
 fn draw_codim2(chart: &mut Chart<'_, '_>, c: &CriticalCurve, q: &dyn Fn(f64) -> f64) -> Result<()> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let codim2: Vec<(f64, f64)> = c
         .codim2
         .iter()

@@ -5,8 +5,8 @@
 use super::{
     Chart, FineGroup, LABEL_FONT, TICK_FONT, densify, draw_mesh, free_box, overrides, titled,
 };
+use super::{Result, drawing};
 use crate::diagram::Diagram;
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
 const BRANCH: RGBColor = RGBColor(20, 60, 160);
@@ -94,7 +94,7 @@ fn stability_runs(d: &Diagram) -> Vec<(bool, Vec<(f64, f64)>)> {
 /// stable and dashed where not, the ramp, the Hopf and fold markers with their speeds,
 /// and a legend where the data leave room.
 pub fn diagram_svg(d: &Diagram) -> Result<String> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let mut svg = String::new();
     let mut groups: Vec<FineGroup> = Vec::new();
     {
@@ -168,7 +168,7 @@ fn data_lines(chart: &mut Chart<'_, '_>, d: &Diagram) -> Result<FineGroup> {
 
 /// The Hopf point and the folds with their speeds.
 fn draw_markers(chart: &mut Chart<'_, '_>, d: &Diagram, a_max: f64) -> Result<()> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let font = ("sans-serif", LABEL_FONT).into_font().color(&MARK);
     let w = d.v_max - d.v_min;
     if (d.v_min..=d.v_max).contains(&d.v_linear) {
@@ -239,7 +239,7 @@ fn draw_markers(chart: &mut Chart<'_, '_>, d: &Diagram, a_max: f64) -> Result<()
 /// The legend, drawn in data coordinates so that dashed entries look dashed, in the
 /// corner of the plot the data leave free.
 fn draw_diagram_legend(chart: &mut Chart<'_, '_>, d: &Diagram, a_max: f64) -> Result<()> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let (w, h) = (d.v_max - d.v_min, a_max);
     let mut entries: Vec<(String, RGBColor, bool)> = vec![
         ("trivial solution x = 0, stable".into(), TRIVIAL, true),

@@ -3,8 +3,8 @@
 //! deviation band, and the collocation mean overlaid.
 
 use super::{FineGroup, LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh};
+use super::{Result, drawing};
 use crate::studies::transient::TransientResult;
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
 const GPC: RGBColor = RGBColor(20, 60, 160);
@@ -19,7 +19,7 @@ const MC: [RGBColor; 3] = [
 
 /// Renders Fig. 3 as SVG.
 pub fn fig3_svg(r: &TransientResult) -> Result<String> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let mut svg = String::new();
     let mut groups: Vec<FineGroup> = Vec::new();
     {
@@ -54,7 +54,7 @@ type Area<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
 /// sub-pixel precision (the returned `FineGroup`); the series plotters draws are empty
 /// and carry the legend entries.
 fn variance_panel(left: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let t_end = *r.t.last().unwrap_or(&1.0);
     // left: variances in mm^2, or in um^2 when they are small (a variance of 1e-3
     // mm^2 reads as 1000 um^2), with room above the data for the legend
@@ -123,7 +123,7 @@ fn variance_panel(left: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
 /// The right panel: the gPC mean with a band of one standard deviation, and the
 /// collocation mean, in mm.
 fn mean_panel(right: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let t_end = *r.t.last().unwrap_or(&1.0);
     let none = std::iter::empty::<(f64, f64)>;
     let to_mm = 1e3;

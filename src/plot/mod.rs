@@ -17,7 +17,24 @@ pub(crate) const TICK_FONT: f64 = 15.0;
 /// Title size (about 16 px in the SVG).
 pub(crate) const TITLE_FONT: f64 = 20.0;
 
-use anyhow::{Result, anyhow};
+/// Why a figure could not be drawn.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlotError {
+    /// plotters' drawing failed.
+    #[error("drawing: {0}")]
+    Drawing(String),
+    /// The data hold nothing to draw.
+    #[error("nothing to draw: {0}")]
+    Empty(&'static str),
+}
+
+/// Results of the plots.
+pub type Result<T> = std::result::Result<T, PlotError>;
+
+/// plotters' error as a [`PlotError`].
+pub(crate) fn drawing<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotError {
+    PlotError::Drawing(e.to_string())
+}
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
@@ -37,7 +54,7 @@ pub(crate) fn draw_mesh(chart: &mut Chart<'_, '_>, x_desc: &str, y_desc: &str) -
         .x_label_formatter(&|v| tick_label(*v))
         .y_label_formatter(&|v| tick_label(*v))
         .draw()
-        .map_err(|e| anyhow!("drawing: {e}"))
+        .map_err(drawing)
 }
 
 /// The legend box of the series labels, in the given corner.
@@ -52,7 +69,7 @@ pub(crate) fn draw_legend<'a, 'b: 'a>(
         .background_style(WHITE.mix(0.9))
         .border_style(RGBColor(180, 180, 180))
         .draw()
-        .map_err(|e| anyhow!("drawing: {e}"))
+        .map_err(drawing)
 }
 
 /// Data lines at sub-pixel precision. plotters' SVG backend maps every coordinate to a
@@ -82,7 +99,7 @@ impl FineGroup {
                 (xr.start, yr.start),
                 ("sans-serif", 1.0).into_font(),
             )))
-            .map_err(|e| anyhow!("drawing: {e}"))?;
+            .map_err(drawing)?;
         let (x0, x1) = (a.0.min(b.0) as f64, a.0.max(b.0) as f64);
         let (y0, y1) = (a.1.min(b.1) as f64, a.1.max(b.1) as f64);
         Ok(Self {
@@ -150,15 +167,14 @@ impl FineGroup {
     pub(crate) fn write_into(self, svg: &mut String) -> Result<()> {
         let at = svg
             .find(&self.key)
-            .ok_or_else(|| anyhow!("drawing: the marker of {} is missing", self.key))?;
-        let start = svg[..at]
-            .rfind("<text")
-            .ok_or_else(|| anyhow!("drawing: the marker of {} is not a text", self.key))?;
-        let end = at
-            + svg[at..]
-                .find("</text>")
-                .ok_or_else(|| anyhow!("drawing: the marker of {} is not closed", self.key))?
-            + "</text>".len();
+            .ok_or_else(|| PlotError::Drawing(format!("the marker of {} is missing", self.key)))?;
+        let start = svg[..at].rfind("<text").ok_or_else(|| {
+            PlotError::Drawing(format!("the marker of {} is not a text", self.key))
+        })?;
+        let end =
+            at + svg[at..].find("</text>").ok_or_else(|| {
+                PlotError::Drawing(format!("the marker of {} is not closed", self.key))
+            })? + "</text>".len();
         let (x, y, w, h) = self.clip;
         let id = self.key.replace(' ', "-");
         let group = format!(
@@ -177,7 +193,7 @@ pub(crate) fn titled<'a>(
     title: &str,
     subtitle: Option<&str>,
 ) -> Result<DrawingArea<SVGBackend<'a>, plotters::coord::Shift>> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let (w, _) = root.dim_in_pixel();
     let height = if subtitle.is_some() { 56 } else { 34 };
     let (top, body) = root.split_vertically(height);

@@ -3,8 +3,8 @@
 //! and a logarithmic one for the small risks a speed limit is set from (right).
 
 use super::{LABEL_FONT, TICK_FONT};
+use super::{Result, drawing};
 use crate::studies::risk::{Band, RiskResult};
-use anyhow::{Result, anyhow};
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -25,10 +25,6 @@ struct Figure<'r> {
     curves: [Curve<'r>; 2],
     speeds: (f64, f64),
     floor: f64,
-}
-
-fn drawing<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> anyhow::Error {
-    anyhow!("drawing: {e}")
 }
 
 /// Renders the figure as SVG: the same panel on a linear probability axis (left, with

@@ -3,8 +3,8 @@
 //! their 95 % intervals over them, parameters ordered by their total index for v_NL.
 
 use super::{Chart, LABEL_FONT, TICK_FONT, draw_legend};
+use super::{Result, drawing};
 use crate::studies::sensitivity::{SampledIndices, SensitivityResult, SpectralIndices};
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
 const LINEAR: RGBColor = RGBColor(20, 60, 160);
@@ -21,10 +21,6 @@ type Output<'a> = (
 
 /// Half the width of a total index's bar.
 const HALF: f64 = 0.17;
-
-fn drawing<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> anyhow::Error {
-    anyhow!("drawing: {e}")
-}
 
 /// Renders the figure as SVG.
 pub fn sensitivity_svg(r: &SensitivityResult) -> Result<String> {

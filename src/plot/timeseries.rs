@@ -1,8 +1,8 @@
 //! The `simulate` figure: q1 [mm] and q2 [mrad] against time, in two stacked panels.
 
 use super::{LABEL_FONT, TICK_FONT, TITLE_FONT};
+use super::{Result, drawing};
 use crate::simulate::TimeSeries;
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
 /// Renders the time series as an SVG document.
@@ -11,7 +11,7 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
     let mut groups = Vec::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("drawing: {e}"))?;
+        root.fill(&WHITE).map_err(drawing)?;
         let x0 = ts.x.first().copied().unwrap_or_default();
         let title = format!(
             "Cooperrider bogie at v = {} m/s from q1 = {} mm, q2 = {} mrad, q1' = {} m/s, q2' = {} rad/s",
@@ -24,7 +24,7 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
         // The title above both panels on its own strip, clear of the top panel's frame.
         let root = root
             .titled(&title, ("sans-serif", TITLE_FONT))
-            .map_err(|e| anyhow!("drawing: {e}"))?;
+            .map_err(drawing)?;
         let (top, bottom) = root.split_vertically(300);
         let t_end = ts.t.last().copied().unwrap_or(1.0).max(1e-9);
         let panels = [
@@ -39,7 +39,7 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
                 .x_label_area_size(46)
                 .y_label_area_size(80)
                 .build_cartesian_2d(0.0..t_end, -ymax..ymax)
-                .map_err(|e| anyhow!("drawing: {e}"))?;
+                .map_err(drawing)?;
             chart
                 .configure_mesh()
                 .x_desc("time t [s]")
@@ -50,7 +50,7 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
                 .x_label_formatter(&|v| super::tick_label(*v))
                 .y_label_formatter(&|v| super::tick_label(*v))
                 .draw()
-                .map_err(|e| anyhow!("drawing: {e}"))?;
+                .map_err(drawing)?;
             // the trace at sub-pixel precision (see `FineGroup`)
             let mut fine = super::FineGroup::open(&mut chart, &format!("trace-{i}"))?;
             fine.line(
@@ -61,7 +61,7 @@ pub fn timeseries_svg(ts: &TimeSeries) -> Result<String> {
             );
             groups.push(fine);
         }
-        root.present().map_err(|e| anyhow!("drawing: {e}"))?;
+        root.present().map_err(drawing)?;
     }
     for g in groups {
         g.write_into(&mut svg)?;

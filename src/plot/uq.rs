@@ -3,8 +3,8 @@
 //! surrogate samples (right).
 
 use super::{LABEL_FONT, TICK_FONT, draw_legend};
+use super::{Result, drawing};
 use crate::studies::figures::UqFigure;
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
 const SCM: RGBColor = RGBColor(20, 60, 160);
@@ -21,7 +21,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Renders one of Figs. 4-6 as SVG.
 pub fn uq_figure_svg(f: &UqFigure) -> Result<String> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1200, 560)).into_drawing_area();
@@ -49,7 +49,7 @@ type Area<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
 /// The SCM mean (top) and variance (bottom) against the order, with the Monte Carlo
 /// estimate and its 95 % band.
 fn convergence_panels<'b>(f: &UqFigure, top: Area<'b>, bottom: Area<'b>) -> Result<()> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let orders = f.scm.iter().map(|p| p.order as f64);
     let x_max = orders.clone().fold(1.0, f64::max) + 0.5;
     let z = 1.96;
@@ -129,7 +129,7 @@ fn convergence_panels<'b>(f: &UqFigure, top: Area<'b>, bottom: Area<'b>) -> Resu
 
 /// Histograms of the direct Monte Carlo values and of the surrogate's samples.
 fn histogram_panel(f: &UqFigure, right: &Area<'_>) -> Result<()> {
-    let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing: {e}");
+    let e = drawing;
     let h = &f.histograms;
     let (lo, hi) = (h.edges[0], *h.edges.last().unwrap_or(&1.0));
     let ymax = h

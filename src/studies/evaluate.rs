@@ -1,9 +1,9 @@
 //! The evaluation of a plan's points through the `uq` engine, with a progress bar and
 //! failures recorded with their kind.
 
+use super::error::{Result, StudyError};
 use super::plan::{StudyPlan, plan_digest};
 use super::quantity::{CriticalSpeeds, NodeState, SpeedPath, chained_speeds};
-use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -62,7 +62,7 @@ impl Progress {
             ProgressStyle::with_template(
                 "{msg} [{bar:30}] {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
             )
-            .map_err(|e| anyhow::anyhow!("progress bar template: {e}"))?
+            .map_err(|e| StudyError::Progress(e.to_string()))?
             .progress_chars("=> "),
         );
         bar.set_message(label.to_string());
@@ -189,20 +189,16 @@ fn evaluate_with(
     let store = checkpoint
         .map(|d| {
             Checkpoint::open(d, &plan_digest(plan)?, &serde_json::to_string(plan)?)
-                .map_err(anyhow::Error::from)
+                .map_err(StudyError::from)
         })
         .transpose()?;
     let progress = Progress::new(label, indices.len())?;
     let o = &plan.options;
     let params_at = |z: &[f64]| inputs.params_at(&plan.base, z);
-    // The engine carries (v_L, v_NL, path code) per point.
+    // The engine carries each point's CriticalSpeeds and hands on its NodeState.
     let f = |z: &[f64], prev: Option<&NodeState>| {
         let prev = prev.filter(|_| o.warm_start);
-        let (r, state) = chained_speeds(z, prev, &params_at, &o.critical, &o.branch, &o.retry);
-        (
-            r.map(|v| vec![v.v_linear, v.v_nonlinear, v.path.code()]),
-            state,
-        )
+        chained_speeds(z, prev, &params_at, &o.critical, &o.branch, &o.retry)
     };
     let chains = plan_chains(plan, indices);
     // Every chain starts from the folds at the centre of the inputs (z = 0), computed
@@ -216,7 +212,6 @@ fn evaluate_with(
     let mut results = evaluate_chained(
         &plan.points,
         &chains,
-        3,
         f,
         root.as_ref(),
         store.as_ref(),
@@ -247,20 +242,13 @@ fn plan_chains(plan: &StudyPlan, indices: &[usize]) -> Vec<Vec<usize>> {
 fn collect_results(
     plan: &StudyPlan,
     count: usize,
-    results: Vec<uq::engine::NodeResult>,
+    results: Vec<uq::engine::NodeResult<CriticalSpeeds>>,
 ) -> Result<(Vec<IndexedValue>, Vec<NodeFailure>)> {
     let mut values = Vec::with_capacity(count);
     let mut failures = Vec::new();
     for (index, r) in results {
         match r {
-            Ok(v) => values.push((
-                index,
-                Some(CriticalSpeeds {
-                    v_linear: v[0],
-                    v_nonlinear: v[1],
-                    path: SpeedPath::from_code(v.get(2).copied().unwrap_or(0.0)),
-                }),
-            )),
+            Ok(v) => values.push((index, Some(v))),
             Err(Failure { kind, reason }) => {
                 let zi = &plan.points[index];
                 let params = plan.inputs.named_values_at(zi);
@@ -276,14 +264,13 @@ fn collect_results(
         }
     }
     if let Some(f) = failures.first().filter(|_| !plan.options.allow_failures) {
-        anyhow::bail!(
-            "{} of {} points failed; the first, point {} at {:?}: {} (rerun with --allow-failures to exclude failed points)",
-            failures.len(),
-            count,
-            f.index,
-            f.params,
-            f.reason
-        );
+        return Err(StudyError::FailedPoints {
+            failed: failures.len(),
+            points: count,
+            index: f.index,
+            params: f.params.clone(),
+            reason: f.reason.clone(),
+        });
     }
     Ok((values, failures))
 }
@@ -314,8 +301,8 @@ pub fn evaluate_points(
     };
     let all: Vec<usize> = (0..n).collect();
     let (values, _) = evaluate_with(&plan, &all, label, None)?;
-    values
+    Ok(values
         .into_iter()
-        .map(|(i, v)| v.ok_or_else(|| anyhow::anyhow!("point {i} failed")))
-        .collect()
+        .map(|(_, v)| v.expect("failures are errors without --allow-failures"))
+        .collect())
 }

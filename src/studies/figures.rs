@@ -2,10 +2,10 @@
 //! order, with the Monte Carlo estimate and its confidence band; right: histograms of
 //! direct Monte Carlo values against samples of the chaos surrogate).
 
+use super::error::{Result, StudyError};
 use super::inputs::{Preset, RandomInputs};
 use super::study::{Method, StudyOptions, run_study};
 use crate::model::BogieParams;
-use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use uq::sampling::monte_carlo;
 
@@ -90,8 +90,7 @@ pub fn uq_figure(
     surrogate_samples: usize,
     seed: u64,
 ) -> Result<UqFigure> {
-    let inputs =
-        RandomInputs::preset(names, Preset::IndependentSides).map_err(anyhow::Error::msg)?;
+    let inputs = RandomInputs::preset(names, Preset::IndependentSides)?;
     let mut scm = Vec::new();
     let mut last = None;
     for order in 1..=max_order {
@@ -123,9 +122,7 @@ pub fn uq_figure(
         },
     )?;
     let mc_values: Vec<f64> = mc.nodes.iter().filter_map(|n| n.v_nonlinear).collect();
-    let chaos = last
-        .map(|[_, nl]| nl)
-        .ok_or_else(|| anyhow::anyhow!("no SCM order computed"))?;
+    let chaos = last.map(|[_, nl]| nl).ok_or(StudyError::NoOrder)?;
     let surrogate: Vec<f64> = monte_carlo(inputs.dim(), surrogate_samples, seed.wrapping_add(7919))
         .iter()
         .map(|z| chaos.eval(z))

@@ -14,6 +14,7 @@
 //! the rule is a high-order quadrature of a C1 integrand, and `tests/gpc.rs` checks that
 //! doubling the points changes the moments by far less than the Galerkin truncation.
 
+use super::error::OptionsError;
 use super::inputs::RandomInputs;
 use crate::model::{Bogie, BogieParams};
 use continuation::VectorField;
@@ -69,12 +70,11 @@ impl GalerkinBogie {
         inputs: &RandomInputs,
         order: usize,
         quad_points: Option<usize>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, OptionsError> {
         let d = inputs.dim();
-        let normals = inputs.independent_normals().ok_or_else(|| {
-            "the Galerkin system needs independent normal inputs (use SCM for other distributions)"
-                .to_string()
-        })?;
+        let normals = inputs
+            .independent_normals()
+            .ok_or(OptionsError::NotIndependentNormals)?;
         let indices = total_degree(d, order);
         let parts = Bogie::new(base.clone()).affine_parts();
         let mut nonlinear = base.clone();
@@ -86,9 +86,16 @@ impl GalerkinBogie {
                     let (mean, std) = normals[i];
                     (mean, std, Some(multiplication_matrix(&indices, i)))
                 }
-                None => (base.get(name).ok_or("internal: parameter")?, 0.0, None),
+                None => (
+                    base.get(name)
+                        .expect("the affine parts name model parameters"),
+                    0.0,
+                    None,
+                ),
             };
-            nonlinear.set(name, 0.0).map_err(|e| e.to_string())?;
+            nonlinear
+                .set(name, 0.0)
+                .expect("a suspension parameter may be 0 in the nonlinear part");
             linear.push((terms, mean, std, matrix));
         }
         if let Some(g) = inputs
@@ -96,10 +103,9 @@ impl GalerkinBogie {
             .iter()
             .find(|g| !parts.suspension.iter().any(|(n, _)| *n == g.name))
         {
-            return Err(format!(
-                "the Galerkin system supports uncertain k6, k4, D2, not '{}'",
-                g.name
-            ));
+            return Err(OptionsError::GalerkinParameter {
+                name: g.name.clone(),
+            });
         }
         let rule = tensor_rule(d, quad_points.unwrap_or(2 * order + 1));
         let psi = rule

@@ -4,15 +4,17 @@
 //! nodes (the nested ones) pay for each node once; and the table of node counts against
 //! accuracy that compares them (`bifur grids`).
 
+use super::error::{Result, StudyError};
 use super::evaluate::evaluate_points;
 use super::inputs::RandomInputs;
 use super::plan::StudyOptions;
-use super::quantity::{CriticalSpeeds, SpeedPath};
+use super::quantity::CriticalSpeeds;
 use crate::model::BogieParams;
-use anyhow::Result;
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 use uq::adaptive::{AdaptiveOptions, AdaptiveResult, adaptive};
 use uq::chaos::Chaos;
+use uq::cubature::node_key;
 use uq::cubature::{Family, isotropic_set, smolyak, tensor_rule};
 use uq::multi_index::tensor;
 use uq::pseudo_spectral::{NodeTable, pseudo_spectral};
@@ -25,7 +27,8 @@ pub struct SpeedCache<'a> {
     pub base: &'a BogieParams,
     /// How each point is computed.
     pub options: &'a StudyOptions,
-    table: NodeTable,
+    /// The speeds by node (`uq::pseudo_spectral::node_key`).
+    table: HashMap<Vec<i64>, CriticalSpeeds>,
     /// Points computed (not read from the cache).
     pub evaluations: usize,
 }
@@ -33,11 +36,7 @@ pub struct SpeedCache<'a> {
 impl SpeedCache<'_> {
     /// The speeds and how v_NL was computed at a point already evaluated.
     pub fn record(&self, z: &[f64]) -> CriticalSpeeds {
-        CriticalSpeeds {
-            v_linear: self.table.get(z, 0),
-            v_nonlinear: self.table.get(z, 1),
-            path: SpeedPath::from_code(self.table.get(z, 2)),
-        }
+        self.table[&node_key(z)]
     }
 }
 
@@ -48,7 +47,7 @@ impl<'a> SpeedCache<'a> {
             inputs,
             base,
             options,
-            table: NodeTable::new(),
+            table: HashMap::new(),
             evaluations: 0,
         }
     }
@@ -59,7 +58,7 @@ impl<'a> SpeedCache<'a> {
         let mut missing: Vec<Vec<f64>> = Vec::new();
         let mut seen = NodeTable::new();
         for z in points {
-            if !self.table.contains(z) && !seen.contains(z) {
+            if !self.table.contains_key(&node_key(z)) && !seen.contains(z) {
                 seen.insert(z, Vec::new());
                 missing.push(z.clone());
             }
@@ -68,13 +67,15 @@ impl<'a> SpeedCache<'a> {
             let v = evaluate_points(self.inputs, self.base, self.options, &missing, label)?;
             self.evaluations += missing.len();
             for (z, s) in missing.iter().zip(v) {
-                self.table
-                    .insert(z, vec![s.v_linear, s.v_nonlinear, s.path.code()]);
+                self.table.insert(node_key(z), s);
             }
         }
         Ok(points
             .iter()
-            .map(|z| vec![self.table.get(z, 0), self.table.get(z, 1)])
+            .map(|z| {
+                let s = self.record(z);
+                vec![s.v_linear, s.v_nonlinear]
+            })
             .collect())
     }
 }
@@ -126,8 +127,11 @@ pub fn sparse_estimate(cache: &mut SpeedCache, level: usize) -> Result<(GridEsti
     let set = isotropic_set(Family::GenzKeister, d, level);
     let nodes = smolyak(Family::GenzKeister, &set).nodes;
     cache.speeds(&nodes, Some(&format!("sparse level {level}")))?;
-    let table = &cache.table;
-    let chaos = [0, 1].map(|k| pseudo_spectral(Family::GenzKeister, &set, &|z| table.get(z, k)));
+    let speeds = |z: &[f64], k: usize| {
+        let s = cache.record(z);
+        if k == 0 { s.v_linear } else { s.v_nonlinear }
+    };
+    let chaos = [0, 1].map(|k| pseudo_spectral(Family::GenzKeister, &set, &|z| speeds(z, k)));
     Ok((
         estimate("sparse", level.to_string(), nodes.len(), &chaos),
         chaos,
@@ -143,8 +147,8 @@ pub fn adaptive_estimate(
     // one line every 5 s: the steps are many and short
     let mut last = std::time::Instant::now();
     let mut done = 0;
-    let mut eval = |batch: &[Vec<f64>]| -> Result<Vec<Vec<f64>>, String> {
-        let r = cache.speeds(batch, None).map_err(|e| format!("{e:#}"));
+    let mut eval = |batch: &[Vec<f64>]| -> Result<Vec<Vec<f64>>> {
+        let r = cache.speeds(batch, None);
         done += batch.len();
         if last.elapsed().as_secs_f64() > 5.0 {
             eprintln!("adaptive grid: {done} nodes so far");
@@ -152,8 +156,8 @@ pub fn adaptive_estimate(
         }
         r
     };
-    let r =
-        adaptive(Family::GenzKeister, d, 2, opts, &mut eval).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let r = adaptive(Family::GenzKeister, d, 2, opts, &mut eval)
+        .map_err(|e| StudyError::Adaptive(Box::new(e)))?;
     let e = estimate(
         "adaptive",
         format!("{:.0e}", opts.tolerance),

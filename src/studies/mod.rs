@@ -3,6 +3,7 @@
 //! (built on the railway-agnostic `uq` crate), Table 1, Figs. 4-6, and the stochastic
 //! transient by Galerkin chaos (`GalerkinBogie`).
 
+pub mod error;
 pub mod evaluate;
 pub mod figures;
 pub mod galerkin;

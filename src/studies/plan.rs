@@ -2,11 +2,11 @@
 //! seed, the branch and window options of each critical speed, the retry policy),
 //! validated here, and the points with their weights. One digest identifies it.
 
+use super::error::{OptionsError, Result};
 use super::inputs::RandomInputs;
 use super::quantity::RetryPolicy;
 use crate::critical::{BranchOptions, CriticalOptions};
 use crate::model::BogieParams;
-use anyhow::Result;
 use serde::{Deserialize, Serialize};
 pub use uq::engine::Method;
 use uq::engine::{Design, nodes};
@@ -66,44 +66,6 @@ impl Default for StudyOptions {
     }
 }
 
-/// Settings a study cannot run with.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum StudyError {
-    /// Order (SCM) out of 1..=12.
-    #[error("order {0} is invalid: it must be between 1 and 12")]
-    Order(usize),
-    /// Level (sparse) out of 1..=4.
-    #[error(
-        "order {0} is invalid for the sparse grid: its level must be between 1 and 4 (the nested Genz-Keister rules have 1, 3, 9, 19 and 35 nodes)"
-    )]
-    Level(usize),
-    /// A tensor rule too large to evaluate.
-    #[error("order {order} in {dim} dimensions means {nodes} nodes; use the sparse method")]
-    TooManyNodes {
-        /// The order.
-        order: usize,
-        /// The number of uncertain inputs.
-        dim: usize,
-        /// (order + 1)^dim.
-        nodes: usize,
-    },
-    /// Samples out of 2..=1e7.
-    #[error("samples {0} is invalid: it must be between 2 and 1e7")]
-    Samples(usize),
-    /// Scrambled QMC with a count that is not a power of two.
-    #[error(
-        "samples {0} is invalid for scrambled QMC: it must be a power of two, e.g. {next} (2^m scrambled Sobol points are balanced, others are not; --scrambles 0 takes the plain sequence with any count)",
-        next = .0.next_power_of_two()
-    )]
-    NotPowerOfTwo(usize),
-    /// An adaptive tolerance that is not positive.
-    #[error("tolerance {0} is invalid: it must be finite and positive")]
-    Tolerance(f64),
-    /// An adaptive node budget of zero.
-    #[error("max-nodes 0 is invalid: it must be at least 1")]
-    MaxNodes,
-}
-
 impl StudyOptions {
     /// The default number of scrambled QMC replicates.
     pub const QMC_SCRAMBLES: usize = 8;
@@ -123,37 +85,37 @@ impl StudyOptions {
 
     /// Checks the sizes for `dim` uncertain inputs: order (level) 1-12, at most
     /// [`StudyOptions::MAX_TENSOR_NODES`] tensor nodes, 2 to 1e7 samples.
-    pub fn validate(&self, dim: usize) -> std::result::Result<(), StudyError> {
+    pub fn validate(&self, dim: usize) -> std::result::Result<(), OptionsError> {
         if self.method == Method::Adaptive {
             let t = self.adaptive.tolerance;
             if !(t.is_finite() && t > 0.0) {
-                return Err(StudyError::Tolerance(t));
+                return Err(OptionsError::Tolerance(t));
             }
             if self.adaptive.max_nodes == 0 {
-                return Err(StudyError::MaxNodes);
+                return Err(OptionsError::MaxNodes);
             }
         } else if self.method.is_spectral() {
             if self.method == Method::Sparse && !(1..=4).contains(&self.order) {
-                return Err(StudyError::Level(self.order));
+                return Err(OptionsError::Level(self.order));
             }
             if self.order == 0 || self.order > 12 {
-                return Err(StudyError::Order(self.order));
+                return Err(OptionsError::Order(self.order));
             }
             let nodes = (self.order + 1).saturating_pow(dim as u32);
             if self.method == Method::Scm && nodes > Self::MAX_TENSOR_NODES {
-                return Err(StudyError::TooManyNodes {
+                return Err(OptionsError::TooManyNodes {
                     order: self.order,
                     dim,
                     nodes,
                 });
             }
         } else if !(2..=10_000_000).contains(&self.samples) {
-            return Err(StudyError::Samples(self.samples));
+            return Err(OptionsError::Samples(self.samples));
         } else if self.method == Method::Qmc
             && self.scrambles > 0
             && !self.samples.is_power_of_two()
         {
-            return Err(StudyError::NotPowerOfTwo(self.samples));
+            return Err(OptionsError::NotPowerOfTwo(self.samples));
         }
         Ok(())
     }

@@ -11,11 +11,11 @@
 //! gives its own 95 % Wilson interval; the two agree when the surrogate's probability
 //! lies inside it.
 
+use super::error::{OptionsError, Result};
 use super::grids::{SpeedCache, sparse_estimate, tensor_estimate};
 use super::inputs::RandomInputs;
 use super::study::{Method, StudyOptions, run_study};
 use crate::model::BogieParams;
-use anyhow::{Result, bail};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -164,17 +164,13 @@ fn count_le(sorted: &[f64], x: f64) -> usize {
 pub fn risk(inputs: &RandomInputs, base: &BogieParams, opts: &RiskOptions) -> Result<RiskResult> {
     let start = Instant::now();
     if !matches!(opts.method, Method::Scm | Method::Sparse) {
-        bail!(
-            "the risk surrogate needs --method scm or sparse (an order whose order below estimates its error)"
-        );
+        return Err(OptionsError::RiskMethod.into());
     }
     if opts.order < 2 {
-        bail!(
-            "the risk surrogate needs order (level) 2 or more: the order below estimates its error"
-        );
+        return Err(OptionsError::RiskOrder(opts.order).into());
     }
     if opts.speeds.is_empty() {
-        bail!("no speeds");
+        return Err(OptionsError::NoSpeeds.into());
     }
     // both surrogates through one cache of computed points: the nested sparse grid of
     // the lower level is part of the higher one's, and each point is computed once

@@ -6,6 +6,7 @@
 //! bootstrap standard errors, and the
 //! isotropic grids' node counts for the same accuracy.
 
+use super::error::{OptionsError, Result};
 use super::grids::{
     GridEstimate, SpeedCache, adaptive_estimate, first_step_within, sparse_estimate,
     variance_within,
@@ -13,7 +14,6 @@ use super::grids::{
 use super::inputs::RandomInputs;
 use super::plan::StudyOptions;
 use crate::model::BogieParams;
-use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -301,9 +301,7 @@ pub fn sensitivity(
     opts: &SensitivityOptions,
 ) -> Result<SensitivityResult> {
     if !inputs.correlations.is_empty() {
-        bail!(
-            "Sobol indices need independent inputs: the variance of correlated ones does not split by parameter (remove the [correlation] table)"
-        );
+        return Err(OptionsError::CorrelatedSobol.into());
     }
     let start = Instant::now();
     let names = inputs.names();

@@ -4,11 +4,11 @@
 //! same result as one run (every value and key, except the wall time, which is the sum of
 //! the parts').
 
+use super::error::{Result, StudyError};
 use super::evaluate::{IndexedValue, NodeFailure, evaluate_subset};
 use super::plan::StudyPlan;
 pub use super::plan::plan_digest;
 use super::study::{StudyResult, assemble};
-use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
@@ -62,18 +62,15 @@ pub fn merge(parts: &[ShardPart]) -> Result<StudyResult> {
         .iter()
         .map(|p| (p.shard, p.shards, p.plan_digest.as_str(), &p.values[..]))
         .collect();
-    let first = parts
-        .first()
-        .ok_or_else(|| anyhow::Error::from(uq::engine::ShardError::Empty))?;
+    let first = parts.first().ok_or(uq::engine::ShardError::Empty)?;
     let plan = &first.plan;
     if let Some(p) = parts.iter().find(|p| p.plan != *plan) {
-        anyhow::bail!(
-            "shard {}/{} belongs to a different plan (its plan differs from shard {}/{}'s)",
-            p.shard,
-            p.shards,
-            first.shard,
-            first.shards
-        );
+        return Err(StudyError::OtherPlan {
+            shard: p.shard,
+            shards: p.shards,
+            first: first.shard,
+            first_of: first.shards,
+        });
     }
     let values = uq::engine::merge_values(&views, plan.points.len())?;
     let mut failures: Vec<NodeFailure> = parts.iter().flat_map(|p| p.failures.clone()).collect();

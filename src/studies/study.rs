@@ -1,13 +1,14 @@
 //! A UQ study of the critical speeds: evaluate v_L and v_NL at a plan's points and
 //! estimate their moments (and, for the spectral methods, Sobol indices and a surrogate).
 
+use super::error::Result;
+pub use super::error::{OptionsError, StudyError};
 use super::evaluate::{NodeFailure, evaluate_subset};
 use super::grids::{SpeedCache, adaptive_estimate};
 use super::inputs::RandomInputs;
-pub use super::plan::{Method, StudyError, StudyOptions, StudyPlan, plan_study};
+pub use super::plan::{Method, StudyOptions, StudyPlan, plan_study};
 use super::quantity::{CriticalSpeeds, SpeedPath};
 use crate::model::BogieParams;
-use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -218,13 +219,16 @@ pub fn assemble(
     let inputs = &plan.inputs;
     let names = inputs.names();
     if values.len() != plan.points.len() {
-        bail!("{} values for {} points", values.len(), plan.points.len());
+        return Err(StudyError::ValueCount {
+            values: values.len(),
+            points: plan.points.len(),
+        });
     }
     let nodes = records(inputs, &plan.points, &plan.weights, values);
     let indexed = inputs.correlations.is_empty().then_some(names.as_slice());
     let (v_l, v_nl, chaos, order, samples) = match opts.method {
         Method::Adaptive => {
-            bail!("an adaptive study has no plan to assemble (studies::study::run_adaptive)")
+            return Err(StudyError::AdaptiveHasNoPlan);
         }
         Method::Scm | Method::Sparse => {
             let [cl, cn] = if opts.method == Method::Scm {
@@ -269,7 +273,7 @@ fn tensor_chaos(plan: &StudyPlan, values: &[Option<CriticalSpeeds>]) -> Result<[
     };
     let (rule_ok, vals) = surviving(&rule, values);
     if vals.is_empty() {
-        bail!("every collocation node failed");
+        return Err(StudyError::AllNodesFailed);
     }
     let project = |f: fn(&CriticalSpeeds) -> f64| {
         Chaos::project(
@@ -286,10 +290,10 @@ fn tensor_chaos(plan: &StudyPlan, values: &[Option<CriticalSpeeds>]) -> Result<[
 fn sparse_chaos(plan: &StudyPlan, values: &[Option<CriticalSpeeds>]) -> Result<[Chaos; 2]> {
     let failed = values.iter().filter(|v| v.is_none()).count();
     if failed > 0 {
-        bail!(
-            "{failed} of {} sparse-grid nodes failed; the sparse projection needs every node (use --method scm with --allow-failures)",
-            values.len()
-        );
+        return Err(StudyError::SparseNodesFailed {
+            failed,
+            nodes: values.len(),
+        });
     }
     let mut table = NodeTable::new();
     for (z, v) in plan.points.iter().zip(values.iter().flatten()) {
@@ -316,7 +320,7 @@ fn sampled_moments(
     };
     let (gl, gn) = (pick(|v| v.v_linear), pick(|v| v.v_nonlinear));
     if gn.iter().any(|g| g.len() < 2) {
-        bail!("fewer than 2 successful samples");
+        return Err(StudyError::TooFewSamples);
     }
     Ok(if opts.method == Method::Mc {
         (sample_moments(&gl.concat()), sample_moments(&gn.concat()))

@@ -1,10 +1,10 @@
 //! The paper's Table 1: mean and variance of v_NL (and here also v_L) by MC, QMC and SCM
 //! for all seven subsets of {k6, k4, D2}.
 
+use super::error::Result;
 use super::inputs::{Preset, RandomInputs};
 use super::study::{Method, StudyOptions, StudyResult, run_study};
 use crate::model::BogieParams;
-use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -143,8 +143,7 @@ pub fn table1(
     let mut rows = Vec::new();
     for names in SUBSETS {
         progress(&names.join(", "));
-        let inputs =
-            RandomInputs::preset(names, Preset::IndependentSides).map_err(anyhow::Error::msg)?;
+        let inputs = RandomInputs::preset(names, Preset::IndependentSides)?;
         let d = names.len();
         let mc_n = if d == 3 {
             opts.mc_samples_3d

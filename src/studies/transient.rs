@@ -2,10 +2,10 @@
 //! mean and variance of q1(t, Z) by Galerkin gPC, by collocation on tensor Gauss-Hermite
 //! nodes, and by Monte Carlo.
 
+use super::error::{Result, StudyError};
 use super::galerkin::GalerkinBogie;
 use super::inputs::RandomInputs;
 use crate::model::{Bogie, BogieParams};
-use anyhow::{Context, Result};
 use continuation::flow::FieldOde;
 use continuation::{Dop853, IntegratorOptions, VectorField};
 use rayon::prelude::*;
@@ -83,7 +83,11 @@ pub fn output_grid(t_end: f64, dt: f64) -> Vec<f64> {
 }
 
 /// q1(t) for one parameter set.
-fn trajectory_q1(params: &BogieParams, opts: &TransientOptions, t: &[f64]) -> Result<Vec<f64>> {
+fn trajectory_q1(
+    params: &BogieParams,
+    opts: &TransientOptions,
+    t: &[f64],
+) -> continuation::Result<Vec<f64>> {
     let mut ode = FieldOde::new(Bogie::new(params.clone()), opts.v);
     let ys = integrator().sample(&mut ode, 0.0, &opts.x0, t)?;
     Ok(ys.iter().map(|y| y[0]).collect())
@@ -103,8 +107,11 @@ fn node_moments(
         .nodes
         .par_iter()
         .map(|z| {
-            let p = inputs.params_at(base, z).map_err(anyhow::Error::msg)?;
-            trajectory_q1(&p, opts, t).with_context(|| format!("realization at z = {z:?}"))
+            let p = inputs.params_at(base, z)?;
+            trajectory_q1(&p, opts, t).map_err(|source| StudyError::Realization {
+                z: z.clone(),
+                source,
+            })
         })
         .collect::<Result<_>>()?;
     let (mean_q1, var_q1) = weighted_moments(&runs, &rule.weights, unbiased);
@@ -151,13 +158,12 @@ pub fn galerkin(
     t: &[f64],
 ) -> Result<(MomentSeries, usize)> {
     let start = Instant::now();
-    let g = GalerkinBogie::new(base, inputs, opts.order, opts.quad_points)
-        .map_err(anyhow::Error::msg)?;
+    let g = GalerkinBogie::new(base, inputs, opts.order, opts.quad_points)?;
     let x0 = g.deterministic_state(&opts.x0);
     let mut ode = FieldOde::new(&g, opts.v);
     let ys = integrator()
         .sample(&mut ode, 0.0, &x0, t)
-        .context("integrating the Galerkin system")?;
+        .map_err(|source| StudyError::Galerkin { source })?;
     let (mean_q1, var_q1) = ys.iter().map(|y| g.moments(y, 0)).unzip();
     let equations = g.dim();
     Ok((

@@ -2,6 +2,7 @@
 //! (temporary file, then rename), in a directory bound to one plan by its digest, so that a
 //! run killed at any moment and restarted recomputes no finished node and loses none.
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::fs;
 use std::io::Write;
@@ -70,10 +71,10 @@ pub struct Checkpoint {
 }
 
 #[derive(Debug, Serialize, Deserialize)]
-struct NodeFile {
+struct NodeFile<V> {
     index: usize,
     z: Vec<f64>,
-    values: Vec<f64>,
+    values: V,
     /// What a chained evaluation hands to the next node (see `evaluate_chained`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     state: Option<serde_json::Value>,
@@ -114,39 +115,44 @@ impl Checkpoint {
     }
 
     /// The recorded values of node `index`, if there are some for exactly these
-    /// coordinates.
-    pub fn load(&self, index: usize, z: &[f64]) -> Option<Vec<f64>> {
+    /// coordinates (and of the type asked for).
+    pub fn load<V: DeserializeOwned>(&self, index: usize, z: &[f64]) -> Option<V> {
         self.load_with_state(index, z).map(|(v, _)| v)
     }
 
     /// The values and the state stored for node `index` at coordinates `z`.
-    pub fn load_with_state(
+    pub fn load_with_state<V: DeserializeOwned>(
         &self,
         index: usize,
         z: &[f64],
-    ) -> Option<(Vec<f64>, Option<serde_json::Value>)> {
+    ) -> Option<(V, Option<serde_json::Value>)> {
         let text = fs::read_to_string(self.path(index)).ok()?;
-        let node: NodeFile = serde_json::from_str(&text).ok()?;
+        let node: NodeFile<V> = serde_json::from_str(&text).ok()?;
         (node.index == index && node.z == z).then_some((node.values, node.state))
     }
 
     /// Records the values of node `index`.
-    pub fn store(&self, index: usize, z: &[f64], values: &[f64]) -> Result<(), CheckpointError> {
+    pub fn store<V: Serialize>(
+        &self,
+        index: usize,
+        z: &[f64],
+        values: &V,
+    ) -> Result<(), CheckpointError> {
         self.store_with_state(index, z, values, None)
     }
 
     /// Records node `index` with the state a chained evaluation passes on.
-    pub fn store_with_state(
+    pub fn store_with_state<V: Serialize>(
         &self,
         index: usize,
         z: &[f64],
-        values: &[f64],
+        values: &V,
         state: Option<serde_json::Value>,
     ) -> Result<(), CheckpointError> {
         let node = NodeFile {
             index,
             z: z.to_vec(),
-            values: values.to_vec(),
+            values,
             state,
         };
         let path = self.path(index);
@@ -164,10 +170,10 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("uq-ckpt-{}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
         let c = Checkpoint::open(&dir, "00aa", "{}").unwrap();
-        assert_eq!(c.load(3, &[0.5]), None);
-        c.store(3, &[0.5], &[1.0, 2.5]).unwrap();
+        assert_eq!(c.load::<Vec<f64>>(3, &[0.5]), None);
+        c.store(3, &[0.5], &vec![1.0, 2.5]).unwrap();
         assert_eq!(c.load(3, &[0.5]), Some(vec![1.0, 2.5]));
-        assert_eq!(c.load(3, &[0.6]), None, "other coordinates");
+        assert_eq!(c.load::<Vec<f64>>(3, &[0.6]), None, "other coordinates");
         assert!(Checkpoint::open(&dir, "00aa", "{}").is_ok());
         let e = Checkpoint::open(&dir, "00bb", "{}")
             .unwrap_err()

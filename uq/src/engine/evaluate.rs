@@ -24,8 +24,9 @@ pub struct Failure {
     pub reason: String,
 }
 
-/// The outcome at one node: its index and its outputs, or why it failed.
-pub type NodeResult = (usize, Result<Vec<f64>, Failure>);
+/// The outcome at one node: its index and its outputs (a vector of numbers, or the
+/// caller's own record in [`evaluate_chained`]), or why it failed.
+pub type NodeResult<V = Vec<f64>> = (usize, Result<V, Failure>);
 
 /// Progress of an evaluation. Called from the worker threads.
 pub trait Observer: Sync {
@@ -76,7 +77,7 @@ where
 {
     let reused: Vec<Option<Vec<f64>>> = indices
         .iter()
-        .map(|&i| checkpoint.and_then(|c| c.load(i, &points[i])))
+        .map(|&i| checkpoint.and_then(|c| c.load::<Vec<f64>>(i, &points[i])))
         .collect();
     observer.started(indices.len(), reused.iter().flatten().count());
     let results: Vec<Result<NodeResult, CheckpointError>> = indices
@@ -101,7 +102,7 @@ where
 }
 
 /// A node read from a checkpoint: its values and the state stored with it.
-type Stored = (Vec<f64>, Option<serde_json::Value>);
+type Stored<V> = (V, Option<serde_json::Value>);
 
 /// Evaluates `f` along `chains` (lists of indices into `points`, e.g. from
 /// [`super::chains::default_chains`]): the chains in parallel, each in order, where `f`
@@ -110,23 +111,24 @@ type Stored = (Vec<f64>, Option<serde_json::Value>);
 /// nodes, computed once) and returns the outputs and the state for the next node. A node
 /// read from the checkpoint hands on the state stored with it, so a resumed run computes
 /// every node from the same predecessor state as a run in one go. Results come back in
-/// the order of the chains' concatenation.
-pub fn evaluate_chained<F, E, S>(
+/// the order of the chains' concatenation. The outputs are the caller's record `V`
+/// (stored in the checkpoint as its JSON).
+pub fn evaluate_chained<F, E, S, V>(
     points: &[Vec<f64>],
     chains: &[Vec<usize>],
-    outputs: usize,
     f: F,
     initial: Option<&S>,
     checkpoint: Option<&Checkpoint>,
     observer: &dyn Observer,
-) -> Result<Vec<NodeResult>, CheckpointError>
+) -> Result<Vec<NodeResult<V>>, CheckpointError>
 where
-    F: Fn(&[f64], Option<&S>) -> (Result<Vec<f64>, E>, Option<S>) + Sync,
+    F: Fn(&[f64], Option<&S>) -> (Result<V, E>, Option<S>) + Sync,
     E: NodeError,
     S: Serialize + serde::de::DeserializeOwned + Send + Sync + Clone,
+    V: Serialize + serde::de::DeserializeOwned + Send,
 {
     let total = chains.iter().map(Vec::len).sum();
-    let reused: Vec<Vec<Option<Stored>>> = chains
+    let reused: Vec<Vec<Option<Stored<V>>>> = chains
         .iter()
         .map(|c| {
             c.iter()
@@ -135,7 +137,7 @@ where
         })
         .collect();
     observer.started(total, reused.iter().flatten().flatten().count());
-    let per_chain: Vec<Result<Vec<NodeResult>, CheckpointError>> = chains
+    let per_chain: Vec<Result<Vec<NodeResult<V>>, CheckpointError>> = chains
         .par_iter()
         .zip(reused)
         .map(|(chain, old)| {
@@ -150,7 +152,10 @@ where
                 }
                 let z = &points[i];
                 let (r, next) = f(z, state.as_ref());
-                let r = node_result(r, outputs);
+                let r = r.map_err(|e| Failure {
+                    kind: e.kind(),
+                    reason: e.to_string(),
+                });
                 if let (Ok(v), Some(c)) = (&r, checkpoint) {
                     let stored = next.as_ref().and_then(|s| serde_json::to_value(s).ok());
                     c.store_with_state(i, z, v, stored)?;
@@ -241,7 +246,7 @@ mod tests {
             let k = prev.map_or(0, |k| k + 1);
             (Ok(vec![z[0] + 10.0 * k as f64]), Some(k))
         };
-        let once = evaluate_chained(&points, &chains, 1, f, None, None, &Silent).unwrap();
+        let once = evaluate_chained(&points, &chains, f, None, None, &Silent).unwrap();
         let by_index = |r: &[NodeResult]| {
             let mut v: Vec<(usize, f64)> = r
                 .iter()
@@ -256,8 +261,8 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
         let ck = Checkpoint::open(&dir, "d", "{}").unwrap();
         let part = vec![vec![0, 1], vec![6]];
-        evaluate_chained(&points, &part, 1, f, None, Some(&ck), &Silent).unwrap();
-        let resumed = evaluate_chained(&points, &chains, 1, f, None, Some(&ck), &Silent).unwrap();
+        evaluate_chained(&points, &part, f, None, Some(&ck), &Silent).unwrap();
+        let resumed = evaluate_chained(&points, &chains, f, None, Some(&ck), &Silent).unwrap();
         assert_eq!(by_index(&resumed), by_index(&once));
         let _ = std::fs::remove_dir_all(&dir);
     }

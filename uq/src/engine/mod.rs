@@ -13,7 +13,7 @@ pub mod evaluate;
 pub mod shard;
 
 pub use chains::default_chains;
-pub use checkpoint::Checkpoint;
+pub use checkpoint::{Checkpoint, CheckpointError};
 pub use design::{Design, Method, Nodes, PlanError, nodes};
 pub use digest::digest;
 pub use evaluate::{Failure, NodeError, NodeResult, Observer, Silent, evaluate, evaluate_chained};

@@ -14,15 +14,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// Writes a figure's data as pretty JSON and the figure as SVG (drawn by `draw`), each
 /// where a path is given.
 pub fn write_figure<T: serde::Serialize>(
-    json: Option<&Path>,
-    svg: Option<&Path>,
+    figure: &super::input::FigureArgs,
     data: &T,
-    draw: impl FnOnce(&T) -> Result<String>,
+    draw: impl FnOnce(&T) -> std::result::Result<String, crate::plot::PlotError>,
 ) -> Result<()> {
-    if let Some(p) = svg {
+    if let Some(p) = &figure.out {
         write_output(p, draw(data)?.as_bytes())?;
     }
-    if let Some(p) = json {
+    if let Some(p) = &figure.json {
         write_output(p, serde_json::to_string_pretty(data)?.as_bytes())?;
     }
     Ok(())
