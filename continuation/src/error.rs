@@ -86,6 +86,9 @@ pub enum Guarded {
     Period,
     /// A component of the state (its index).
     StateComponent(usize),
+    /// The cosine of the angle between the velocity at a periodic orbit's start and the
+    /// normal of its phase condition's hyperplane.
+    PhaseCrossing,
 }
 
 /// A Newton iterate that a problem rejected before evaluating it (see

@@ -43,6 +43,13 @@ pub struct ShootingOptions {
     pub period_ratio_guard: f64,
     /// A Newton iterate with some |x_c| / scale_c above this is rejected.
     pub state_guard: f64,
+    /// A Newton iterate whose orbit crosses the phase condition's hyperplane at its start
+    /// x_0 at a shallow angle, cos(f(x_0), f_ref) below this, is rejected (the step is
+    /// cut). Where the orbit nearly touches the hyperplane the phase condition no longer
+    /// fixes x_0 along the orbit, the corrector's tangent is dominated by x_0 sliding
+    /// along it, and its parameter component can change sign without a fold: a false
+    /// turn of the branch (AUTO-07p's demo `ab` near its second Hopf point; docs/method.md).
+    pub min_phase_cosine: f64,
     /// The coarse evaluations ([`ContinuationProblem::residual_jacobian_coarse`], a
     /// corrector's predictor far from the branch) integrate at the tolerances times this
     /// factor (at least 1); None: they are accurate ones.
@@ -61,6 +68,7 @@ impl Default for ShootingOptions {
             period_scale: 1.0,
             period_ratio_guard: 2.0,
             state_guard: f64::MAX,
+            min_phase_cosine: 0.5,
             coarse_tolerance_factor: None,
             extent_components: 0,
         }
@@ -617,11 +625,7 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         s
     }
 
-    fn check_iterate(
-        &self,
-        u: &DVector<f64>,
-        _p: f64,
-    ) -> std::result::Result<(), IterateRejection> {
+    fn check_iterate(&self, u: &DVector<f64>, p: f64) -> std::result::Result<(), IterateRejection> {
         let t = self.period(u);
         let g = self.opts.period_ratio_guard;
         if !(t > self.t_ref / g && t < self.t_ref * g) {
@@ -648,6 +652,17 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
                     high: limit,
                 });
             }
+        }
+        let f0 = self.field.eval_vec(self.segment_start(u, 0), p);
+        let norm = f0.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let cos = f0.iter().zip(&self.f_ref).map(|(a, b)| a * b).sum::<f64>() / norm;
+        if norm > 0.0 && !(cos >= self.opts.min_phase_cosine) {
+            return Err(IterateRejection {
+                quantity: Guarded::PhaseCrossing,
+                value: cos,
+                low: self.opts.min_phase_cosine,
+                high: 1.0,
+            });
         }
         Ok(())
     }

@@ -1,0 +1,87 @@
+//! AUTO-07p's demo `ab` (the A -> B reaction of Uppal, Ray and Poore) with B = 14,
+//! beta = 3, parameter D: the Hopf point, the periodic branch through its fold of cycles
+//! toward the second Hopf point, checked against AUTO-07p and the closed forms.
+//! `cargo run -p continuation --example ab` (also run by `cargo test`).
+use continuation::branch::{ContinuationParams, SpecialKind, continuation};
+use continuation::periodic::{
+    HopfStartOptions, PeriodicOrbitProblem, is_fold_pair, start_at_hopf, unit_pair_distances,
+};
+use continuation::{Error, HopfOptions, VectorField, locate_hopf};
+use nalgebra::DMatrix;
+
+/// u1' = -u1 + D (1 - u1) e^u2, u2' = -u2 + D B (1 - u1) e^u2 - beta u2.
+struct Ab {
+    b: f64,
+    beta: f64,
+}
+
+impl VectorField for Ab {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn eval(&self, x: &[f64], d: f64, f: &mut [f64]) {
+        let e = x[1].exp();
+        f[0] = -x[0] + d * (1.0 - x[0]) * e;
+        f[1] = -x[1] + d * self.b * (1.0 - x[0]) * e - self.beta * x[1];
+    }
+    fn jacobian(&self, x: &[f64], d: f64, j: &mut DMatrix<f64>) {
+        let e = x[1].exp();
+        j[(0, 0)] = -1.0 - d * e;
+        j[(0, 1)] = d * (1.0 - x[0]) * e;
+        j[(1, 0)] = -d * self.b * e;
+        j[(1, 1)] = -1.0 + d * self.b * (1.0 - x[0]) * e - self.beta;
+    }
+    fn dfdp(&self, x: &[f64], _d: f64, fp: &mut [f64]) {
+        let e = x[1].exp();
+        fp[0] = (1.0 - x[0]) * e;
+        fp[1] = self.b * (1.0 - x[0]) * e;
+    }
+}
+
+fn main() -> Result<(), Error> {
+    let field = Ab { b: 14.0, beta: 3.0 };
+    let hopf = locate_hopf(&field, &[0.0, 0.0], 0.0, 0.2, &HopfOptions::default())?;
+    println!("Hopf point: D = {:.14}, omega = {:.12}", hopf.p, hopf.omega);
+    // The closed form's Hopf point (trace zero, determinant positive).
+    assert!((hopf.p - 0.16504204532356).abs() < 1e-12, "{}", hopf.p);
+    let mut orbits = PeriodicOrbitProblem::new(&field, Default::default(), None)?;
+    let start = start_at_hopf(&mut orbits, &hopf, &HopfStartOptions::default())?;
+    let params = ContinuationParams {
+        p_min: 0.1,
+        p_max: 0.4,
+        ds_max: 0.05,
+        max_steps: 400,
+        ..Default::default()
+    };
+    let dir = Some(&start.direction);
+    let branch = continuation(&mut orbits, &start.u, start.p, dir, params, &mut |_| {})?;
+    for sp in &branch.special_points {
+        let m = &sp.spectrum.as_ref().expect("multipliers").values;
+        let [mean, second] = unit_pair_distances(m);
+        let period = sp.u[sp.u.len() - 1];
+        println!(
+            "{:?} at D = {:.12}, period {:.10}; the two multipliers closest to +1: mean {mean:.1e}, second {second:.1e} from it",
+            sp.kind, sp.p, period
+        );
+        // AUTO-07p (NTST 100 and 200): the fold of cycles at 0.16169612890, period
+        // 7.1137549299; its two multipliers at +1.
+        assert_eq!(sp.kind, SpecialKind::Fold);
+        assert!(is_fold_pair([mean, second]), "{m:?}");
+        assert!((sp.p / 0.16169612890 - 1.0).abs() < 1e-9, "{}", sp.p);
+        assert!((period / 7.1137549299 - 1.0).abs() < 1e-9, "{period}");
+    }
+    assert_eq!(branch.special_points.len(), 1, "one fold, no false turn");
+    // Past the fold the branch climbs toward the second Hopf point (closed form
+    // 0.336550498888) without turning back.
+    let after = branch.special_points[0].after + 1;
+    assert!(branch.points[after..].windows(2).all(|w| w[1].p > w[0].p));
+    let last = branch.points.last().expect("points");
+    println!(
+        "{} orbits, stop {:?}, the last at D = {:.6}",
+        branch.points.len(),
+        branch.stop_reason,
+        last.p
+    );
+    assert!(last.p > 0.33 && last.p < 0.336550498888, "{}", last.p);
+    Ok(())
+}
