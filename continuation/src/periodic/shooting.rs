@@ -656,7 +656,9 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         let f0 = self.field.eval_vec(self.segment_start(u, 0), p);
         let norm = f0.iter().map(|v| v * v).sum::<f64>().sqrt();
         let cos = f0.iter().zip(&self.f_ref).map(|(a, b)| a * b).sum::<f64>() / norm;
-        if norm > 0.0 && !(cos >= self.opts.min_phase_cosine) {
+        // A NaN cosine (a non-finite velocity) is rejected too.
+        let shallow = cos.is_nan() || cos < self.opts.min_phase_cosine;
+        if norm > 0.0 && shallow {
             return Err(IterateRejection {
                 quantity: Guarded::PhaseCrossing,
                 value: cos,
