@@ -261,16 +261,16 @@ fn two_tiers_give_the_fold_of_one_accurate_tier() {
 fn the_stretch_from_the_top_is_the_trace_s_own_branch() {
     let p = BogieParams::default();
     let copts = CriticalOptions::default();
-    let alone = BranchOptions::default();
-    let split = BranchOptions {
-        upper_split: Some(bifur::critical::options::UPPER_SPLIT),
-        ..alone.clone()
+    let split = BranchOptions::default();
+    let alone = BranchOptions {
+        upper_split: None,
+        ..split.clone()
     };
     let lin = linear_critical_speed(&p, &copts).unwrap();
     let top = copts.branch_top(lin.v_linear);
     let joined = hunting_branch(&p, &lin, &split, copts.v_min, top, &mut |_, _| {}).unwrap();
     let solo = hunting_branch(&p, &lin, &alone, copts.v_min, top, &mut |_, _| {}).unwrap();
-    let share = split.upper_split.expect("split asks for the stretch");
+    let share = split.upper_split.expect("the default splits");
     let v_meet = lin.v_linear + share * (top - lin.v_linear);
     if std::thread::available_parallelism().map_or(1, |n| n.get()) < 2 {
         // One CPU: no stretch from the top, the trace alone.

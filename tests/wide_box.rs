@@ -598,7 +598,7 @@ fn a_fold_located_by_brent_gets_the_fold_systems_digits() {
 }
 
 /// The stretch above v_meet traced down from the window's top (`BranchOptions::
-/// upper_split`, an option of `bifur critical`'s traces) changes no result: on the seed-12 box
+/// upper_split`, the default of `bifur critical`) changes no result: on the seed-12 box
 /// every bogie's outcome and v_NL are those of the trace alone (to 1e-8 m/s; measured
 /// equal to that on the seeds 12-16, 500 bogies), and both paths are taken: the stretch
 /// joins on 43 of the 100 and is not there or refused on the others (mostly a v_L below
@@ -607,10 +607,10 @@ fn a_fold_located_by_brent_gets_the_fold_systems_digits() {
 #[test]
 #[ignore = "about ten seconds in release: cargo test --release --test wide_box -- --ignored"]
 fn the_stretch_from_the_top_changes_no_critical_speed() {
-    let alone = BranchOptions::default();
-    let split = BranchOptions {
-        upper_split: Some(bifur::critical::options::UPPER_SPLIT),
-        ..alone.clone()
+    let split = BranchOptions::default();
+    let alone = BranchOptions {
+        upper_split: None,
+        ..split.clone()
     };
     let (mut joined, mut not_joined) = (0, 0);
     for (label, p) in random_bogies(12, 100) {

@@ -77,8 +77,8 @@ pub struct BranchOptions {
     /// short simulation, on the helper thread while the trace climbs to v_meet, and
     /// joined to the trace where both land on v_meet with one orbit (see
     /// `critical::upper`); where it cannot be joined, or only one CPU is available, the
-    /// trace goes on alone. None (the default): the trace alone. Absent from options
-    /// written before it existed, and so off there.
+    /// trace goes on alone. None: the trace alone. Absent from options written before
+    /// it existed, and so off there.
     #[serde(default)]
     pub upper_split: Option<f64>,
 }
@@ -166,9 +166,7 @@ impl Default for BranchOptions {
                 integrator: bogie_integrator(FOLD_TOLERANCES),
                 newton_tol: 1e-10,
             }),
-            // Off: without pinning the two threads to their own CPUs, the stretch
-            // gains no wall time and costs 13 % more CPU time (docs/decisions.md).
-            upper_split: None,
+            upper_split: Some(UPPER_SPLIT),
         }
     }
 }
