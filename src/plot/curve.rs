@@ -3,7 +3,8 @@
 //! value marked, and the legend in the corner the data leaves free.
 
 use super::{
-    Chart, FineGroup, densify, draw_legend, draw_mesh, free_corner, overrides, tick_label, titled,
+    Chart, FineGroup, densify, draw_legend, draw_mesh, free_corner, line_legend, overrides,
+    tick_label, titled,
 };
 use super::{PlotError, Result, drawing};
 use crate::curve::CriticalCurve;
@@ -110,8 +111,8 @@ pub fn curve_svg(c: &CriticalCurve) -> Result<String> {
 /// The bistable band (v_NL <= v < v_L, where q has both) and the two curves at
 /// sub-pixel precision (the returned `FineGroup`); the series plotters draws are empty
 /// and carry the legend entries.
-fn draw_speeds(
-    chart: &mut Chart<'_, '_>,
+fn draw_speeds<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
     hopf: &[(f64, f64)],
     fold: &[(f64, f64)],
 ) -> Result<FineGroup> {
@@ -139,20 +140,22 @@ fn draw_speeds(
             });
     }
     fine.line(hopf.to_vec(), LINEAR, 3.0, None);
-    chart
-        .draw_series(LineSeries::new(none(), LINEAR.stroke_width(3)))
-        .map_err(e)?
-        .label("v_L, linear critical speed (Hopf point)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LINEAR.stroke_width(3)));
+    line_legend(
+        chart,
+        "v_L, linear critical speed (Hopf point)",
+        LINEAR.stroke_width(3),
+        LINEAR,
+        3,
+    )?;
     if !fold.is_empty() {
         fine.line(fold.to_vec(), NONLINEAR, 3.0, None);
-        chart
-            .draw_series(LineSeries::new(none(), NONLINEAR.stroke_width(3)))
-            .map_err(e)?
-            .label("v_NL, nonlinear critical speed (fold of cycles)")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], NONLINEAR.stroke_width(3))
-            });
+        line_legend(
+            chart,
+            "v_NL, nonlinear critical speed (fold of cycles)",
+            NONLINEAR.stroke_width(3),
+            NONLINEAR,
+            3,
+        )?;
     }
     Ok(fine)
 }

@@ -2,7 +2,7 @@
 //! against the gPC variance; (right) the gPC mean of q1(t) with a ± one standard
 //! deviation band, and the collocation mean overlaid.
 
-use super::{FineGroup, LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh};
+use super::{FineGroup, LABEL_FONT, TICK_FONT, TITLE_FONT, draw_legend, draw_mesh, line_legend};
 use super::{Result, drawing};
 use crate::studies::transient::TransientResult;
 use plotters::prelude::*;
@@ -88,7 +88,6 @@ fn variance_panel(left: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
         .map_err(e)?;
     // the data at sub-pixel precision (see `FineGroup`); the series plotters draws
     // are empty and carry the legend entries
-    let none = std::iter::empty::<(f64, f64)>;
     let mut fine = FineGroup::open(&mut chart, "variance")?;
     for (i, m) in r.mc.iter().enumerate() {
         let c = MC[i.min(2)];
@@ -98,11 +97,13 @@ fn variance_panel(left: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
             1.0,
             None,
         );
-        chart
-            .draw_series(LineSeries::new(none(), c.stroke_width(1)))
-            .map_err(e)?
-            .label(format!("Monte Carlo, {} realizations", m.solves))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        line_legend(
+            &mut chart,
+            format!("Monte Carlo, {} realizations", m.solves),
+            c.stroke_width(1),
+            c,
+            2,
+        )?;
     }
     fine.line(
         r.t.iter().zip(&r.gpc.var_q1).map(|(t, v)| (*t, v * to_mm2)),
@@ -110,11 +111,7 @@ fn variance_panel(left: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
         2.0,
         None,
     );
-    chart
-        .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
-        .map_err(e)?
-        .label("gPC (Galerkin)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
+    line_legend(&mut chart, "gPC (Galerkin)", GPC.stroke_width(2), GPC, 2)?;
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
 
     Ok(fine)
@@ -183,22 +180,20 @@ fn mean_panel(right: &Area<'_>, r: &TransientResult) -> Result<FineGroup> {
         2.0,
         None,
     );
-    chart
-        .draw_series(LineSeries::new(none(), GPC.stroke_width(2)))
-        .map_err(e)?
-        .label("gPC mean")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GPC.stroke_width(2)));
+    line_legend(&mut chart, "gPC mean", GPC.stroke_width(2), GPC, 2)?;
     fine.line(
         r.t.iter().zip(&r.scm.mean_q1).map(|(t, m)| (*t, m * to_mm)),
         SCM,
         2.0,
         Some((6.0, 4.0)),
     );
-    chart
-        .draw_series(LineSeries::new(none(), SCM.stroke_width(2)))
-        .map_err(e)?
-        .label(format!("collocation mean, {} nodes", r.scm.solves))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SCM.stroke_width(2)));
+    line_legend(
+        &mut chart,
+        format!("collocation mean, {} nodes", r.scm.solves),
+        SCM.stroke_width(2),
+        SCM,
+        2,
+    )?;
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(fine)
 }

@@ -57,6 +57,26 @@ pub(crate) fn draw_mesh(chart: &mut Chart<'_, '_>, x_desc: &str, y_desc: &str) -
         .map_err(drawing)
 }
 
+/// A legend entry without data: an empty series of `series` style labelled `label`,
+/// shown as a short line of `colour`, `width` pixels wide (the data themselves are drawn
+/// at sub-pixel precision by a [`FineGroup`]).
+pub(crate) fn line_legend<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    label: impl Into<String>,
+    series: ShapeStyle,
+    colour: RGBColor,
+    width: u32,
+) -> Result<()> {
+    chart
+        .draw_series(LineSeries::new(std::iter::empty::<(f64, f64)>(), series))
+        .map_err(drawing)?
+        .label(label)
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width))
+        });
+    Ok(())
+}
+
 /// The legend box of the series labels, in the given corner.
 pub(crate) fn draw_legend<'a, 'b: 'a>(
     chart: &mut Chart<'a, 'b>,

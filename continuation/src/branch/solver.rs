@@ -700,8 +700,8 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
 
     /// Continues from the solution (u0, p0) in the direction `direction` until the
     /// continuation finishes; `observer` sees every accepted point. A failure after the
-    /// first point ends the branch with `StopReason::Failed` (the error in
-    /// [`Branch::failure`]); only a first point that does not converge is an error.
+    /// first point ends the branch with `StopReason::Failed`, which holds the error; only
+    /// a first point that does not converge is an error.
     pub fn run(
         mut self,
         u0: &DVector<f64>,
