@@ -58,7 +58,9 @@ fn main() -> Result<(), Error> {
     for sp in &branch.special_points {
         let m = &sp.spectrum.as_ref().expect("multipliers").values;
         let [mean, second] = unit_pair_distances(m);
-        let period = sp.u[sp.u.len() - 1];
+        let period = sp
+            .period
+            .expect("a special point of periodic orbits has a period");
         println!(
             "{:?} at D = {:.12}, period {:.10}; the two multipliers closest to +1: mean {mean:.1e}, second {second:.1e} from it",
             sp.kind, sp.p, period

@@ -3,8 +3,8 @@
 
 use continuation::Result;
 use continuation::branch::{
-    ContinuationParams, ContinuationProblem, LocateMethod, SpecialKind, Spectrum, SpectrumKind,
-    StopReason, continuation,
+    Continuation, ContinuationParams, ContinuationProblem, Event, LocateMethod, SpecialKind,
+    Spectrum, SpectrumKind, StopReason, continuation,
 };
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -140,16 +140,58 @@ fn period_doubling_and_neimark_sacker_are_detected_and_located() {
     assert!((found[1].1 - 2.0).abs() < 1e-10, "{}", found[1].1);
 }
 
+/// An observer that returns `ControlFlow::Break` stops the run after the point it saw.
 #[test]
-fn bad_step_settings_are_rejected() {
+fn an_observer_can_stop_the_run() {
+    let u0 = DVector::from_vec(vec![-0.8]);
+    let mut seen = 0;
+    let branch = continuation(
+        &mut parabola(),
+        &u0,
+        0.36,
+        None,
+        ContinuationParams::default(),
+        &mut |_| {
+            seen += 1;
+            if seen == 3 {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
+        },
+    )
+    .unwrap();
+    assert_eq!(seen, 3);
+    assert_eq!(branch.points.len(), 3);
+    assert_eq!(branch.stop_reason, StopReason::Stopped);
+}
+
+/// A first step beyond ds_max starts at ds_max; steps with ds_min above ds_max, or not
+/// positive, are refused with the values in the message.
+#[test]
+fn a_first_step_beyond_ds_max_is_clamped_and_bad_bounds_are_refused() {
     let u0 = DVector::from_vec(vec![0.0]);
     let params = ContinuationParams {
         ds: 1.0,
         ds_max: 0.5,
         ..Default::default()
     };
-    let e = continuation(&mut parabola(), &u0, 1.0, None, params, &mut |_| {}).unwrap_err();
+    let mut problem = parabola();
+    let mut c = Continuation::new(&mut problem, params).unwrap();
+    assert_eq!(c.step_size(), 0.5);
+    c.start(&DVector::from_vec(vec![-0.8]), 0.36, None).unwrap();
+    assert!(matches!(c.step(), Event::Accepted(1)));
+    let bad = ContinuationParams {
+        ds_min: 0.6,
+        ds_max: 0.5,
+        ..Default::default()
+    };
+    let e = continuation(&mut parabola(), &u0, 1.0, None, bad, &mut |_| {}).unwrap_err();
     assert!(matches!(e, continuation::Error::InvalidArgument(_)), "{e}");
+    assert!(
+        e.to_string().contains("ds_min 0.6") && e.to_string().contains("ds_max 0.5"),
+        "{e}"
+    );
 }
 
 /// The stepper: every event in order, a caller's test function located in closed form,

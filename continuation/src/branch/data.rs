@@ -61,6 +61,10 @@ pub struct SpecialPoint {
     pub u: Vec<f64>,
     /// Spectrum there, when the problem has one.
     pub spectrum: Option<Spectrum>,
+    /// The period there, for a problem of periodic orbits
+    /// ([`ContinuationProblem::period_of`](super::ContinuationProblem::period_of)).
+    #[serde(default)]
+    pub period: Option<f64>,
     /// It lies between branch points `after` and `after + 1`.
     pub after: usize,
     /// The test function's value at the located point (zero up to the tolerance).
@@ -217,6 +221,7 @@ mod tests {
             p: 0.0,
             u: vec![],
             spectrum: None,
+            period: None,
             after,
             test_value: 0.0,
             p_uncertainty: 0.0,

@@ -445,6 +445,7 @@ pub fn fold_bracket(a: &BranchPoint, b: &BranchPoint, after: usize) -> SpecialPo
         p,
         u,
         spectrum: None,
+        period: None,
         after,
         test_value: 0.0,
         p_uncertainty: (b.p - a.p).abs(),
@@ -594,6 +595,7 @@ fn fold_of_step<P: ContinuationProblem>(
     Ok(SpecialPoint {
         kind: SpecialKind::Fold,
         p: fold.p,
+        period: problem.period_of(&fold.u),
         u: fold.u,
         spectrum,
         after,

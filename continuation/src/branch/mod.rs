@@ -19,4 +19,4 @@ pub use fold::{
 pub use params::{ContinuationParams, FoldLocation};
 pub use problem::{ContinuationProblem, Spectrum, SpectrumKind, trivial_multiplier};
 pub use retrace::{retrace_finely, retrace_stretch, retrace_unresolved_steps, unresolved_steps};
-pub use solver::{Continuation, Event, TestFunction, continuation};
+pub use solver::{Continuation, Event, Proceed, TestFunction, continuation};

@@ -139,6 +139,12 @@ pub trait ContinuationProblem {
         Ok(false)
     }
 
+    /// The period of the solution with unknowns `u`, for a problem of periodic orbits
+    /// (None, the default, for others): special points carry it.
+    fn period_of(&self, _u: &[f64]) -> Option<f64> {
+        None
+    }
+
     /// The spectrum at a solution (u, p), if the problem has one.
     fn spectrum(&mut self, _u: &DVector<f64>, _p: f64) -> Result<Option<Spectrum>> {
         Ok(None)

@@ -102,7 +102,7 @@ pub struct Continuation<'a, P: ContinuationProblem> {
 
 impl<'a, P: ContinuationProblem> Continuation<'a, P> {
     /// A continuation of `problem` with `params`.
-    pub fn new(problem: &'a mut P, params: ContinuationParams) -> Result<Self> {
+    pub fn new(problem: &'a mut P, mut params: ContinuationParams) -> Result<Self> {
         let n = problem.dim();
         let scales = problem.scales();
         if scales.len() != n
@@ -114,16 +114,14 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
                 "continuation scales must be positive and finite".into(),
             ));
         }
-        if !(params.ds > 0.0
-            && params.ds_min > 0.0
-            && params.ds_min <= params.ds
-            && params.ds <= params.ds_max)
-        {
+        if !(params.ds > 0.0 && params.ds_min > 0.0 && params.ds_min <= params.ds_max) {
             return Err(Error::InvalidArgument(format!(
-                "continuation steps must satisfy 0 < ds_min <= ds <= ds_max (ds_min {}, ds {}, ds_max {})",
+                "continuation steps must satisfy 0 < ds and 0 < ds_min <= ds_max (ds_min {}, ds {}, ds_max {})",
                 params.ds_min, params.ds, params.ds_max
             )));
         }
+        // A first step outside [ds_min, ds_max] starts at the nearer bound.
+        params.ds = params.ds.clamp(params.ds_min, params.ds_max);
         if let Some(above) = params.coarse_first_above {
             // A coarse residual above the threshold must never pass as converged.
             if !(above > params.newton_tol && above.is_finite()) {
@@ -699,20 +697,28 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
     }
 
     /// Continues from the solution (u0, p0) in the direction `direction` until the
-    /// continuation finishes; `observer` sees every accepted point. A failure after the
-    /// first point ends the branch with `StopReason::Failed`, which holds the error; only
-    /// a first point that does not converge is an error.
-    pub fn run(
+    /// continuation finishes; `observer` sees every accepted point and may stop the run
+    /// by returning `ControlFlow::Break(())` (an observer returning `()` never stops it;
+    /// the branch then ends with `StopReason::Stopped`). A failure after the first point
+    /// ends the branch with `StopReason::Failed`, which holds the error; only a first
+    /// point that does not converge is an error.
+    pub fn run<R: Proceed>(
         mut self,
         u0: &DVector<f64>,
         p0: f64,
         direction: Option<&DVector<f64>>,
-        observer: &mut dyn FnMut(&BranchPoint),
+        observer: &mut dyn FnMut(&BranchPoint) -> R,
     ) -> Result<Branch> {
-        observer(self.start(u0, p0, direction)?);
+        if observer(self.start(u0, p0, direction)?).stops() {
+            self.stop();
+        }
         loop {
             match self.step() {
-                Event::Accepted(i) => observer(&self.points[i]),
+                Event::Accepted(i) => {
+                    if observer(&self.points[i]).stops() {
+                        self.stop();
+                    }
+                }
                 Event::Finished(_) => break,
                 Event::Special(_) | Event::Rejected { .. } => {}
             }
@@ -878,6 +884,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         Ok(SpecialPoint {
             kind,
             p,
+            period: self.problem.period_of(u.as_slice()),
             u: u.as_slice().to_vec(),
             spectrum,
             after,
@@ -888,14 +895,33 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
     }
 }
 
+/// What an observer of [`Continuation::run`] returns: `()` (go on) or a
+/// `ControlFlow<()>` whose `Break` stops the run after the point it saw.
+pub trait Proceed {
+    /// Whether the run stops here.
+    fn stops(&self) -> bool;
+}
+
+impl Proceed for () {
+    fn stops(&self) -> bool {
+        false
+    }
+}
+
+impl Proceed for std::ops::ControlFlow<()> {
+    fn stops(&self) -> bool {
+        self.is_break()
+    }
+}
+
 /// Shorthand: continue `problem` from (u0, p0); see [`Continuation::run`].
-pub fn continuation<P: ContinuationProblem>(
+pub fn continuation<P: ContinuationProblem, R: Proceed>(
     problem: &mut P,
     u0: &DVector<f64>,
     p0: f64,
     direction: Option<&DVector<f64>>,
     params: ContinuationParams,
-    observer: &mut dyn FnMut(&BranchPoint),
+    observer: &mut dyn FnMut(&BranchPoint) -> R,
 ) -> Result<Branch> {
     Continuation::new(problem, params)?.run(u0, p0, direction, observer)
 }

@@ -669,6 +669,10 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         Ok(())
     }
 
+    fn period_of(&self, u: &[f64]) -> Option<f64> {
+        u.get(self.n * self.segments()).copied()
+    }
+
     fn accept(&mut self, u: &DVector<f64>, p: f64) -> Result<bool> {
         let x0 = self.segment_start(u, 0).to_vec();
         let f0 = self.field.eval_vec(&x0, p);
