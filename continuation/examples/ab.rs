@@ -2,7 +2,7 @@
 //! beta = 3, parameter D: the Hopf point, the periodic branch through its fold of cycles
 //! toward the second Hopf point, checked against AUTO-07p and the closed forms.
 //! `cargo run -p continuation --example ab` (also run by `cargo test`).
-use continuation::branch::{ContinuationParams, SpecialKind, continuation};
+use continuation::branch::{ContinuationParams, SpecialKind, StopReason, continuation};
 use continuation::periodic::{
     HopfStartOptions, PeriodicOrbitProblem, is_fold_pair, start_at_hopf, unit_pair_distances,
 };
@@ -56,26 +56,31 @@ fn main() -> Result<(), Error> {
     let dir = Some(&start.direction);
     let branch = continuation(&mut orbits, &start.u, start.p, dir, params, &mut |_| {})?;
     for sp in &branch.special_points {
-        let m = &sp.spectrum.as_ref().expect("multipliers").values;
-        let [mean, second] = unit_pair_distances(m);
         let period = sp
             .period
             .expect("a special point of periodic orbits has a period");
-        println!(
-            "{:?} at D = {:.12}, period {:.10}; the two multipliers closest to +1: mean {mean:.1e}, second {second:.1e} from it",
-            sp.kind, sp.p, period
-        );
-        // AUTO-07p (NTST 100 and 200): the fold of cycles at 0.16169612890, period
-        // 7.1137549299; its two multipliers at +1.
-        assert_eq!(sp.kind, SpecialKind::Fold);
-        assert!(is_fold_pair([mean, second]), "{m:?}");
-        assert!((sp.p / 0.16169612890 - 1.0).abs() < 1e-9, "{}", sp.p);
-        assert!((period / 7.1137549299 - 1.0).abs() < 1e-9, "{period}");
+        println!("{:?} at D = {:.12}, period {:.10}", sp.kind, sp.p, period);
     }
-    assert_eq!(branch.special_points.len(), 1, "one fold, no false turn");
+    let kinds: Vec<SpecialKind> = branch.special_points.iter().map(|s| s.kind).collect();
+    assert_eq!(kinds, [SpecialKind::Fold], "no false turn");
+    // AUTO-07p (NTST 100 and 200): the fold of cycles at 0.16169612890, period
+    // 7.1137549299; its two multipliers at +1.
+    let fold = &branch.special_points[0];
+    let m = &fold.spectrum.as_ref().expect("multipliers").values;
+    let [mean, second] = unit_pair_distances(m);
+    println!(
+        "  the fold's two multipliers closest to +1: mean {mean:.1e}, second {second:.1e} from it"
+    );
+    assert!(is_fold_pair([mean, second]), "{m:?}");
+    assert!((fold.p / 0.16169612890 - 1.0).abs() < 1e-9, "{}", fold.p);
+    assert!((fold.period.unwrap() / 7.1137549299 - 1.0).abs() < 1e-9);
     // Past the fold the branch climbs toward the second Hopf point (closed form
-    // 0.336550498888) without turning back.
-    let after = branch.special_points[0].after + 1;
+    // 0.336550498888) without turning back. Its orbits there are still large (0.2 from
+    // the equilibrium at D = 0.335) and the phase condition's crossing guard keeps the
+    // steps short, so the step budget ends the branch before it reaches the collapse
+    // that would end it at the Hopf point (`StopReason::EndPoint`; see
+    // `continuation/tests/periodic.rs` for that end on a closed form).
+    let after = fold.after + 1;
     assert!(branch.points[after..].windows(2).all(|w| w[1].p > w[0].p));
     let last = branch.points.last().expect("points");
     println!(
@@ -84,6 +89,7 @@ fn main() -> Result<(), Error> {
         branch.stop_reason,
         last.p
     );
+    assert_eq!(branch.stop_reason, StopReason::MaxSteps);
     assert!(last.p > 0.33 && last.p < 0.336550498888, "{}", last.p);
     Ok(())
 }

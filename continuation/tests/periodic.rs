@@ -916,3 +916,72 @@ fn one_orbit_is_told_from_another_of_the_same_period() {
         "the period"
     );
 }
+
+/// x' = l x - y - x r^2, y' = x + l y - y r^2 with l(mu) = mu (1 - mu): Hopf points at
+/// mu = 0 and mu = 1 (omega 1), circular orbits r^2 = mu (1 - mu) between them. The
+/// branch from the first Hopf point ends where its orbits collapse onto the origin at
+/// the second, reported as a Hopf special point at mu = 1 with period 2 pi.
+struct TwoHopf;
+
+impl continuation::VectorField for TwoHopf {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn eval(&self, x: &[f64], mu: f64, f: &mut [f64]) {
+        let (l, r2) = (mu * (1.0 - mu), x[0] * x[0] + x[1] * x[1]);
+        f[0] = l * x[0] - x[1] - x[0] * r2;
+        f[1] = x[0] + l * x[1] - x[1] * r2;
+    }
+    fn jacobian(&self, x: &[f64], mu: f64, j: &mut DMatrix<f64>) {
+        let l = mu * (1.0 - mu);
+        let (a, b) = (x[0], x[1]);
+        j[(0, 0)] = l - 3.0 * a * a - b * b;
+        j[(0, 1)] = -1.0 - 2.0 * a * b;
+        j[(1, 0)] = 1.0 - 2.0 * a * b;
+        j[(1, 1)] = l - a * a - 3.0 * b * b;
+    }
+    fn dfdp(&self, x: &[f64], mu: f64, fp: &mut [f64]) {
+        let dl = 1.0 - 2.0 * mu;
+        fp[0] = dl * x[0];
+        fp[1] = dl * x[1];
+    }
+}
+
+#[test]
+fn a_branch_ends_where_its_orbits_collapse_onto_a_second_hopf_point() {
+    use continuation::branch::{SpecialKind, StopReason};
+    use continuation::periodic::{HopfStartOptions, start_at_hopf};
+    let field = TwoHopf;
+    let hopf = locate_hopf(&field, &[0.0, 0.0], -0.5, 0.5, &HopfOptions::default()).unwrap();
+    assert!(hopf.p.abs() < 1e-12, "{}", hopf.p);
+    let mut orbits = PeriodicOrbitProblem::new(&field, ShootingOptions::default(), None).unwrap();
+    let start = start_at_hopf(&mut orbits, &hopf, &HopfStartOptions::default()).unwrap();
+    let params = ContinuationParams {
+        p_min: -0.5,
+        p_max: 1.5,
+        ds_max: 0.1,
+        max_steps: 500,
+        ..Default::default()
+    };
+    let dir = Some(&start.direction);
+    let branch = continuation(&mut orbits, &start.u, start.p, dir, params, &mut |_| {}).unwrap();
+    assert_eq!(
+        branch.stop_reason,
+        StopReason::EndPoint,
+        "{} points",
+        branch.points.len()
+    );
+    let end = branch.special_points.last().unwrap();
+    assert_eq!(end.kind, SpecialKind::Hopf);
+    assert_eq!(end.after + 1, branch.points.len());
+    assert!((end.p - 1.0).abs() < 1e-12, "{}", end.p);
+    let period = end.period.unwrap();
+    assert!(
+        (period - 2.0 * std::f64::consts::PI).abs() < 1e-10,
+        "{period}"
+    );
+    // The last orbit lies within the collapse tolerance of the origin, at mu just below 1.
+    let last = branch.points.last().unwrap();
+    assert!(last.p < 1.0 && last.p > 0.99, "{}", last.p);
+    assert!(last.u[0].hypot(last.u[1]) < 1e-3);
+}

@@ -101,6 +101,11 @@ pub enum StopReason {
     MaxSteps,
     /// The caller stopped it (`Continuation::stop`).
     Stopped,
+    /// The branch ended at a special point of the problem's own
+    /// ([`ContinuationProblem::end_of_branch`](super::ContinuationProblem::end_of_branch)):
+    /// periodic orbits that collapse onto an equilibrium at a Hopf point, reported as the
+    /// branch's last special point.
+    EndPoint,
     /// A step failed for good, with what failed after the last point (serialized as its
     /// message, read back as [`Error::Recorded`](crate::Error::Recorded)).
     Failed(#[serde(with = "recorded")] Box<crate::error::Error>),

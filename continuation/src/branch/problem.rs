@@ -139,6 +139,19 @@ pub trait ContinuationProblem {
         Ok(false)
     }
 
+    /// Where the branch ends at the accepted solution (u, p), heading the way of `dp_ds`
+    /// (the sign of the tangent's parameter component): the special point it ends at
+    /// (its `after` is set by the caller), or None (the default) to go on. Periodic
+    /// orbits end where they collapse onto an equilibrium at a Hopf point.
+    fn end_of_branch(
+        &mut self,
+        _u: &DVector<f64>,
+        _p: f64,
+        _dp_ds: f64,
+    ) -> Result<Option<super::data::SpecialPoint>> {
+        Ok(None)
+    }
+
     /// The period of the solution with unknowns `u`, for a problem of periodic orbits
     /// (None, the default, for others): special points carry it.
     fn period_of(&self, _u: &[f64]) -> Option<f64> {

@@ -693,6 +693,14 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         self.points.push(point);
         self.pending
             .push_back(Event::Accepted(self.points.len() - 1));
+        let (u, p) = self.split(&next.y);
+        if let Some(mut end) = self.problem.end_of_branch(&u, p, next.t[self.n])? {
+            end.after = self.points.len() - 1;
+            self.special.push(end);
+            self.pending
+                .push_back(Event::Special(self.special.len() - 1));
+            self.finish(StopReason::EndPoint);
+        }
         Ok(())
     }
 

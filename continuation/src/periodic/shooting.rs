@@ -18,9 +18,13 @@
 
 use super::extent::extents;
 use super::floquet::{product_eigenvalues, trivial_multiplier};
-use crate::branch::{ContinuationProblem, Spectrum, SpectrumKind};
+use crate::branch::{
+    ContinuationProblem, LocateMethod, SpecialKind, SpecialPoint, Spectrum, SpectrumKind,
+};
+use crate::equilibrium::solve_equilibrium;
 use crate::error::{Error, Guarded, IterateRejection, Result};
 use crate::flow::{FlowDerivatives, StateTrace, flow, flow_traced, flow_with_derivatives_traced};
+use crate::hopf::{HopfOptions, locate_hopf};
 use crate::newton::{NewtonOptions, NewtonReport, newton};
 use crate::ode::{Dop853, IntegratorOptions};
 use crate::system::VectorField;
@@ -50,6 +54,12 @@ pub struct ShootingOptions {
     /// along it, and its parameter component can change sign without a fold: a false
     /// turn of the branch (AUTO-07p's demo `ab` near its second Hopf point; docs/method.md).
     pub min_phase_cosine: f64,
+    /// An accepted orbit whose start lies within this distance (max-norm in the state
+    /// scales) of an equilibrium whose critical complex pair has the orbit's period
+    /// (within 5 %) has collapsed onto a Hopf point: the branch ends there, with the Hopf
+    /// point located on the equilibrium branch as its last special point
+    /// (`StopReason::EndPoint`). None: never.
+    pub collapse_tol: Option<f64>,
     /// The coarse evaluations ([`ContinuationProblem::residual_jacobian_coarse`], a
     /// corrector's predictor far from the branch) integrate at the tolerances times this
     /// factor (at least 1); None: they are accurate ones.
@@ -69,6 +79,7 @@ impl Default for ShootingOptions {
             period_ratio_guard: 2.0,
             state_guard: f64::MAX,
             min_phase_cosine: 0.5,
+            collapse_tol: Some(1e-3),
             coarse_tolerance_factor: None,
             extent_components: 0,
         }
@@ -233,6 +244,58 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     /// The start of segment i in the unknowns.
     pub fn segment_start<'a>(&self, u: &'a DVector<f64>, i: usize) -> &'a [f64] {
         &u.as_slice()[i * self.n..(i + 1) * self.n]
+    }
+
+    /// The Hopf point the orbit (u, p) has collapsed onto, if it has (see
+    /// `ShootingOptions::collapse_tol`): the equilibrium next to the orbit's start, its
+    /// critical pair of the orbit's period, and the Hopf point located on the
+    /// equilibrium branch within 1 % of p (at least 0.01) ahead in the direction of travel.
+    fn collapsed_onto_hopf(
+        &self,
+        u: &DVector<f64>,
+        p: f64,
+        dp_ds: f64,
+    ) -> Result<Option<SpecialPoint>> {
+        let Some(tol) = self.opts.collapse_tol else {
+            return Ok(None);
+        };
+        let x0 = self.segment_start(u, 0);
+        let Ok(eq) = solve_equilibrium(&self.field, x0, p, &Default::default()) else {
+            return Ok(None);
+        };
+        let scale = |c: usize| self.opts.state_scales.get(c).copied().unwrap_or(1.0);
+        let distance = x0
+            .iter()
+            .zip(&eq.x)
+            .enumerate()
+            .map(|(c, (a, b))| ((a - b) / scale(c)).abs())
+            .fold(0.0, f64::max);
+        let period = self.period(u);
+        let of_the_period = eq
+            .eigenvalues
+            .iter()
+            .any(|l| l.im > 0.0 && (2.0 * std::f64::consts::PI / l.im / period - 1.0).abs() < 0.05);
+        if !(distance < tol && of_the_period) {
+            return Ok(None);
+        }
+        let reach = 1e-2 * p.abs().max(1.0) * if dp_ds < 0.0 { -1.0 } else { 1.0 };
+        let Ok(hopf) = locate_hopf(&self.field, &eq.x, p, p + reach, &HopfOptions::default())
+        else {
+            return Ok(None);
+        };
+        let mut end = hopf.x.repeat(self.segments());
+        end.push(hopf.period);
+        Ok(Some(SpecialPoint {
+            kind: SpecialKind::Hopf,
+            p: hopf.p,
+            u: end,
+            spectrum: None,
+            period: Some(hopf.period),
+            after: 0,
+            test_value: hopf.real_part,
+            p_uncertainty: 0.0,
+            located_by: LocateMethod::Brent,
+        }))
     }
 
     /// Sets the phase-condition reference: x_ref and the direction of f_ref (normalized).
@@ -667,6 +730,15 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
             });
         }
         Ok(())
+    }
+
+    fn end_of_branch(
+        &mut self,
+        u: &DVector<f64>,
+        p: f64,
+        dp_ds: f64,
+    ) -> Result<Option<SpecialPoint>> {
+        self.collapsed_onto_hopf(u, p, dp_ds)
     }
 
     fn period_of(&self, u: &[f64]) -> Option<f64> {
