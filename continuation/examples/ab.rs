@@ -6,40 +6,11 @@ use continuation::branch::{ContinuationParams, SpecialKind, StopReason, continua
 use continuation::periodic::{
     HopfStartOptions, PeriodicOrbitProblem, is_fold_pair, start_at_hopf, unit_pair_distances,
 };
-use continuation::{Error, HopfOptions, VectorField, locate_hopf};
-use nalgebra::DMatrix;
-
-/// u1' = -u1 + D (1 - u1) e^u2, u2' = -u2 + D B (1 - u1) e^u2 - beta u2.
-struct Ab {
-    b: f64,
-    beta: f64,
-}
-
-impl VectorField for Ab {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn eval(&self, x: &[f64], d: f64, f: &mut [f64]) {
-        let e = x[1].exp();
-        f[0] = -x[0] + d * (1.0 - x[0]) * e;
-        f[1] = -x[1] + d * self.b * (1.0 - x[0]) * e - self.beta * x[1];
-    }
-    fn jacobian(&self, x: &[f64], d: f64, j: &mut DMatrix<f64>) {
-        let e = x[1].exp();
-        j[(0, 0)] = -1.0 - d * e;
-        j[(0, 1)] = d * (1.0 - x[0]) * e;
-        j[(1, 0)] = -d * self.b * e;
-        j[(1, 1)] = -1.0 + d * self.b * (1.0 - x[0]) * e - self.beta;
-    }
-    fn dfdp(&self, x: &[f64], _d: f64, fp: &mut [f64]) {
-        let e = x[1].exp();
-        fp[0] = (1.0 - x[0]) * e;
-        fp[1] = self.b * (1.0 - x[0]) * e;
-    }
-}
+use continuation::test_problems::AbReaction;
+use continuation::{Error, HopfOptions, locate_hopf};
 
 fn main() -> Result<(), Error> {
-    let field = Ab { b: 14.0, beta: 3.0 };
+    let field = AbReaction { b: 14.0, beta: 3.0 };
     let hopf = locate_hopf(&field, &[0.0, 0.0], 0.0, 0.2, &HopfOptions::default())?;
     println!("Hopf point: D = {:.14}, omega = {:.12}", hopf.p, hopf.omega);
     // The closed form's Hopf point (trace zero, determinant positive).

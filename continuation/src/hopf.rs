@@ -71,8 +71,76 @@ fn leading_complex_real_part(eq: &Equilibrium, imag_tol: f64) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// Every Hopf point the equilibrium branch through (`x_guess`, `p_start`) meets, in
+/// order, with where the search ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HopfSearch {
+    /// The Hopf points in the order the branch meets them.
+    pub hopf_points: Vec<HopfPoint>,
+    /// The folds of the branch met on the way (their parameter values), in order.
+    pub folds: Vec<f64>,
+    /// Why the branch ended: `ParameterBound` where it left the interval, else a budget
+    /// or a failure (then the branch beyond was not seen).
+    pub stop_reason: crate::branch::StopReason,
+    /// The parameter of the branch's last point.
+    pub last_p: f64,
+}
+
+/// Every Hopf point of the equilibrium branch through `x_guess` at `p_start`, followed
+/// by pseudo-arclength continuation (through its folds, which a scan in the parameter
+/// cannot pass) from `p_start` toward `p_end` until it leaves the interval between them
+/// or `params.max_steps` are used: each located on the branch (Brent's method on the
+/// critical pair's real part) and completed as a [`HopfPoint`] (omega, eigenvector,
+/// crossing direction). `params.p_min` and `p_max` are set from the interval. The stop
+/// reason says whether the whole branch in the interval was seen.
+pub fn hopf_points<F: VectorField>(
+    field: &F,
+    x_guess: &[f64],
+    p_start: f64,
+    p_end: f64,
+    params: &crate::branch::ContinuationParams,
+    opts: &HopfOptions,
+) -> Result<HopfSearch> {
+    use crate::branch::{ContinuationParams, SpecialKind, continuation};
+    let eq = solve_equilibrium(field, x_guess, p_start, &opts.newton)?;
+    let n = field.dim();
+    let mut direction = nalgebra::DVector::zeros(n + 1);
+    direction[n] = if p_end >= p_start { 1.0 } else { -1.0 };
+    let params = ContinuationParams {
+        p_min: p_start.min(p_end),
+        p_max: p_start.max(p_end),
+        ..params.clone()
+    };
+    let mut problem = crate::equilibrium::EquilibriumProblem { field };
+    let u0 = nalgebra::DVector::from_column_slice(&eq.x);
+    let branch = continuation(
+        &mut problem,
+        &u0,
+        p_start,
+        Some(&direction),
+        params,
+        &mut |_| {},
+    )?;
+    let mut hopf_points = Vec::new();
+    for sp in branch
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Hopf)
+    {
+        hopf_points.push(HopfPoint::from_special_point(field, sp, opts)?);
+    }
+    Ok(HopfSearch {
+        hopf_points,
+        folds: branch.folds().map(|f| f.p).collect(),
+        last_p: branch.points.last().map_or(p_start, |p| p.p),
+        stop_reason: branch.stop_reason,
+    })
+}
+
 /// Locates the first Hopf point of the equilibrium branch through `x_guess` in the
-/// interval from `p_lo` to `p_hi` (scanned in that order).
+/// interval from `p_lo` to `p_hi` (scanned in that order). The scan solves for the
+/// equilibrium at each grid value, so it follows one sheet of the branch and cannot pass
+/// a fold of it: [`hopf_points`] continues the branch and finds every Hopf point on it.
 pub fn locate_hopf<F: VectorField>(
     field: &F,
     x_guess: &[f64],

@@ -64,7 +64,7 @@ pub use flow::{
     FlowDerivatives, StateTrace, flow, flow_traced, flow_with_derivatives,
     flow_with_derivatives_traced,
 };
-pub use hopf::{HopfOptions, HopfPoint, locate_hopf};
+pub use hopf::{HopfOptions, HopfPoint, HopfSearch, hopf_points, locate_hopf};
 pub use newton::{NewtonOptions, NewtonReport, newton};
 pub use ode::{Crossing, Dop853, EventHit, IntegratorOptions, Ode, Stats, StepEnds};
 pub use system::{FiniteDifferences, Piece, VectorField};

@@ -221,3 +221,53 @@ mod tests {
         );
     }
 }
+
+/// AUTO-07p's demo `ab`, the A -> B reaction of Uppal, Ray and Poore: u1' = -u1 + D (1 -
+/// u1) e^u2, u2' = -u2 + D B (1 - u1) e^u2 - beta u2, with parameter D. On the equilibrium
+/// branch u1 = (1 + beta) u2 / B and D = u1 e^(-u2) / (1 - u1); its Hopf points have
+/// trace zero, B u1^2 - (B + 1 + beta) u1 + (2 + beta) = 0 ([`AbReaction::hopf_u1`]).
+#[derive(Debug, Clone, Copy)]
+pub struct AbReaction {
+    /// B.
+    pub b: f64,
+    /// beta.
+    pub beta: f64,
+}
+
+impl AbReaction {
+    /// The u1 of the Hopf points (the roots of the trace's quadratic), ascending.
+    pub fn hopf_u1(&self) -> [f64; 2] {
+        let (b, q) = (self.b, 1.0 + self.b + self.beta);
+        let root = (q * q - 4.0 * b * (2.0 + self.beta)).sqrt();
+        [(q - root) / (2.0 * b), (q + root) / (2.0 * b)]
+    }
+
+    /// D on the equilibrium branch at u1.
+    pub fn d_at(&self, u1: f64) -> f64 {
+        let u2 = self.b * u1 / (1.0 + self.beta);
+        u1 * (-u2).exp() / (1.0 - u1)
+    }
+}
+
+impl VectorField for AbReaction {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn eval(&self, x: &[f64], d: f64, f: &mut [f64]) {
+        let e = x[1].exp();
+        f[0] = -x[0] + d * (1.0 - x[0]) * e;
+        f[1] = -x[1] + d * self.b * (1.0 - x[0]) * e - self.beta * x[1];
+    }
+    fn jacobian(&self, x: &[f64], d: f64, j: &mut DMatrix<f64>) {
+        let e = x[1].exp();
+        j[(0, 0)] = -1.0 - d * e;
+        j[(0, 1)] = d * (1.0 - x[0]) * e;
+        j[(1, 0)] = -d * self.b * e;
+        j[(1, 1)] = -1.0 + d * self.b * (1.0 - x[0]) * e - self.beta;
+    }
+    fn dfdp(&self, x: &[f64], _d: f64, fp: &mut [f64]) {
+        let e = x[1].exp();
+        fp[0] = (1.0 - x[0]) * e;
+        fp[1] = self.b * (1.0 - x[0]) * e;
+    }
+}

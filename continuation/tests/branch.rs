@@ -449,3 +449,44 @@ fn a_step_that_would_pass_a_parameter_value_lands_on_it() {
     }
     assert!(passed, "the branch did not go on past the landing point");
 }
+
+/// `hopf_points` follows the equilibrium branch through its folds and finds every Hopf
+/// point on it in order: on AUTO-07p's `ab` with B = 20 the branch folds at D = 0.0959 and
+/// 0.0703 (an S), with one Hopf point on the lower sheet just before the first fold and
+/// one on the upper sheet; both match the closed form (trace zero) to 1e-12. The scan of
+/// `locate_hopf` over the same interval fails at the fold instead. With B = 14 (no fold)
+/// it finds both Hopf points of the demo.
+#[test]
+fn hopf_points_follow_the_equilibrium_branch_through_its_folds() {
+    use continuation::test_problems::AbReaction;
+    use continuation::{HopfOptions, hopf_points, locate_hopf};
+    let params = ContinuationParams {
+        ds_max: 0.05,
+        max_steps: 2000,
+        ..Default::default()
+    };
+    for (b, folds) in [(20.0, 2), (14.0, 0)] {
+        let field = AbReaction { b, beta: 3.0 };
+        let opts = HopfOptions::default();
+        let found = hopf_points(&field, &[0.0, 0.0], 0.0, 0.4, &params, &opts).unwrap();
+        assert_eq!(found.stop_reason, StopReason::ParameterBound);
+        assert_eq!(found.folds.len(), folds, "B = {b}: {:?}", found.folds);
+        let expected = field.hopf_u1().map(|u1| field.d_at(u1));
+        let at: Vec<f64> = found.hopf_points.iter().map(|h| h.p).collect();
+        assert_eq!(at.len(), 2, "B = {b}: {at:?}");
+        for (p, e) in at.iter().zip(expected) {
+            assert!((p - e).abs() < 1e-12, "B = {b}: {p} against {e}");
+        }
+        for h in &found.hopf_points {
+            assert!(h.real_part.abs() < 1e-9 && h.omega > 0.0, "{h:?}");
+        }
+        if folds > 0 {
+            // The scan's equilibrium solve diverges at the fold.
+            let scan = locate_hopf(&field, &[0.0, 0.0], 0.0, 0.4, &opts);
+            assert!(
+                matches!(scan, Err(continuation::Error::Newton(_))),
+                "{scan:?}"
+            );
+        }
+    }
+}
