@@ -37,10 +37,16 @@ pub enum IntegrationError {
 pub enum NewtonError {
     /// Newton's method did not reach its tolerance.
     #[error(
-        "Newton did not converge in {iterations} iterations (residual {residual:e}, tolerance {tolerance:e})"
+        "Newton did not converge: {reason} after {iterations} of at most {max_iterations} iterations (residual {residual:e}, tolerance {tolerance:e})"
     )]
     Diverged {
+        /// Iterations taken.
         iterations: usize,
+        /// The limit that was set.
+        max_iterations: usize,
+        /// Why it stopped: "the residual is not finite", "the residual stalled" or
+        /// "the iterations ran out".
+        reason: &'static str,
         residual: f64,
         tolerance: f64,
     },

@@ -56,6 +56,8 @@ where
         if !residual.is_finite() {
             return Err(Error::Newton(NewtonError::Diverged {
                 iterations: iteration,
+                max_iterations: opts.max_iter,
+                reason: "the residual is not finite",
                 residual,
                 tolerance: opts.residual_tol,
             }));
@@ -99,6 +101,8 @@ where
     }
     Err(Error::Newton(NewtonError::Diverged {
         iterations: opts.max_iter,
+        max_iterations: opts.max_iter,
+        reason: "the iterations ran out",
         residual,
         tolerance: opts.residual_tol,
     }))
@@ -160,6 +164,13 @@ mod tests {
         assert!(
             matches!(diverged, Err(Error::Newton(NewtonError::Diverged { .. }))),
             "{diverged:?}"
+        );
+        // The message gives the limit that was set, not only the iterations taken.
+        let text = diverged.unwrap_err().to_string();
+        let max = NewtonOptions::default().max_iter;
+        assert!(
+            text.contains(&format!("of at most {max} iterations")),
+            "{text}"
         );
     }
 }

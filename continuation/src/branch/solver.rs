@@ -212,6 +212,8 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             if !res.is_finite() {
                 return Err(Error::Newton(NewtonError::Diverged {
                     iterations: it,
+                    max_iterations: self.params.newton_max_iter,
+                    reason: "the residual is not finite",
                     residual: res,
                     tolerance: self.params.newton_tol,
                 }));
@@ -233,6 +235,12 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             if it == self.params.newton_max_iter || stalled {
                 return Err(Error::Newton(NewtonError::Diverged {
                     iterations: it,
+                    max_iterations: self.params.newton_max_iter,
+                    reason: if stalled {
+                        "the residual stalled"
+                    } else {
+                        "the iterations ran out"
+                    },
                     residual: res,
                     tolerance: self.params.newton_tol,
                 }));
