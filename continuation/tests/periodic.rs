@@ -954,8 +954,14 @@ fn a_branch_ends_where_its_orbits_collapse_onto_a_second_hopf_point() {
     let field = TwoHopf;
     let hopf = locate_hopf(&field, &[0.0, 0.0], -0.5, 0.5, &HopfOptions::default()).unwrap();
     assert!(hopf.p.abs() < 1e-12, "{}", hopf.p);
+    // A first orbit well inside the collapse tolerance: the branch must not end at the
+    // Hopf point it starts from (that one lies behind the direction of travel).
     let mut orbits = PeriodicOrbitProblem::new(&field, ShootingOptions::default(), None).unwrap();
-    let start = start_at_hopf(&mut orbits, &hopf, &HopfStartOptions::default()).unwrap();
+    let tiny = HopfStartOptions {
+        amplitude: 5e-4,
+        ..HopfStartOptions::default()
+    };
+    let start = start_at_hopf(&mut orbits, &hopf, &tiny).unwrap();
     let params = ContinuationParams {
         p_min: -0.5,
         p_max: 1.5,
@@ -965,6 +971,11 @@ fn a_branch_ends_where_its_orbits_collapse_onto_a_second_hopf_point() {
     };
     let dir = Some(&start.direction);
     let branch = continuation(&mut orbits, &start.u, start.p, dir, params, &mut |_| {}).unwrap();
+    assert!(
+        branch.points.iter().any(|pt| pt.p > 0.5),
+        "ended early at {:?}",
+        branch.points.last().map(|p| p.p)
+    );
     assert_eq!(
         branch.stop_reason,
         StopReason::EndPoint,

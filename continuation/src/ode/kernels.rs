@@ -9,30 +9,6 @@
 //! order), so both versions give the same bits: vector lanes round as scalars do, and
 //! Rust never fuses a multiply and an add on its own.
 
-/// Defines `fn NAME(ARGS) BODY` whose body is compiled for the baseline and for AVX2;
-/// the AVX2 copy runs where the CPU has AVX2 (std caches the detection).
-macro_rules! dispatched {
-    ($(#[$meta:meta])* $vis:vis fn $name:ident $(<const $c:ident: usize>)?
-        ($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
-        $(#[$meta])*
-        $vis fn $name $(<const $c: usize>)? ($($arg: $ty),*) {
-            #[inline(always)]
-            fn body $(<const $c: usize>)? ($($arg: $ty),*) $body
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            unsafe fn avx2 $(<const $c: usize>)? ($($arg: $ty),*) {
-                body $(::<$c>)? ($($arg),*)
-            }
-            #[cfg(target_arch = "x86_64")]
-            if has_avx2() {
-                // SAFETY: the CPU has AVX2, detected just above.
-                return unsafe { avx2 $(::<$c>)? ($($arg),*) };
-            }
-            body $(::<$c>)? ($($arg),*)
-        }
-    };
-}
-
 /// Whether the CPU has AVX2 (std caches the detection).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -69,40 +45,68 @@ pub(crate) fn combination(out: &mut [f64], k: &[Vec<f64>], c: &[f64]) {
     }
 }
 
-dispatched! {
-    /// The variational products of a system of dimension N: dphi = J Phi and
-    /// ds = df/dp + J s, with J and Phi column-major N x N. Loops of constant length,
-    /// which the compiler unrolls (nalgebra's general gemm costs more in its set-up than
-    /// a 4 x 4 product does).
-    pub(crate) fn variational_products<const N: usize>(
-        jac: &[f64],
-        fp: &[f64],
-        phi: &[f64],
-        s: &[f64],
-        dphi: &mut [f64],
-        ds: &mut [f64],
-    ) {
-        let (jac, phi, dphi) = (&jac[..N * N], &phi[..N * N], &mut dphi[..N * N]);
-        for (col, out_col) in phi.chunks_exact(N).zip(dphi.chunks_exact_mut(N)) {
-            let mut out = [0.0; N];
-            for (k, &pk) in col.iter().enumerate() {
-                let jk = &jac[k * N..(k + 1) * N];
-                for r in 0..N {
-                    out[r] += jk[r] * pk;
-                }
-            }
-            out_col.copy_from_slice(&out);
-        }
+/// The variational products of a system of dimension N: dphi = J Phi and
+/// ds = df/dp + J s, with J and Phi column-major N x N, with AVX2 where the CPU has it.
+/// Loops of constant length, which the compiler unrolls (nalgebra's general gemm costs
+/// more in its set-up than a 4 x 4 product does).
+pub(crate) fn variational_products<const N: usize>(
+    jac: &[f64],
+    fp: &[f64],
+    phi: &[f64],
+    s: &[f64],
+    dphi: &mut [f64],
+    ds: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has AVX2, detected just above.
+        return unsafe { variational_products_avx2::<N>(jac, fp, phi, s, dphi, ds) };
+    }
+    variational_products_body::<N>(jac, fp, phi, s, dphi, ds)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn variational_products_avx2<const N: usize>(
+    jac: &[f64],
+    fp: &[f64],
+    phi: &[f64],
+    s: &[f64],
+    dphi: &mut [f64],
+    ds: &mut [f64],
+) {
+    variational_products_body::<N>(jac, fp, phi, s, dphi, ds)
+}
+
+#[inline(always)]
+fn variational_products_body<const N: usize>(
+    jac: &[f64],
+    fp: &[f64],
+    phi: &[f64],
+    s: &[f64],
+    dphi: &mut [f64],
+    ds: &mut [f64],
+) {
+    let (jac, phi, dphi) = (&jac[..N * N], &phi[..N * N], &mut dphi[..N * N]);
+    for (col, out_col) in phi.chunks_exact(N).zip(dphi.chunks_exact_mut(N)) {
         let mut out = [0.0; N];
-        out.copy_from_slice(&fp[..N]);
-        for (k, &sk) in s[..N].iter().enumerate() {
+        for (k, &pk) in col.iter().enumerate() {
             let jk = &jac[k * N..(k + 1) * N];
             for r in 0..N {
-                out[r] += jk[r] * sk;
+                out[r] += jk[r] * pk;
             }
         }
-        ds[..N].copy_from_slice(&out);
+        out_col.copy_from_slice(&out);
     }
+    let mut out = [0.0; N];
+    out.copy_from_slice(&fp[..N]);
+    for (k, &sk) in s[..N].iter().enumerate() {
+        let jk = &jac[k * N..(k + 1) * N];
+        for r in 0..N {
+            out[r] += jk[r] * sk;
+        }
+    }
+    ds[..N].copy_from_slice(&out);
 }
 
 #[cfg(test)]

@@ -279,9 +279,10 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             return Ok(None);
         }
         let reach = 1e-2 * p.abs().max(1.0) * if dp_ds < 0.0 { -1.0 } else { 1.0 };
-        let Ok(hopf) = locate_hopf(&self.field, &eq.x, p, p + reach, &HopfOptions::default())
-        else {
-            return Ok(None);
+        // The Hopf point ahead must be the one collapsed onto: of the orbit's period too.
+        let hopf = match locate_hopf(&self.field, &eq.x, p, p + reach, &HopfOptions::default()) {
+            Ok(h) if (h.period / period - 1.0).abs() < 0.05 => h,
+            _ => return Ok(None),
         };
         let mut end = hopf.x.repeat(self.segments());
         end.push(hopf.period);
