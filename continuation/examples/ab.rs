@@ -1,6 +1,6 @@
 //! AUTO-07p's demo `ab` (the A -> B reaction of Uppal, Ray and Poore) with B = 14,
 //! beta = 3, parameter D: the Hopf point, the periodic branch through its fold of cycles
-//! toward the second Hopf point, checked against AUTO-07p and the closed forms.
+//! to the second Hopf point where it ends, checked against AUTO-07p and the closed forms.
 //! `cargo run -p continuation --example ab` (also run by `cargo test`).
 use continuation::branch::{ContinuationParams, SpecialKind, StopReason, continuation};
 use continuation::periodic::{
@@ -33,7 +33,12 @@ fn main() -> Result<(), Error> {
         println!("{:?} at D = {:.12}, period {:.10}", sp.kind, sp.p, period);
     }
     let kinds: Vec<SpecialKind> = branch.special_points.iter().map(|s| s.kind).collect();
-    assert_eq!(kinds, [SpecialKind::Fold], "no false turn");
+    assert_eq!(
+        kinds,
+        [SpecialKind::Fold, SpecialKind::Hopf],
+        "no false turn"
+    );
+    assert!(branch.unconfirmed.is_empty(), "{:?}", branch.unconfirmed);
     // AUTO-07p (NTST 100 and 200): the fold of cycles at 0.16169612890, period
     // 7.1137549299; its two multipliers at +1.
     let fold = &branch.special_points[0];
@@ -45,14 +50,19 @@ fn main() -> Result<(), Error> {
     assert!(is_fold_pair([mean, second]), "{m:?}");
     assert!((fold.p / 0.16169612890 - 1.0).abs() < 1e-9, "{}", fold.p);
     assert!((fold.period.unwrap() / 7.1137549299 - 1.0).abs() < 1e-9);
-    // Past the fold the branch climbs toward the second Hopf point (closed form
-    // 0.336550498888) without turning back. Its orbits there are still large (0.2 from
-    // the equilibrium at D = 0.335) and the phase condition's crossing guard keeps the
-    // steps short, so the step budget ends the branch before it reaches the collapse
-    // that would end it at the Hopf point (`StopReason::EndPoint`; see
-    // `continuation/tests/periodic.rs` for that end on a closed form).
+    // Past the fold the branch climbs to the second Hopf point, where its orbits
+    // collapse onto the equilibrium: it ends there (closed form 0.336550498888, with
+    // the period 2 pi / omega of the equilibrium's critical pair).
     let after = fold.after + 1;
     assert!(branch.points[after..].windows(2).all(|w| w[1].p > w[0].p));
+    assert_eq!(branch.stop_reason, StopReason::EndPoint);
+    let end = &branch.special_points[1];
+    let second_hopf = field.d_at(field.hopf_u1()[1]);
+    assert!(
+        (end.p - second_hopf).abs() < 1e-10,
+        "{} {second_hopf}",
+        end.p
+    );
     let last = branch.points.last().expect("points");
     println!(
         "{} orbits, stop {:?}, the last at D = {:.6}",
@@ -60,7 +70,5 @@ fn main() -> Result<(), Error> {
         branch.stop_reason,
         last.p
     );
-    assert_eq!(branch.stop_reason, StopReason::MaxSteps);
-    assert!(last.p > 0.33 && last.p < 0.336550498888, "{}", last.p);
     Ok(())
 }

@@ -141,6 +141,15 @@ pub enum ContinuationError {
         p_end: f64,
         reached: f64,
     },
+    /// The step's tangent turned back in p, but the turn located inside it is no fold
+    /// (it fails the fold test of its spectrum): a step problem, cut like a failed step.
+    #[error("the step from p = {p} (ds = {ds:e}) turned back at p = {at} without a fold: {reason}")]
+    FalseTurn {
+        p: f64,
+        ds: f64,
+        at: f64,
+        reason: String,
+    },
     /// The step size fell below `ds_min` after repeated failures.
     #[error(
         "continuation failed at step {step} (p = {p}): step size fell below ds_min = {ds_min:e}; last failure: {last}"

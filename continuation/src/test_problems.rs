@@ -271,3 +271,49 @@ impl VectorField for AbReaction {
         fp[1] = self.b * (1.0 - x[0]) * e;
     }
 }
+
+/// The Lorenz system x' = sigma (y - x), y' = rho x - y - x z, z' = x y - beta z with
+/// parameter rho (AUTO-07p's demo `lor`). Its equilibria C+- = (+-w, +-w, rho - 1), w =
+/// sqrt(beta (rho - 1)), lose stability at the subcritical Hopf point
+/// [`Lorenz::hopf_rho`]; the unstable cycles born there shrink in rho to a homoclinic
+/// orbit of the origin (rho = 13.9265... for sigma = 10, beta = 8/3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lorenz {
+    /// sigma.
+    pub sigma: f64,
+    /// beta.
+    pub beta: f64,
+}
+
+impl Lorenz {
+    /// rho at the Hopf point of C+-: sigma (sigma + beta + 3) / (sigma - beta - 1).
+    pub fn hopf_rho(&self) -> f64 {
+        self.sigma * (self.sigma + self.beta + 3.0) / (self.sigma - self.beta - 1.0)
+    }
+
+    /// The equilibrium C+ at rho.
+    pub fn c_plus(&self, rho: f64) -> [f64; 3] {
+        let w = (self.beta * (rho - 1.0)).sqrt();
+        [w, w, rho - 1.0]
+    }
+}
+
+impl VectorField for Lorenz {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn eval(&self, x: &[f64], rho: f64, f: &mut [f64]) {
+        f[0] = self.sigma * (x[1] - x[0]);
+        f[1] = rho * x[0] - x[1] - x[0] * x[2];
+        f[2] = x[0] * x[1] - self.beta * x[2];
+    }
+    fn jacobian(&self, x: &[f64], rho: f64, j: &mut DMatrix<f64>) {
+        let s = self.sigma;
+        j.copy_from_slice(&[-s, rho - x[2], x[1], s, -1.0, x[0], 0.0, -x[0], -self.beta]);
+    }
+    fn dfdp(&self, x: &[f64], _rho: f64, fp: &mut [f64]) {
+        fp[0] = 0.0;
+        fp[1] = x[0];
+        fp[2] = 0.0;
+    }
+}

@@ -123,6 +123,11 @@ impl Default for BranchOptions {
                 // direction, not ten digits, and a step whose first update turns too far
                 // is rejected on it.
                 coarse_tolerance_factor: Some(COARSE_TOLERANCE_FACTOR),
+                // The hyperplane orthogonal to the velocity at x_0: the hunting orbits are
+                // symmetric about the trivial solution, and one of the wide box's bogies
+                // (seed 12, number 24) cannot pass a kink of its branch with the
+                // hyperplane through the centre (docs/decisions.md).
+                phase_through_centre: false,
                 ..ShootingOptions::default()
             },
             continuation: ContinuationParams {

@@ -106,6 +106,24 @@ pub enum StopReason {
     /// periodic orbits that collapse onto an equilibrium at a Hopf point, reported as the
     /// branch's last special point.
     EndPoint,
+    /// A problem of periodic orbits reached its period bound (`period_max`): the last
+    /// point's period and the bound.
+    PeriodBound {
+        /// The last point's period.
+        period: f64,
+        /// The bound it reached.
+        bound: f64,
+    },
+    /// The orbits approach a homoclinic orbit: the period grows without bound while the
+    /// parameter converges (at the last point, a relative change of the parameter below
+    /// the problem's threshold per relative change of the period). The last point's
+    /// parameter and period.
+    Homoclinic {
+        /// The last point's parameter, close to the homoclinic orbit's.
+        p: f64,
+        /// The last point's period.
+        period: f64,
+    },
     /// A step failed for good, with what failed after the last point (serialized as its
     /// message, read back as [`Error::Recorded`](crate::Error::Recorded)).
     Failed(#[serde(with = "recorded")] Box<crate::error::Error>),
@@ -125,13 +143,41 @@ mod recorded {
     }
 }
 
+/// How a branch ends where the problem says so
+/// ([`ContinuationProblem::end_of_branch`](super::ContinuationProblem::end_of_branch)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchEnd {
+    /// Why.
+    pub reason: StopReason,
+    /// The special point it ends at, if any (its `after` is set by the continuation).
+    pub special: Option<SpecialPoint>,
+}
+
+/// A special point that a test function announced between two points but that was not
+/// confirmed: its location failed, or the located point does not pass the kind's test
+/// (see docs/method.md). It is not among the branch's special points; the branch goes on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Unconfirmed {
+    /// The kind the test function announced.
+    pub kind: SpecialKind,
+    /// It lies between branch points `after` and `after + 1`.
+    pub after: usize,
+    /// The parameter where it was looked for (the located point's, or the step's start).
+    pub p: f64,
+    /// Why it is not a special point.
+    pub reason: String,
+}
+
 /// A computed branch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Branch {
     /// The accepted points in order.
     pub points: Vec<BranchPoint>,
-    /// Located special points, in order along the branch.
+    /// Located and confirmed special points, in order along the branch.
     pub special_points: Vec<SpecialPoint>,
+    /// Announced special points that were not confirmed, in order along the branch.
+    #[serde(default)]
+    pub unconfirmed: Vec<Unconfirmed>,
     /// Why it stopped (with [`StopReason::Failed`]: what failed, after the last point).
     pub stop_reason: StopReason,
 }
@@ -254,6 +300,7 @@ mod tests {
                 special(SpecialKind::Fold, 5),          // 2 -> 1: explained
                 special(SpecialKind::Fold, 6),          // 1 -> 1: one crossing unseen
             ],
+            unconfirmed: vec![],
             stop_reason: StopReason::ParameterBound,
         };
         // step 4 (3 -> 2) has no special point; step 6 a fold that changes nothing.

@@ -17,6 +17,14 @@ fn torus_candidate(m: &nalgebra::Complex<f64>) -> bool {
     !is_real(m) && (m - 1.0).norm() >= JORDAN_PAIR_RADIUS
 }
 
+/// A located spectral special point is confirmed where its test function's value (the
+/// distance of the critical eigenvalue's real part from zero, relative to the spectrum's
+/// largest modulus when that exceeds 1, or of the critical multiplier's modulus from 1)
+/// is at most this: Brent's method puts it within rounding of the zero, so a larger
+/// value means the test jumped (its candidate changed, e.g. a complex pair became real)
+/// rather than crossed.
+pub const SPECTRAL_ZERO_TOL: f64 = 1e-6;
+
 /// A spectral test function.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpectralTest {
@@ -50,6 +58,23 @@ impl SpectralTest {
             SpectralTest::PeriodDoubling => SpecialKind::PeriodDoubling,
             SpectralTest::NeimarkSacker => SpecialKind::NeimarkSacker,
             SpectralTest::SymmetryBreaking => SpecialKind::SymmetryBreaking,
+        }
+    }
+
+    /// Whether `value`, this test's value at a located point of spectrum `s`, is a zero
+    /// ([`SPECTRAL_ZERO_TOL`]), or why not.
+    pub fn confirm(self, s: &Spectrum, value: f64) -> Result<(), String> {
+        let scale = match self {
+            SpectralTest::Hopf => s.values.iter().map(|l| l.norm()).fold(1.0, f64::max),
+            _ => 1.0,
+        };
+        if value.abs() <= SPECTRAL_ZERO_TOL * scale {
+            Ok(())
+        } else {
+            Err(format!(
+                "its test function is {value:.2e} at the located point, not zero (tolerance {:.1e}): the test jumped without a crossing",
+                SPECTRAL_ZERO_TOL * scale
+            ))
         }
     }
 

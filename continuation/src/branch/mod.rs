@@ -10,13 +10,18 @@ mod problem;
 mod retrace;
 mod solver;
 
-pub use data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
-pub use detect::SpectralTest;
+pub use data::{
+    Branch, BranchEnd, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason,
+    Unconfirmed,
+};
+pub use detect::{SPECTRAL_ZERO_TOL, SpectralTest};
 pub use fold::{
     FoldBorders, FoldIteration, FoldOptions, FoldSolution, fold_bracket, initial_borders,
     polish_fold_in_step, singular_borders, solve_fold, solve_fold_in_step,
 };
 pub use params::{ContinuationParams, FoldLocation};
-pub use problem::{ContinuationProblem, Spectrum, SpectrumKind, trivial_multiplier};
+pub use problem::{
+    ContinuationProblem, FOLD_EIGENVALUE_TOL, Spectrum, SpectrumKind, trivial_multiplier,
+};
 pub use retrace::{retrace_finely, retrace_stretch, retrace_unresolved_steps, unresolved_steps};
 pub use solver::{Continuation, Event, Proceed, TestFunction, continuation};

@@ -83,7 +83,54 @@ impl Spectrum {
     pub fn is_stable(&self) -> bool {
         self.unstable_dimension() == 0
     }
+
+    /// Whether this is the spectrum of a fold (limit point), or why not: for
+    /// multipliers, the two closest to +1 are a fold's pair at +1
+    /// ([`crate::periodic::is_fold_pair`]: the trivial multiplier and the one that crosses
+    /// +1); for eigenvalues, a real one at zero, within [`FOLD_EIGENVALUE_TOL`] of the
+    /// largest modulus (at least 1).
+    pub fn fold_check(&self) -> std::result::Result<(), String> {
+        match self.kind {
+            SpectrumKind::Multipliers => {
+                let pair = crate::periodic::unit_pair_distances(&self.values);
+                if crate::periodic::is_fold_pair(pair) {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "its two multipliers closest to +1 have their mean {:.2e} from +1 and the second {:.2e} (a fold's pair: below {:e} and {:e})",
+                        pair[0],
+                        pair[1],
+                        crate::periodic::FOLD_PAIR_MEAN_TOL,
+                        crate::periodic::FOLD_PAIR_SPLIT_TOL
+                    ))
+                }
+            }
+            SpectrumKind::Eigenvalues => {
+                let scale = self.values.iter().map(|l| l.norm()).fold(1.0, f64::max);
+                let smallest = self
+                    .values
+                    .iter()
+                    .filter(|l| crate::eigen::is_real(l))
+                    .map(|l| l.re.abs())
+                    .fold(f64::INFINITY, f64::min);
+                if smallest <= FOLD_EIGENVALUE_TOL * scale {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "its real eigenvalue closest to zero is {smallest:.2e} from it (a fold's: below {:.1e})",
+                        FOLD_EIGENVALUE_TOL * scale
+                    ))
+                }
+            }
+        }
+    }
 }
+
+/// At a located fold of equilibria one real eigenvalue is zero up to the location's
+/// error (the fold solver's residual, about 1e-10 of the largest eigenvalue); a turn
+/// whose smallest real eigenvalue is farther from zero than this times the largest
+/// modulus is no fold.
+pub const FOLD_EIGENVALUE_TOL: f64 = 1e-6;
 
 /// A problem R(u, p) = 0 to continue in p.
 pub trait ContinuationProblem {
@@ -139,16 +186,17 @@ pub trait ContinuationProblem {
         Ok(false)
     }
 
-    /// Where the branch ends at the accepted solution (u, p), heading the way of `dp_ds`
-    /// (the sign of the tangent's parameter component): the special point it ends at
-    /// (its `after` is set by the caller), or None (the default) to go on. Periodic
-    /// orbits end where they collapse onto an equilibrium at a Hopf point.
+    /// Where the branch ends at the accepted solution (u, p), reached by a step of
+    /// length `ds` and heading along the unit `tangent` (du/ds, dp/ds): how it ends, or
+    /// None (the default) to go on. Periodic orbits end where they collapse onto an
+    /// equilibrium at a Hopf point, at a period bound, or approaching a homoclinic orbit.
     fn end_of_branch(
         &mut self,
         _u: &DVector<f64>,
         _p: f64,
-        _dp_ds: f64,
-    ) -> Result<Option<super::data::SpecialPoint>> {
+        _tangent: &DVector<f64>,
+        _ds: f64,
+    ) -> Result<Option<super::data::BranchEnd>> {
         Ok(None)
     }
 

@@ -18,7 +18,10 @@
 //! the solution of [J ; (W t_old)^T] t = [0 ; 1], normalized in the W-norm, so its
 //! orientation follows the old one through folds.
 
-use super::data::{Branch, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason};
+use super::data::{
+    Branch, BranchEnd, BranchPoint, LocateMethod, SpecialKind, SpecialPoint, StopReason,
+    Unconfirmed,
+};
 use super::detect::spectral_tests;
 use super::fold::{FoldOptions, fold_bracket, polish_fold_in_step, solve_fold_in_step};
 use super::params::{ContinuationParams, FoldLocation};
@@ -43,6 +46,14 @@ impl<F: Fn(&[f64], &[f64], Option<&Spectrum>) -> f64> TestFunction for F {
     fn value(&self, y: &[f64], tangent: &[f64], spectrum: Option<&Spectrum>) -> f64 {
         self(y, tangent, spectrum)
     }
+}
+
+/// The examined turn of a step, with the step's end point (its spectrum computed before
+/// the point was accepted).
+enum Turn {
+    Fold(SpecialPoint, BranchPoint),
+    Unconfirmed(Unconfirmed, BranchPoint),
+    End(BranchEnd, BranchPoint),
 }
 
 /// What one call of [`Continuation::step`] did.
@@ -89,6 +100,7 @@ pub struct Continuation<'a, P: ContinuationProblem> {
     cur: Option<State>,
     points: Vec<BranchPoint>,
     special: Vec<SpecialPoint>,
+    unconfirmed: Vec<Unconfirmed>,
     tests: Vec<Box<dyn TestFunction + 'a>>,
     test_values: Vec<f64>,
     pending: VecDeque<Event>,
@@ -145,6 +157,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
             cur: None,
             points: Vec::new(),
             special: Vec::new(),
+            unconfirmed: Vec::new(),
             tests: Vec::new(),
             test_values: Vec::new(),
             pending: VecDeque::new(),
@@ -441,6 +454,7 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         self.test_values = self.user_values(&cur, &first);
         self.points = vec![first];
         self.special.clear();
+        self.unconfirmed.clear();
         self.pending.clear();
         self.cur = Some(cur);
         self.ds = self.params.ds;
@@ -475,6 +489,11 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
     /// The special points located so far.
     pub fn special_points(&self) -> &[SpecialPoint] {
         &self.special
+    }
+
+    /// The announced special points that were not confirmed so far.
+    pub fn unconfirmed(&self) -> &[Unconfirmed] {
+        &self.unconfirmed
     }
 
     /// The current step size.
@@ -541,12 +560,15 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         let landing = ahead.filter(|&(_, to_end)| to_end < self.ds);
         let ds = landing.map_or(self.ds, |(_, to_end)| to_end);
         let step = self.step;
-        let mut next = match self.attempt_step(&cur, ds, ahead, landing) {
-            Ok(next) => next,
+        let attempt = self
+            .attempt_step(&cur, ds, ahead, landing)
+            .and_then(|next| Ok((self.examine_turn(&cur, &next, ds)?, next)));
+        let (turn, mut next) = match attempt {
+            Ok(done) => done,
             Err(e) => return self.reject_step(&cur, ds, step, e),
         };
         self.step += 1;
-        if let Err(e) = self.advance(&cur, &mut next, ds) {
+        if let Err(e) = self.advance(&cur, &mut next, ds, turn) {
             self.fail(e);
             return self.step();
         }
@@ -660,38 +682,122 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         }
     }
 
-    /// Accepts `next` after `cur`: its point, the special points between them, the
-    /// events.
-    fn advance(&mut self, cur: &State, next: &mut State, ds: f64) -> Result<()> {
+    /// The turn of the step from `cur` to `next` (its tangent's p component changed
+    /// sign), examined before `next` is accepted (the problem's equations are still the
+    /// step's): None without one (or with detection off); a fold where the located turn
+    /// passes its spectrum's fold test ([`Spectrum::fold_check`]; a problem without a
+    /// spectrum, or a fold only bracketed, is taken at its word); the branch's end where
+    /// the turn is one ([`ContinuationProblem::end_of_branch`], e.g. orbits collapsing
+    /// at a Hopf point turn there); an unconfirmed fold where its location failed. A turn
+    /// that fails the fold test is an error ([`ContinuationError::FalseTurn`]): the step
+    /// is cut like a failed one.
+    fn examine_turn(&mut self, cur: &State, next: &State, ds: f64) -> Result<Option<Turn>> {
+        let n = self.n;
+        if !self.params.detect || cur.t[n] == 0.0 || cur.t[n].signum() == next.t[n].signum() {
+            return Ok(None);
+        }
+        let after = self.points.len() - 1;
+        let pa = self.points[after].clone();
+        let pb = self.point(next, ds)?;
+        let sp = match self.params.fold_location {
+            FoldLocation::Bracket => {
+                return Ok(Some(Turn::Fold(fold_bracket(&pa, &pb, after), pb)));
+            }
+            FoldLocation::Solve => {
+                let opts = FoldOptions {
+                    residual_tol: self.params.newton_tol,
+                    param_scale: self.params.param_scale,
+                    ..FoldOptions::default()
+                };
+                match self.locate_fold(&pa, &pb, after, &opts) {
+                    Ok(sp) => sp,
+                    Err(e) => {
+                        let unconfirmed = Unconfirmed {
+                            kind: SpecialKind::Fold,
+                            after,
+                            p: pa.p,
+                            reason: e.to_string(),
+                        };
+                        return Ok(Some(Turn::Unconfirmed(unconfirmed, pb)));
+                    }
+                }
+            }
+        };
+        let u = DVector::from_column_slice(&sp.u);
+        if let Some(end) = self.problem.end_of_branch(&u, sp.p, &next.t, ds)? {
+            return Ok(Some(Turn::End(end, pb)));
+        }
+        match sp.spectrum.as_ref().map(Spectrum::fold_check) {
+            Some(Err(reason)) => Err(ContinuationError::FalseTurn {
+                p: cur.y[n],
+                ds,
+                at: sp.p,
+                reason,
+            }
+            .into()),
+            _ => Ok(Some(Turn::Fold(sp, pb))),
+        }
+    }
+
+    /// Accepts `next` after `cur` with its examined `turn`: its point, the special points
+    /// between them, the events, and the branch's end if it ends there.
+    fn advance(
+        &mut self,
+        cur: &State,
+        next: &mut State,
+        ds: f64,
+        turn: Option<Turn>,
+    ) -> Result<()> {
         self.accept(next)?;
-        let point = self.point(next, ds)?;
         let after = self.points.len() - 1;
         let mut found = Vec::new();
-        if self.params.detect {
-            let last = self.points.last().expect("a first point").clone();
-            found = self.detect(cur, next, ds, &last, &point, after)?;
+        let mut end = None;
+        let point = match turn {
+            None => self.point(next, ds)?,
+            Some(turn) => {
+                // The spectrum does not depend on the phase reference; the tangent may.
+                let (mut pb, kept) = match turn {
+                    Turn::Fold(sp, pb) => (pb, Some(sp)),
+                    Turn::Unconfirmed(u, pb) => {
+                        self.unconfirmed.push(u);
+                        (pb, None)
+                    }
+                    Turn::End(e, pb) => {
+                        end = Some(e);
+                        (pb, None)
+                    }
+                };
+                pb.tangent = next.t.as_slice().to_vec();
+                found.extend(kept);
+                pb
+            }
+        };
+        if self.params.detect && end.is_none() {
+            let last = self.points[after].clone();
+            self.detect(cur, ds, &last, &point, after, &mut found);
         }
         let values = self.user_values(next, &point);
         // `locate` needs `&mut self`: the tests are taken out while it runs.
         let tests = std::mem::take(&mut self.tests);
-        let mut located = Ok(());
         for (k, test) in tests.iter().enumerate() {
             let (ga, gb) = (self.test_values[k], values[k]);
             if ga.is_finite() && gb.is_finite() && ga != 0.0 && ga.signum() != gb.signum() {
                 let g = |y: &DVector<f64>, t: &DVector<f64>, s: &Option<Spectrum>| {
                     test.value(y.as_slice(), t.as_slice(), s.as_ref())
                 };
-                match self.locate(cur, ds, ga, gb, SpecialKind::User(k), &g, after) {
+                let kind = SpecialKind::User(k);
+                match self.locate(cur, ds, ga, gb, kind, &g, after) {
                     Ok(sp) => found.push(sp),
-                    Err(e) => {
-                        located = Err(e);
-                        break;
-                    }
+                    Err(e) => self.unconfirmed.push(Unconfirmed {
+                        kind,
+                        after,
+                        p: cur.y[self.n],
+                        reason: e.to_string(),
+                    }),
                 }
             }
         }
         self.tests = tests;
-        located?;
         self.test_values = values;
         for sp in found {
             self.special.push(sp);
@@ -701,13 +807,18 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         self.points.push(point);
         self.pending
             .push_back(Event::Accepted(self.points.len() - 1));
-        let (u, p) = self.split(&next.y);
-        if let Some(mut end) = self.problem.end_of_branch(&u, p, next.t[self.n])? {
-            end.after = self.points.len() - 1;
-            self.special.push(end);
-            self.pending
-                .push_back(Event::Special(self.special.len() - 1));
-            self.finish(StopReason::EndPoint);
+        if end.is_none() {
+            let (u, p) = self.split(&next.y);
+            end = self.problem.end_of_branch(&u, p, &next.t, ds)?;
+        }
+        if let Some(BranchEnd { reason, special }) = end {
+            if let Some(mut sp) = special {
+                sp.after = self.points.len() - 1;
+                self.special.push(sp);
+                self.pending
+                    .push_back(Event::Special(self.special.len() - 1));
+            }
+            self.finish(reason);
         }
         Ok(())
     }
@@ -754,50 +865,54 @@ impl<'a, P: ContinuationProblem> Continuation<'a, P> {
         Branch {
             points: self.points,
             special_points: self.special,
+            unconfirmed: self.unconfirmed,
             stop_reason: self.finished.unwrap_or(StopReason::Stopped),
         }
     }
 
-    /// Special points between two accepted neighbours.
+    /// The spectral special points between two accepted neighbours (from `a`, the
+    /// state of `pa`, by a step `ds` to `pb`), confirmed ([`SpectralTest::confirm`]) into
+    /// `found` or recorded as unconfirmed.
     fn detect(
         &mut self,
         a: &State,
-        b: &State,
         ds: f64,
         pa: &BranchPoint,
         pb: &BranchPoint,
         after: usize,
-    ) -> Result<Vec<SpecialPoint>> {
-        let n = self.n;
-        let mut found = Vec::new();
-        if a.t[n].signum() != b.t[n].signum() && a.t[n] != 0.0 {
-            found.push(match self.params.fold_location {
-                FoldLocation::Bracket => fold_bracket(pa, pb, after),
-                FoldLocation::Solve => {
-                    let opts = FoldOptions {
-                        residual_tol: self.params.newton_tol,
-                        param_scale: self.params.param_scale,
-                        ..FoldOptions::default()
-                    };
-                    self.locate_fold(pa, pb, after, &opts)?
-                }
+        found: &mut Vec<SpecialPoint>,
+    ) {
+        let (Some(sa), Some(sb)) = (&pa.spectrum, &pb.spectrum) else {
+            return;
+        };
+        for &test in spectral_tests(sa.kind) {
+            if test.count(sa) == test.count(sb) {
+                continue;
+            }
+            let (ga, gb) = (test.value(sa), test.value(sb));
+            if !(ga.is_finite() && gb.is_finite() && ga.signum() != gb.signum()) {
+                continue;
+            }
+            let kind = test.kind();
+            let f = move |_: &DVector<f64>, _: &DVector<f64>, s: &Option<Spectrum>| {
+                s.as_ref().map_or(f64::NAN, |s| test.value(s))
+            };
+            let located = self.locate(a, ds, ga, gb, kind, &f, after).and_then(|sp| {
+                let spectrum = sp.spectrum.as_ref().expect("a located point's spectrum");
+                test.confirm(spectrum, sp.test_value)
+                    .map(|()| sp.clone())
+                    .map_err(|reason| Error::Recorded(format!("at p = {}: {reason}", sp.p)))
             });
-        }
-        if let (Some(sa), Some(sb)) = (&pa.spectrum, &pb.spectrum) {
-            for test in spectral_tests(sa.kind) {
-                if test.count(sa) != test.count(sb) {
-                    let (ga, gb) = (test.value(sa), test.value(sb));
-                    if ga.is_finite() && gb.is_finite() && ga.signum() != gb.signum() {
-                        let kind = test.kind();
-                        let f = move |_: &DVector<f64>, _: &DVector<f64>, s: &Option<Spectrum>| {
-                            s.as_ref().map_or(f64::NAN, |s| test.value(s))
-                        };
-                        found.push(self.locate(a, ds, ga, gb, kind, &f, after)?);
-                    }
-                }
+            match located {
+                Ok(sp) => found.push(sp),
+                Err(e) => self.unconfirmed.push(Unconfirmed {
+                    kind,
+                    after,
+                    p: pa.p,
+                    reason: e.to_string(),
+                }),
             }
         }
-        Ok(found)
     }
 
     /// The fold that the step from `a` to `b` (neighbours on a branch of this

@@ -58,6 +58,78 @@ pub fn product_eigenvalues(factors: &[DMatrix<f64>], power: u32) -> Result<Vec<C
     Ok(mu.into_iter().map(|z| z.powu(power)).collect())
 }
 
+/// The eigenvalues of the product A_m ... A_1 of `factors` = [A_1, ..., A_m] (each raised
+/// to `power`, as [`product_eigenvalues`]) for the transition matrices of a periodic
+/// orbit's segments, with the trivial multiplier deflated: `velocities` = [v_1, ...,
+/// v_m] are the velocities at the segments' starts, and A_k v_k = v_{k+1} (v_{m+1} =
+/// v_1) on an exact orbit. With orthogonal Q_k whose first column is v_k / |v_k|, each
+/// Q_{k+1}^T A_k Q_k is block upper triangular up to the orbit's error: its first entry
+/// rho_k = |v_{k+1}| / |v_k| and its trailing block B_k. The trivial multiplier is the
+/// product of the rho_k (1 up to the orbit's error), the others are those of the
+/// product of the B_k. Where the multipliers spread over many orders of magnitude (an
+/// orbit near a homoclinic one: 1e56, 1, 1e-190), the trivial eigenvalue of the whole
+/// product is ill-conditioned (it came out as 2e-18 there, with the product of all
+/// three right); deflated, it is exact by construction and the others come from a
+/// product without its coupling to the flow direction. The first value returned is the
+/// trivial one.
+pub fn deflated_product_eigenvalues(
+    factors: &[DMatrix<f64>],
+    velocities: &[Vec<f64>],
+    power: u32,
+) -> Result<Vec<Complex<f64>>> {
+    let m = factors.len();
+    if velocities.len() != m || m == 0 {
+        return Err(Error::InvalidArgument(format!(
+            "{} velocities for {m} Floquet factors",
+            velocities.len()
+        )));
+    }
+    let n = factors[0].nrows();
+    if n < 2 {
+        return product_eigenvalues(factors, power);
+    }
+    let bases: Vec<DMatrix<f64>> = velocities.iter().map(|v| basis_with_first(v)).collect();
+    let mut trivial = 1.0;
+    let mut blocks = Vec::with_capacity(m);
+    for (k, a) in factors.iter().enumerate() {
+        let rotated = bases[(k + 1) % m].transpose() * a * &bases[k];
+        trivial *= rotated[(0, 0)];
+        blocks.push(rotated.view((1, 1), (n - 1, n - 1)).into_owned());
+    }
+    let mut mu = vec![Complex::new(trivial, 0.0).powu(power)];
+    mu.extend(product_eigenvalues(&blocks, power)?);
+    Ok(mu)
+}
+
+/// An orthogonal matrix whose first column is v / |v| (a Householder reflection; the
+/// identity for v = 0).
+fn basis_with_first(v: &[f64]) -> DMatrix<f64> {
+    let n = v.len();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm == 0.0 {
+        return DMatrix::identity(n, n);
+    }
+    // H = I - 2 w w^T / (w^T w) with w = v / |v| - e_1 maps e_1 to v / |v|; the sign of
+    // the first entry is flipped when that avoids cancellation (then H e_1 = -v / |v|,
+    // and the first column is negated back).
+    let sign = if v[0] > 0.0 { -1.0 } else { 1.0 };
+    let mut w: Vec<f64> = v.iter().map(|x| sign * x / norm).collect();
+    w[0] -= 1.0;
+    let ww: f64 = w.iter().map(|x| x * x).sum();
+    let mut h = DMatrix::identity(n, n);
+    if ww > 0.0 {
+        for i in 0..n {
+            for j in 0..n {
+                h[(i, j)] -= 2.0 * w[i] * w[j] / ww;
+            }
+        }
+    }
+    for i in 0..n {
+        h[(i, 0)] *= sign;
+    }
+    h
+}
+
 /// Groups n m values into n clusters of m nearly equal values and returns each
 /// cluster's mean (greedy nearest neighbours, largest magnitudes first).
 fn group(mut values: Vec<Complex<f64>>, m: usize) -> Vec<Complex<f64>> {
@@ -124,6 +196,32 @@ mod tests {
     fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
         v.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(a.im.total_cmp(&b.im)));
         v
+    }
+
+    /// The deflated product of factors with a known invariant direction: the trivial
+    /// value first and exact, the others those of the product; the basis is orthogonal
+    /// with the velocity first for either sign of its first entry.
+    #[test]
+    fn the_trivial_multiplier_is_deflated_exactly() {
+        for v in [vec![3.0, -4.0, 0.0], vec![-1.0, 2.0, 2.0]] {
+            let h = basis_with_first(&v);
+            assert!((h.transpose() * &h - DMatrix::identity(3, 3)).abs().max() < 1e-15);
+            let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!((0..3).all(|i| (h[(i, 0)] - v[i] / norm).abs() < 1e-15));
+        }
+        // A_1 maps v_1 = (1, 0, 0) to v_2 = (0, 2, 0), A_2 maps v_2 back to v_1: the
+        // product has eigenvalue 1 along v_1, and 1e30 and 1e-30 elsewhere.
+        let a1 = DMatrix::from_row_slice(3, 3, &[0.0, 1e15, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 1e-15]);
+        let a2 = DMatrix::from_row_slice(3, 3, &[0.0, 0.5, 0.0, 1e15, 0.0, 0.0, 0.0, 0.0, 1e-15]);
+        let velocities = [vec![1.0, 0.0, 0.0], vec![0.0, 2.0, 0.0]];
+        let mu = deflated_product_eigenvalues(&[a1, a2], &velocities, 1).unwrap();
+        assert!((mu[0] - 1.0).norm() < 1e-15, "{mu:?}");
+        let mut rest: Vec<f64> = mu[1..].iter().map(|m| m.norm()).collect();
+        rest.sort_by(f64::total_cmp);
+        assert!(
+            (rest[0] / 1e-30 - 1.0).abs() < 1e-12 && (rest[1] / 1e30 - 1.0).abs() < 1e-12,
+            "{mu:?}"
+        );
     }
 
     /// Factors with widely spread scales: the multipliers from the cyclic matrix keep the

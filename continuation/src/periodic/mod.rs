@@ -11,8 +11,8 @@ mod shooting;
 pub use compare::{OrbitMatch, same_orbit};
 pub use extent::extents;
 pub use floquet::{
-    FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, is_fold_pair, product_eigenvalues, trivial_multiplier,
-    unit_pair_distances,
+    FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, deflated_product_eigenvalues, is_fold_pair,
+    product_eigenvalues, trivial_multiplier, unit_pair_distances,
 };
 pub use from_hopf::{HopfBranchStart, HopfKind, HopfStartOptions, orbit_near_hopf, start_at_hopf};
 pub use shooting::{PeriodicOrbit, PeriodicOrbitProblem, ShootingOptions};

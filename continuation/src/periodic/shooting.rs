@@ -17,9 +17,10 @@
 //! and dphi/dp, all from the variational equations.
 
 use super::extent::extents;
-use super::floquet::{product_eigenvalues, trivial_multiplier};
+use super::floquet::{deflated_product_eigenvalues, product_eigenvalues, trivial_multiplier};
 use crate::branch::{
-    ContinuationProblem, LocateMethod, SpecialKind, SpecialPoint, Spectrum, SpectrumKind,
+    BranchEnd, ContinuationProblem, LocateMethod, SpecialKind, SpecialPoint, Spectrum,
+    SpectrumKind, StopReason,
 };
 use crate::equilibrium::solve_equilibrium;
 use crate::error::{Error, Guarded, IterateRejection, Result};
@@ -54,12 +55,33 @@ pub struct ShootingOptions {
     /// along it, and its parameter component can change sign without a fold: a false
     /// turn of the branch (AUTO-07p's demo `ab` near its second Hopf point; docs/method.md).
     pub min_phase_cosine: f64,
+    /// Whether the phase condition's hyperplane at each accepted orbit also contains the
+    /// orbit's centre (its time average): its normal is the velocity at x_0 without its
+    /// component along x_0 - centre. Such a hyperplane cuts every orbit of a family that
+    /// grows or shrinks about the centre at the same angle, where one through x_0 alone
+    /// misses the shrinking orbits of a non-circular family (or meets them at a shallow
+    /// angle) as the branch approaches a Hopf point; false: the hyperplane orthogonal to
+    /// the velocity at x_0 (docs/method.md).
+    pub phase_through_centre: bool,
     /// An accepted orbit whose start lies within this distance (max-norm in the state
-    /// scales) of an equilibrium whose critical complex pair has the orbit's period
-    /// (within 5 %) has collapsed onto a Hopf point: the branch ends there, with the Hopf
-    /// point located on the equilibrium branch as its last special point
-    /// (`StopReason::EndPoint`). None: never.
+    /// scales) of an equilibrium, or whose distance from it (shrinking along the
+    /// tangent) would reach zero within one more step of the last one's length, and
+    /// whose critical complex pair has the orbit's period (within 5 %), has collapsed
+    /// onto a Hopf point: the branch ends there, with the Hopf point located on the
+    /// equilibrium branch as its last special point (`StopReason::EndPoint`). None:
+    /// never.
     pub collapse_tol: Option<f64>,
+    /// The branch ends at the first orbit whose period exceeds this
+    /// (`StopReason::PeriodBound`; AUTO-07p's UZSTOP on the period). None: no bound.
+    pub period_max: Option<f64>,
+    /// The branch ends approaching a homoclinic orbit (`StopReason::Homoclinic`) where
+    /// its period grows along the branch while the parameter has all but stopped: the
+    /// relative change of p per relative change of the period, |dp/dT| T / max(|p|, 1),
+    /// below this. Near a homoclinic orbit p converges exponentially in the period (with
+    /// the equilibrium's leading eigenvalue as the rate), so this falls without bound,
+    /// where it is of order 1 on a branch of regular orbits (and zero only at a fold,
+    /// where the period does not grow without bound either). None: never.
+    pub homoclinic_elasticity: Option<f64>,
     /// The coarse evaluations ([`ContinuationProblem::residual_jacobian_coarse`], a
     /// corrector's predictor far from the branch) integrate at the tolerances times this
     /// factor (at least 1); None: they are accurate ones.
@@ -79,7 +101,10 @@ impl Default for ShootingOptions {
             period_ratio_guard: 2.0,
             state_guard: f64::MAX,
             min_phase_cosine: 0.5,
+            phase_through_centre: true,
             collapse_tol: Some(1e-3),
+            period_max: None,
+            homoclinic_elasticity: Some(1e-6),
             coarse_tolerance_factor: None,
             extent_components: 0,
         }
@@ -247,15 +272,18 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
     }
 
     /// The Hopf point the orbit (u, p) has collapsed onto, if it has (see
-    /// `ShootingOptions::collapse_tol`): the equilibrium next to the orbit's start, its
-    /// critical pair of the orbit's period, and the Hopf point located on the
-    /// equilibrium branch within 1 % of p (at least 0.01) ahead in the direction of travel.
+    /// `ShootingOptions::collapse_tol`): the equilibrium next to the orbit's start, close
+    /// or approached along the `tangent` within a step `ds`, its critical pair of the
+    /// orbit's period, and the Hopf point located on the equilibrium branch within 1 % of
+    /// p (at least 0.01) ahead in the direction of travel.
     fn collapsed_onto_hopf(
         &self,
         u: &DVector<f64>,
         p: f64,
-        dp_ds: f64,
+        tangent: &DVector<f64>,
+        ds: f64,
     ) -> Result<Option<SpecialPoint>> {
+        let dp_ds = tangent[self.n * self.segments() + 1];
         let Some(tol) = self.opts.collapse_tol else {
             return Ok(None);
         };
@@ -264,18 +292,23 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             return Ok(None);
         };
         let scale = |c: usize| self.opts.state_scales.get(c).copied().unwrap_or(1.0);
-        let distance = x0
-            .iter()
-            .zip(&eq.x)
-            .enumerate()
-            .map(|(c, (a, b))| ((a - b) / scale(c)).abs())
-            .fold(0.0, f64::max);
+        let offset: Vec<f64> = (0..self.n).map(|c| (x0[c] - eq.x[c]) / scale(c)).collect();
+        let distance = offset.iter().fold(0.0, |m: f64, d| m.max(d.abs()));
+        // The Euclidean distance and its rate along the tangent (the equilibrium's own
+        // motion, of order dp/ds, neglected: next to a Hopf point the orbit's amplitude
+        // changes at a rate of order 1 and p at one of order the amplitude).
+        let radius = offset.iter().map(|d| d * d).sum::<f64>().sqrt();
+        let rate = (0..self.n)
+            .map(|c| offset[c] * tangent[c] / scale(c))
+            .sum::<f64>()
+            / radius;
+        let reached_within_a_step = rate < 0.0 && radius <= -rate * ds;
         let period = self.period(u);
         let of_the_period = eq
             .eigenvalues
             .iter()
             .any(|l| l.im > 0.0 && (2.0 * std::f64::consts::PI / l.im / period - 1.0).abs() < 0.05);
-        if !(distance < tol && of_the_period) {
+        if !((distance < tol || reached_within_a_step) && of_the_period) {
             return Ok(None);
         }
         let reach = 1e-2 * p.abs().max(1.0) * if dp_ds < 0.0 { -1.0 } else { 1.0 };
@@ -297,6 +330,48 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             p_uncertainty: 0.0,
             located_by: LocateMethod::Brent,
         }))
+    }
+
+    /// The step ends of the integration at (u, p) when it is the last one or an accepted
+    /// branch point's.
+    fn traced_at(&self, u: &DVector<f64>, p: f64) -> Option<&Traced> {
+        self.cache
+            .iter()
+            .map(|(at, _)| at)
+            .chain(self.accepted.iter().rev())
+            .find(|at| at.is_at(u, p))
+    }
+
+    /// The normal of the phase hyperplane through x_0 and the centre of the orbit (u, p)
+    /// closest to the velocity f0 at x_0: f0 without its component along x_0 - centre
+    /// (see `ShootingOptions::phase_through_centre`). None where no integration of (u, p)
+    /// is at hand, or where the hyperplane would meet the orbit at x_0 at a shallower
+    /// angle than CENTRED_MIN_COSINE (a velocity nearly along the radius).
+    fn centred_normal(&self, u: &DVector<f64>, p: f64, f0: &[f64]) -> Option<Vec<f64>> {
+        let at = self.traced_at(u, p)?;
+        let mut centre = orbit_mean(&at.traces, self.n)?;
+        if let Some(s) = &self.symmetry {
+            // The traces cover half the period; the other half is its image under S.
+            let image = s * DVector::from_column_slice(&centre);
+            for (c, i) in centre.iter_mut().zip(image.iter()) {
+                *c = 0.5 * (*c + i);
+            }
+        }
+        let radius: Vec<f64> = self
+            .segment_start(u, 0)
+            .iter()
+            .zip(&centre)
+            .map(|(x, c)| x - c)
+            .collect();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let rr = dot(&radius, &radius);
+        if rr.is_nan() || rr <= 0.0 {
+            return None;
+        }
+        let along = dot(f0, &radius) / rr;
+        let normal: Vec<f64> = f0.iter().zip(&radius).map(|(f, r)| f - along * r).collect();
+        let cos = (dot(&normal, &normal) / dot(f0, f0)).sqrt();
+        (cos >= CENTRED_MIN_COSINE).then_some(normal)
     }
 
     /// Sets the phase-condition reference: x_ref and the direction of f_ref (normalized).
@@ -539,27 +614,28 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
         p: f64,
     ) -> Result<(Multipliers, Option<Multipliers>)> {
         let mut factors = self.transition_matrices(u, p)?;
-        let Some(s) = &self.symmetry else {
-            return Ok((product_eigenvalues(&factors, 1)?, None));
-        };
-        if let Some(last) = factors.last_mut() {
+        if let (Some(s), Some(last)) = (&self.symmetry, factors.last_mut()) {
             *last = s * &*last;
         }
-        let half = product_eigenvalues(&factors, 1)?;
-        Ok((half.iter().map(|l| l.powu(2)).collect(), Some(half)))
+        let mut values = product_eigenvalues(&factors, 1)?;
+        let off = trivial_multiplier(&values).map_or(f64::INFINITY, |(_, t)| (t - 1.0).norm());
+        if off > DEFLATE_ABOVE {
+            let velocities: Vec<Vec<f64>> = (0..self.segments())
+                .map(|i| self.field.eval_vec(self.segment_start(u, i), p))
+                .collect();
+            values = deflated_product_eigenvalues(&factors, &velocities, 1)?;
+        }
+        if self.symmetry.is_none() {
+            return Ok((values, None));
+        }
+        Ok((values.iter().map(|l| l.powu(2)).collect(), Some(values)))
     }
 
     /// max |x_c| over the orbit for each component ([`extents`]), from the step ends of
     /// the integration at (u, p) when it is the last one or an accepted branch point's,
     /// else from a new integration of the state.
     pub fn max_abs(&mut self, u: &DVector<f64>, p: f64) -> Result<Vec<f64>> {
-        let known = self
-            .cache
-            .iter()
-            .map(|(at, _)| at)
-            .chain(self.accepted.iter().rev())
-            .find(|at| at.is_at(u, p))
-            .map(|at| at.traces.clone());
+        let known = self.traced_at(u, p).map(|at| at.traces.clone());
         let traces = match known {
             Some(t) => t,
             None => {
@@ -737,9 +813,35 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         &mut self,
         u: &DVector<f64>,
         p: f64,
-        dp_ds: f64,
-    ) -> Result<Option<SpecialPoint>> {
-        self.collapsed_onto_hopf(u, p, dp_ds)
+        tangent: &DVector<f64>,
+        ds: f64,
+    ) -> Result<Option<BranchEnd>> {
+        let period = self.period(u);
+        if let Some(bound) = self.opts.period_max.filter(|b| period > *b) {
+            let reason = StopReason::PeriodBound { period, bound };
+            return Ok(Some(BranchEnd {
+                reason,
+                special: None,
+            }));
+        }
+        let nm = self.n * self.segments();
+        let (dt_ds, dp_ds) = (tangent[nm], tangent[nm + 1]);
+        if let Some(limit) = self.opts.homoclinic_elasticity {
+            let elasticity = (dp_ds / dt_ds).abs() * period / p.abs().max(1.0);
+            if dt_ds * period > 0.0 && elasticity < limit {
+                let reason = StopReason::Homoclinic { p, period };
+                return Ok(Some(BranchEnd {
+                    reason,
+                    special: None,
+                }));
+            }
+        }
+        Ok(self
+            .collapsed_onto_hopf(u, p, tangent, ds)?
+            .map(|hopf| BranchEnd {
+                reason: StopReason::EndPoint,
+                special: Some(hopf),
+            }))
     }
 
     fn period_of(&self, u: &[f64]) -> Option<f64> {
@@ -749,10 +851,14 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
     fn accept(&mut self, u: &DVector<f64>, p: f64) -> Result<bool> {
         let x0 = self.segment_start(u, 0).to_vec();
         let f0 = self.field.eval_vec(&x0, p);
+        let normal = match self.opts.phase_through_centre {
+            true => self.centred_normal(u, p, &f0).unwrap_or(f0),
+            false => f0,
+        };
         let t = self.period(u);
-        let same = x0 == self.x_ref && self.t_ref == t;
-        self.set_phase_reference(&x0, &f0, t);
-        Ok(!same)
+        let old = (self.x_ref.clone(), self.f_ref.clone(), self.t_ref);
+        self.set_phase_reference(&x0, &normal, t);
+        Ok((self.x_ref.clone(), self.f_ref.clone(), self.t_ref) != old)
     }
 
     fn spectrum(&mut self, u: &DVector<f64>, p: f64) -> Result<Option<Spectrum>> {
@@ -764,6 +870,37 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         }
         Ok(Some(spectrum))
     }
+}
+
+/// Where the multiplier of the segments' product closest to 1 lies farther than this
+/// from it, the product is ill-conditioned (multipliers spread over many orders of
+/// magnitude, as near a homoclinic orbit) and the multipliers are computed again with
+/// the trivial one deflated ([`deflated_product_eigenvalues`]). Well above the split
+/// sqrt(e) of a fold's pair at the integration error e, so that regular orbits keep
+/// the plain product's values.
+const DEFLATE_ABOVE: f64 = 1e-3;
+
+/// A phase hyperplane through the orbit's centre is used only where it meets the orbit
+/// at x_0 with cos(f(x_0), normal) at least this (well above the iterates' guard
+/// `min_phase_cosine`); else the hyperplane orthogonal to f(x_0) is.
+const CENTRED_MIN_COSINE: f64 = 0.8;
+
+/// The time average of the orbit pieces `traces` (step ends, by the trapezoidal rule);
+/// None for an empty or zero-length trace.
+fn orbit_mean(traces: &[StateTrace], n: usize) -> Option<Vec<f64>> {
+    let mut sum = vec![0.0; n];
+    let mut duration = 0.0;
+    for tr in traces {
+        for k in 1..tr.times.len() {
+            let h = tr.times[k] - tr.times[k - 1];
+            duration += h;
+            let (a, b) = (&tr.states[(k - 1) * n..k * n], &tr.states[k * n..(k + 1) * n]);
+            for ((s, x), y) in sum.iter_mut().zip(a).zip(b) {
+                *s += 0.5 * h * (x + y);
+            }
+        }
+    }
+    (duration > 0.0).then(|| sum.iter().map(|s| s / duration).collect())
 }
 
 /// The integrator of the coarse evaluations, if `opts` asks for one.
