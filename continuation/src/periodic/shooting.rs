@@ -75,9 +75,10 @@ pub struct ShootingOptions {
     /// (`StopReason::PeriodBound`; AUTO-07p's UZSTOP on the period). None: no bound.
     pub period_max: Option<f64>,
     /// The branch ends approaching a homoclinic orbit (`StopReason::Homoclinic`) where
-    /// its period grows along the branch while the parameter has all but stopped: the
+    /// its period grows along the branch while the parameter has all but stopped (the
     /// relative change of p per relative change of the period, |dp/dT| T / max(|p|, 1),
-    /// below this. Near a homoclinic orbit p converges exponentially in the period (with
+    /// below this) and the orbit passes close to an equilibrium (its slowest speed below
+    /// `HOMOCLINIC_SPEED_RATIO` of its fastest). Near a homoclinic orbit p converges exponentially in the period (with
     /// the equilibrium's leading eigenvalue as the rate), so this falls without bound,
     /// where it is of order 1 on a branch of regular orbits (and zero only at a fold,
     /// where the period does not grow without bound either). None: never.
@@ -330,6 +331,25 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             p_uncertainty: 0.0,
             located_by: LocateMethod::Brent,
         }))
+    }
+
+    /// min |f| / max |f| over the step ends of the integration at (u, p) (integrated
+    /// unless at hand): small where the orbit passes close to an equilibrium.
+    fn slowest_speed_ratio(&mut self, u: &DVector<f64>, p: f64) -> Result<f64> {
+        if self.traced_at(u, p).is_none() {
+            self.segment_flows(u, p)?;
+        }
+        let at = self.traced_at(u, p).expect("the integration just done");
+        let n = self.n;
+        let speeds = at.traces.iter().flat_map(|tr| {
+            tr.rates
+                .chunks(n)
+                .map(|f| f.iter().map(|v| v * v).sum::<f64>().sqrt())
+        });
+        let (lo, hi) = speeds.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        Ok(if hi > 0.0 { lo / hi } else { f64::NAN })
     }
 
     /// The step ends of the integration at (u, p) when it is the last one or an accepted
@@ -828,7 +848,8 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
         let (dt_ds, dp_ds) = (tangent[nm], tangent[nm + 1]);
         if let Some(limit) = self.opts.homoclinic_elasticity {
             let elasticity = (dp_ds / dt_ds).abs() * period / p.abs().max(1.0);
-            if dt_ds * period > 0.0 && elasticity < limit {
+            let growing = dt_ds * period > 0.0 && elasticity < limit;
+            if growing && self.slowest_speed_ratio(u, p)? < HOMOCLINIC_SPEED_RATIO {
                 let reason = StopReason::Homoclinic { p, period };
                 return Ok(Some(BranchEnd {
                     reason,
@@ -872,6 +893,14 @@ impl<F: VectorField> ContinuationProblem for PeriodicOrbitProblem<F> {
     }
 }
 
+/// An orbit approaching a homoclinic one passes ever closer to its equilibrium, where it
+/// slows down: the branch ends there (`ShootingOptions::homoclinic_elasticity`) only
+/// where its slowest speed along the orbit is below this fraction of its fastest. A
+/// canard explosion (AUTO-07p's `fhn`) also grows the period within a tiny parameter
+/// interval, but its orbits keep a speed ratio of 0.05 (the Lorenz system's cycles have
+/// 2e-6 where the elasticity reaches 1e-6).
+const HOMOCLINIC_SPEED_RATIO: f64 = 1e-3;
+
 /// Where the multiplier of the segments' product closest to 1 lies farther than this
 /// from it, the product is ill-conditioned (multipliers spread over many orders of
 /// magnitude, as near a homoclinic orbit) and the multipliers are computed again with
@@ -894,7 +923,10 @@ fn orbit_mean(traces: &[StateTrace], n: usize) -> Option<Vec<f64>> {
         for k in 1..tr.times.len() {
             let h = tr.times[k] - tr.times[k - 1];
             duration += h;
-            let (a, b) = (&tr.states[(k - 1) * n..k * n], &tr.states[k * n..(k + 1) * n]);
+            let (a, b) = (
+                &tr.states[(k - 1) * n..k * n],
+                &tr.states[k * n..(k + 1) * n],
+            );
             for ((s, x), y) in sum.iter_mut().zip(a).zip(b) {
                 *s += 0.5 * h * (x + y);
             }
