@@ -68,6 +68,14 @@ pub enum HopfError {
         re_lo: f64,
         re_hi: f64,
     },
+    /// The scan of [`crate::locate_hopf`] met a real eigenvalue crossing zero (the
+    /// Jacobian's determinant changed sign): a fold of the equilibrium branch, where the
+    /// scan's equilibria may have jumped to another sheet, so a Hopf point found beyond
+    /// it need not be the branch's first.
+    #[error(
+        "the Hopf search met a fold of the equilibrium branch (or a branch point) between p = {p_a} and p = {p_b}: a real eigenvalue crosses zero there, so the scan cannot follow the branch; continue the equilibrium branch instead (`hopf_points`), which passes folds"
+    )]
+    FoldInScan { p_a: f64, p_b: f64 },
     /// The adjoint and critical eigenvectors are orthogonal, or the first orbits do not
     /// lie on one side of the Hopf point.
     #[error("degenerate Hopf point at p = {p}: {what}")]

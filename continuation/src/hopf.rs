@@ -140,7 +140,11 @@ pub fn hopf_points<F: VectorField>(
 /// Locates the first Hopf point of the equilibrium branch through `x_guess` in the
 /// interval from `p_lo` to `p_hi` (scanned in that order). The scan solves for the
 /// equilibrium at each grid value, so it follows one sheet of the branch and cannot pass
-/// a fold of it: [`hopf_points`] continues the branch and finds every Hopf point on it.
+/// a fold of it: where a real eigenvalue crosses zero between two grid values (the
+/// Jacobian's determinant changes sign) it fails with [`HopfError::FoldInScan`] rather
+/// than return a Hopf point beyond the fold, which need not be the branch's first.
+/// [`hopf_points`] continues the branch through its folds and finds every Hopf point on
+/// it.
 pub fn locate_hopf<F: VectorField>(
     field: &F,
     x_guess: &[f64],
@@ -155,26 +159,14 @@ pub fn locate_hopf<F: VectorField>(
         )));
     }
     let g_of = |eq: &Equilibrium| leading_complex_real_part(eq, opts.imag_tol);
-    let mut eq = solve_equilibrium(field, x_guess, p_lo, &opts.newton)?;
-    let (first_eq, mut g_prev) = (eq.clone(), g_of(&eq));
-    let mut bracket = None;
-    for i in 1..=opts.scan_intervals {
-        let p = p_lo + (p_hi - p_lo) * i as f64 / opts.scan_intervals as f64;
-        let next = solve_equilibrium(field, &eq.x, p, &opts.newton)?;
-        let g = g_of(&next);
-        if g_prev.is_finite() && g.is_finite() && g_prev.signum() != g.signum() {
-            bracket = Some((eq.clone(), g_prev, next, g));
-            break;
-        }
-        eq = next;
-        g_prev = g;
-    }
+    let first_eq = solve_equilibrium(field, x_guess, p_lo, &opts.newton)?;
+    let (bracket, g_last) = scan(field, &first_eq, p_hi, opts.scan_intervals, 0, opts)?;
     let Some((eq_a, ga, eq_b, gb)) = bracket else {
         return Err(Error::Hopf(HopfError::NoHopfInInterval {
             p_lo,
             p_hi,
             re_lo: g_of(&first_eq),
-            re_hi: g_prev,
+            re_hi: g_last,
         }));
     };
     let mut x_warm = eq_a.x.clone();
@@ -193,6 +185,66 @@ pub fn locate_hopf<F: VectorField>(
     )?;
     // The crossing direction comes from the bracket: no extra solves.
     HopfPoint::with_direction(field, &x_warm, p_star, opts, (gb > ga) == (eq_b.p > eq_a.p))
+}
+
+/// A Hopf point's bracket: the equilibria on either side with their test values.
+type Bracket = (Equilibrium, f64, Equilibrium, f64);
+
+/// How many times a scan interval where a complex pair appears or disappears (the test
+/// function is finite at one end only) is scanned again on a finer grid: a pair born
+/// from two real eigenvalues just before its Hopf point (near a Bogdanov-Takens point,
+/// AUTO-07p's `ab` with B = 16) has its crossing inside such an interval.
+const SCAN_REFINEMENTS: usize = 3;
+
+/// Subintervals of a refined scan interval.
+const SCAN_REFINED_INTERVALS: usize = 16;
+
+/// The first sign change of the leading complex pair's real part on the grid of
+/// `intervals` from `from` (a solved equilibrium) to `p_to`, with the test value at the
+/// grid's last point; an interval where the pair appears or disappears is scanned again
+/// finer (`SCAN_REFINEMENTS` deep). A sign change of the Jacobian's determinant is an
+/// error ([`HopfError::FoldInScan`]).
+fn scan<F: VectorField>(
+    field: &F,
+    from: &Equilibrium,
+    p_to: f64,
+    intervals: usize,
+    depth: usize,
+    opts: &HopfOptions,
+) -> Result<(Option<Bracket>, f64)> {
+    let g_of = |eq: &Equilibrium| leading_complex_real_part(eq, opts.imag_tol);
+    // The determinant is the product of the eigenvalues.
+    let det_sign = |eq: &Equilibrium| {
+        let det = eq
+            .eigenvalues
+            .iter()
+            .fold(nalgebra::Complex::new(1.0, 0.0), |a, l| a * l);
+        det.re.signum()
+    };
+    let p_from = from.p;
+    let mut eq = from.clone();
+    let mut g_prev = g_of(&eq);
+    for i in 1..=intervals {
+        let p = p_from + (p_to - p_from) * i as f64 / intervals as f64;
+        let next = solve_equilibrium(field, &eq.x, p, &opts.newton)?;
+        if det_sign(&next) != det_sign(&eq) {
+            return Err(Error::Hopf(HopfError::FoldInScan { p_a: eq.p, p_b: p }));
+        }
+        let g = g_of(&next);
+        if g_prev.is_finite() && g.is_finite() && g_prev.signum() != g.signum() {
+            return Ok((Some((eq, g_prev, next, g)), g));
+        }
+        if g_prev.is_finite() != g.is_finite() && depth < SCAN_REFINEMENTS {
+            if let (Some(bracket), _) =
+                scan(field, &eq, p, SCAN_REFINED_INTERVALS, depth + 1, opts)?
+            {
+                return Ok((Some(bracket), g));
+            }
+        }
+        eq = next;
+        g_prev = g;
+    }
+    Ok((None, g_prev))
 }
 
 impl HopfPoint {
@@ -279,6 +331,23 @@ fn normalize_phase(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
 mod tests {
     use super::*;
     use crate::test_problems::{Brusselator, HopfNormalForm};
+
+    /// A real eigenvalue crossing zero on the scanned branch (x' = p x - x^2, y' = -y at
+    /// the origin: a transcritical point at p = 0, beyond which the scan could follow
+    /// either branch) stops the scan with the interval it lies in, instead of a verdict
+    /// about Hopf points beyond it.
+    #[test]
+    fn the_scan_stops_where_a_real_eigenvalue_crosses_zero() {
+        let field = crate::FiniteDifferences::new(2, |x: &[f64], p: f64, f: &mut [f64]| {
+            f[0] = p * x[0] - x[0] * x[0];
+            f[1] = -x[1];
+        });
+        let e = locate_hopf(&field, &[0.0, 0.0], -1.0, 1.0, &HopfOptions::default()).unwrap_err();
+        let Error::Hopf(HopfError::FoldInScan { p_a, p_b }) = e else {
+            panic!("{e}");
+        };
+        assert!(p_a < 0.0 && p_b >= 0.0 && p_b - p_a < 0.1, "{p_a} {p_b}");
+    }
 
     /// Brusselator: Hopf at b = 1 + a^2 with omega = a (closed form).
     #[test]

@@ -490,3 +490,36 @@ fn hopf_points_follow_the_equilibrium_branch_through_its_folds() {
         }
     }
 }
+
+/// The scan of `locate_hopf` on AUTO-07p's `ab` for B from 14 to 17: where the critical
+/// pair is born from two real eigenvalues just before its Hopf point (B = 16, near a
+/// Bogdanov-Takens point), the grid interval where the pair appears is scanned again
+/// finer, so the Hopf point is found (it once reported none); with B = 17 the first
+/// Hopf point lies before the branch's fold and is found; with B = 20 the scan meets the
+/// fold first and says so, or fails at it, never returning a Hopf point beyond it. Each
+/// found one is the closed form's first (to 1e-11).
+#[test]
+fn the_hopf_scan_finds_the_first_hopf_point_or_says_why_not() {
+    use continuation::error::HopfError;
+    use continuation::test_problems::AbReaction;
+    use continuation::{Error, HopfOptions, locate_hopf};
+    for b in [14.0, 15.0, 16.0, 17.0] {
+        let field = AbReaction { b, beta: 3.0 };
+        let first = field.d_at(field.hopf_u1()[0]);
+        let hopf = locate_hopf(&field, &[0.0, 0.0], 0.0, 0.2, &HopfOptions::default()).unwrap();
+        assert!(
+            (hopf.p - first).abs() < 1e-11,
+            "B = {b}: {} {first}",
+            hopf.p
+        );
+    }
+    let field = AbReaction { b: 20.0, beta: 3.0 };
+    let scan = locate_hopf(&field, &[0.0, 0.0], 0.0, 0.2, &HopfOptions::default());
+    assert!(
+        matches!(
+            scan,
+            Err(Error::Newton(_)) | Err(Error::Hopf(HopfError::FoldInScan { .. }))
+        ),
+        "{scan:?}"
+    );
+}

@@ -97,8 +97,10 @@ impl SpectralTest {
         }
     }
 
-    /// A continuous value that changes sign at the crossing: the signed distance of the
-    /// critical value from the stability boundary (NaN when there is no candidate).
+    /// A continuous value that changes sign at the crossing: for Hopf and Neimark-Sacker
+    /// points the signed distance of the critical value from the stability boundary (NaN
+    /// when there is no candidate), for the crossings of -1 a product over all the
+    /// values (`through_minus_one`).
     pub fn value(self, s: &Spectrum) -> f64 {
         let values = s.nontrivial();
         let pick = |it: &mut dyn Iterator<Item = f64>| {
@@ -107,26 +109,32 @@ impl SpectralTest {
         };
         match self {
             SpectralTest::Hopf => pick(&mut values.iter().filter(|l| !is_real(l)).map(|l| l.re)),
-            SpectralTest::PeriodDoubling => pick(
-                &mut values
-                    .iter()
-                    .filter(|m| is_real(m) && m.re < 0.0)
-                    .map(|m| -m.re - 1.0),
-            ),
+            SpectralTest::PeriodDoubling => through_minus_one(&values),
             SpectralTest::NeimarkSacker => pick(
                 &mut values
                     .iter()
                     .filter(|m| torus_candidate(m))
                     .map(|m| m.norm() - 1.0),
             ),
-            SpectralTest::SymmetryBreaking => pick(
-                &mut half_period_nontrivial(s)
-                    .iter()
-                    .filter(|l| is_real(l) && l.re < 0.0)
-                    .map(|l| -l.re - 1.0),
-            ),
+            SpectralTest::SymmetryBreaking => through_minus_one(&half_period_nontrivial(s)),
         }
     }
+}
+
+/// -Re prod (m + 1) / (1 + |m|) over `values`: continuous in the values (a complex pair
+/// contributes |m + 1|^2 / (1 + |m|)^2 > 0), zero exactly where one of them is -1, and
+/// of the sign of the number of real values below -1 (positive when it is odd). Unlike
+/// the distance of a real candidate from -1, it is defined where a complex pair meets
+/// the negative real axis and splits within the step (AUTO-07p's `tor`: the pair at
+/// -0.58 +- 0.42i becomes -1.15 and -0.41 in one step), so Brent's method finds the
+/// crossing there too. Each factor is at most 1 in modulus.
+fn through_minus_one(values: &[nalgebra::Complex<f64>]) -> f64 {
+    let product = values
+        .iter()
+        .fold(nalgebra::Complex::new(1.0, 0.0), |acc, m| {
+            acc * (m + 1.0) / (1.0 + m.norm())
+        });
+    -product.re
 }
 
 /// The half-period map's eigenvalues without the trivial one (the closest to +1);

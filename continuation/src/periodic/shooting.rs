@@ -140,6 +140,9 @@ pub struct PeriodicOrbit {
     pub max_abs: Vec<f64>,
 }
 
+/// The full period's segment starts and the critical mode's perturbations at them.
+type StartsAndModes = (Vec<Vec<f64>>, Vec<DVector<f64>>);
+
 /// Floquet multipliers (or the half-period map's eigenvalues).
 type Multipliers = Vec<Complex<f64>>;
 
@@ -227,6 +230,53 @@ impl<F: VectorField> PeriodicOrbitProblem<F> {
             accepted: Vec::new(),
             coarse,
         })
+    }
+
+    /// The symmetry S of half-period shooting, if any.
+    pub fn symmetry(&self) -> Option<&DMatrix<f64>> {
+        self.symmetry.as_ref()
+    }
+
+    /// At a symmetric orbit (u, p) of half-period shooting, the segment starts and the
+    /// perturbations at them of the critical direction of a symmetry breaking: w at
+    /// x_0 is the unit null vector of S Phi(T/2) + I (the half-period map's eigenvalue
+    /// -1, the smallest singular vector), carried along the segments; the full
+    /// period's 2 M starts are the M starts and their images under S, the perturbations
+    /// there those at the M starts mapped by -S (w is antisymmetric). Errors without a
+    /// symmetry.
+    pub fn symmetry_breaking_mode(&mut self, u: &DVector<f64>, p: f64) -> Result<StartsAndModes> {
+        let Some(s) = self.symmetry.clone() else {
+            return Err(Error::InvalidArgument(
+                "a symmetry-breaking mode needs half-period shooting with a symmetry".into(),
+            ));
+        };
+        let factors = self.transition_matrices(u, p)?;
+        let mut half = DMatrix::identity(self.n, self.n);
+        for phi in &factors {
+            half = phi * half;
+        }
+        let shifted = &s * half + DMatrix::identity(self.n, self.n);
+        let svd = shifted.svd(false, true);
+        let v_t = svd.v_t.expect("the right singular vectors were asked for");
+        let k = svd.singular_values.imin();
+        let mut w = DVector::from_iterator(self.n, v_t.row(k).iter().copied());
+        let m = self.segments();
+        let mut starts = Vec::with_capacity(2 * m);
+        let mut modes = Vec::with_capacity(2 * m);
+        for (i, phi) in factors.iter().enumerate() {
+            starts.push(self.segment_start(u, i).to_vec());
+            modes.push(w.clone());
+            w = phi * w;
+        }
+        for i in 0..m {
+            starts.push(
+                (&s * DVector::from_column_slice(&starts[i]))
+                    .as_slice()
+                    .to_vec(),
+            );
+            modes.push(-(&s * &modes[i]));
+        }
+        Ok((starts, modes))
     }
 
     /// The vector field.
