@@ -21,7 +21,8 @@ pub use fold::{
 };
 pub use params::{ContinuationParams, FoldLocation};
 pub use problem::{
-    ContinuationProblem, FOLD_EIGENVALUE_TOL, Spectrum, SpectrumKind, trivial_multiplier,
+    ContinuationProblem, FOLD_EIGENVALUE_TOL, FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, Spectrum,
+    SpectrumKind, is_fold_pair, trivial_multiplier, unit_pair_distances,
 };
 pub use retrace::{retrace_finely, retrace_stretch, retrace_unresolved_steps, unresolved_steps};
 pub use solver::{Continuation, Event, Proceed, TestFunction, continuation};

@@ -157,37 +157,9 @@ fn group(mut values: Vec<Complex<f64>>, m: usize) -> Vec<Complex<f64>> {
     out
 }
 
-pub use crate::branch::trivial_multiplier;
-
-/// The largest |mean - 1| of the two multipliers closest to +1 at a fold of cycles. A
-/// fold has two multipliers at +1 (the trivial one and the fold's) forming a Jordan
-/// block, which an integration error e splits into 1 +- sqrt(c e): the distance of each
-/// from +1 is ill-conditioned, their mean is not, so the mean carries the tight test.
-/// The margin covers the folds of the wide parameter box at rtol 1e-9 to 1e-11 (see
-/// docs/decisions.md).
-pub const FOLD_PAIR_MEAN_TOL: f64 = 1e-4;
-
-/// The largest distance from +1 of either multiplier of a fold's pair: a split sqrt(c e)
-/// of up to 1e-2 allows c e up to 1e-4; a turn whose second multiplier lies farther from
-/// +1 is no fold.
-pub const FOLD_PAIR_SPLIT_TOL: f64 = 1e-2;
-
-/// (|mean - 1|, |mu_2 - 1|) of the two multipliers mu_1, mu_2 closest to +1 (NaN for
-/// fewer than two).
-pub fn unit_pair_distances(multipliers: &[Complex<f64>]) -> [f64; 2] {
-    let mut m = multipliers.to_vec();
-    m.sort_by(|a, b| (a - 1.0).norm().total_cmp(&(b - 1.0).norm()));
-    match m.as_slice() {
-        [a, b, ..] => [((a + b) * 0.5 - 1.0).norm(), (b - 1.0).norm()],
-        _ => [f64::NAN; 2],
-    }
-}
-
-/// Whether [`unit_pair_distances`] show the two multipliers of a fold of cycles at +1
-/// ([`FOLD_PAIR_MEAN_TOL`], [`FOLD_PAIR_SPLIT_TOL`]).
-pub fn is_fold_pair([mean, second]: [f64; 2]) -> bool {
-    mean <= FOLD_PAIR_MEAN_TOL && second <= FOLD_PAIR_SPLIT_TOL
-}
+pub use crate::branch::{
+    FOLD_PAIR_MEAN_TOL, FOLD_PAIR_SPLIT_TOL, is_fold_pair, trivial_multiplier, unit_pair_distances,
+};
 
 #[cfg(test)]
 mod tests {
