@@ -6,6 +6,8 @@
 //!   sample estimators with standard errors;
 //! - [`chaos`]: Hermite polynomial chaos by projection, moments and Sobol indices;
 //! - [`product`], [`moments`]: Galerkin products and weighted moments of series;
+//! - [`reliability`]: FORM, SORM and importance sampling on a limit state in the standard
+//!   normal space;
 //! - [`engine`]: a study engine: a plan of nodes, the parallel evaluation of a user's
 //!   `Fn(&[f64]) -> Result<Vec<f64>, E>` with named outputs, checkpoints keyed by one plan
 //!   digest, shards and merge, and an observer for progress.
@@ -25,4 +27,5 @@ pub mod moments;
 pub mod multi_index;
 pub mod product;
 pub mod pseudo_spectral;
+pub mod reliability;
 pub mod sampling;

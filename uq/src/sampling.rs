@@ -40,7 +40,13 @@ fn inverse_normal(u: f64) -> f64 {
 
 /// `count` standard normal vectors of dimension d for Monte Carlo.
 pub fn monte_carlo(d: usize, count: usize, seed: u64) -> Vec<Vec<f64>> {
-    (0..count)
+    monte_carlo_range(d, 0, count, seed)
+}
+
+/// Standard normal vectors `start..start + count` of the stream [`monte_carlo`] draws
+/// from `seed` (vector i depends on (seed, i) only).
+pub fn monte_carlo_range(d: usize, start: usize, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    (start..start + count)
         .map(|i| {
             let mut rng = generator(seed, i as u64);
             (0..d)
