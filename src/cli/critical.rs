@@ -3,6 +3,7 @@
 
 use super::ParamArgs;
 use super::input::{WindowArgs, orbit_progress, positive};
+use crate::critical::gradient::{Sensitivities, sensitivities};
 use crate::critical::verify::{Verification, verify};
 use crate::critical::{
     BranchOptions, CriticalAnalysis, LinearCritical, NoHopf, NonlinearCritical, analyze,
@@ -57,6 +58,11 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     verify_time: f64,
+    /// Also the sensitivities of v_L and v_NL to every settable parameter: dv/dtheta [m/s per
+    /// SI unit of the parameter] and the elasticities (theta / v) dv/dtheta, from the
+    /// Hopf and fold systems (JSON keys gradient, elasticity, gradient_unavailable).
+    #[arg(long)]
+    gradient: bool,
     /// Print one JSON object on stdout (keys v_linear [m/s] (null without a Hopf point,
     /// with `reason`), hopf_omega [rad/s], hopf_period [s], v_nonlinear [m/s], case,
     /// folds, fold_period [s], fold_amplitude_q1 [m], hopf_kind, lyapunov_coefficient,
@@ -91,6 +97,10 @@ pub fn run(args: Args) -> Result<()> {
             branch,
         } => (linear, nonlinear, branch),
     };
+    let sensitivities = args
+        .gradient
+        .then(|| sensitivities(&params, &lin, &nl, &opts))
+        .transpose()?;
     let verification: Option<Verification> = args
         .verify
         .then(|| verify(&params, &lin, &nl, &branch, verify_time))
@@ -118,9 +128,19 @@ pub fn run(args: Args) -> Result<()> {
             "verification": verification,
             "params": params,
         });
+        let mut out = out;
+        if let Some(s) = &sensitivities {
+            out["gradient"] = json!({"v_linear": s.v_linear, "v_nonlinear": s.v_nonlinear});
+            out["elasticity"] =
+                json!({"v_linear": s.elasticity_linear, "v_nonlinear": s.elasticity_nonlinear});
+            out["gradient_unavailable"] = json!(s.v_nonlinear_unavailable);
+        }
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         print_speeds(&lin, &nl);
+        if let Some(s) = &sensitivities {
+            print_sensitivities(s);
+        }
         if let Some(v) = &verification {
             print_verification(v);
         }
@@ -134,6 +154,29 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The sensitivities as a table: one row per parameter.
+fn print_sensitivities(s: &Sensitivities) {
+    println!(
+        "{:<7} {:>14} {:>14} {:>12} {:>12}  unit of dv/dtheta",
+        "param", "dv_L/dtheta", "dv_NL/dtheta", "elast. v_L", "elast. v_NL"
+    );
+    for (name, d_lin) in &s.v_linear {
+        let d_nl = s.v_nonlinear.as_ref().and_then(|g| g.get(name));
+        let e_nl = s.elasticity_nonlinear.as_ref().and_then(|g| g.get(name));
+        let or_dash = |x: Option<&f64>| x.map_or("-".to_string(), |x| format!("{x:.6e}"));
+        println!(
+            "{name:<7} {d_lin:>14.6e} {:>14} {:>12.4e} {:>12}  m/s per {}",
+            or_dash(d_nl),
+            s.elasticity_linear[name],
+            e_nl.map_or("-".to_string(), |x| format!("{x:.4e}")),
+            BogieParams::unit(name).unwrap_or("-")
+        );
+    }
+    if let Some(why) = &s.v_nonlinear_unavailable {
+        println!("  dv_NL/dtheta: not available: {why}");
+    }
 }
 
 /// The result without a Hopf point in the window, as JSON or text.

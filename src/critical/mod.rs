@@ -7,6 +7,7 @@
 
 pub mod branch;
 pub mod error;
+pub mod gradient;
 mod helper;
 pub mod hunting;
 pub mod linear;
