@@ -11,6 +11,7 @@ mod input;
 mod output;
 mod params;
 mod ramp;
+mod reliability;
 mod risk;
 mod sensitivity;
 mod simulate;
@@ -32,7 +33,7 @@ pub struct Cli {
 
 impl Cli {
     /// The command line parsed. `bifur critical ...` is first parsed by a parser of that
-    /// subcommand alone: clap builds the arguments of all sixteen subcommands before it
+    /// subcommand alone: clap builds the arguments of all seventeen subcommands before it
     /// parses, 0.3 ms of a 10 ms `bifur critical` (measured in fresh processes), the
     /// command that scripts and benchmarks call many times. Only a parse that succeeds is
     /// taken from it; help, version and every error come from the full parser, so what
@@ -91,6 +92,10 @@ enum Command {
     )]
     Risk(risk::Args),
     #[command(
+        about = "Hunting risk at given speeds by FORM, SORM and importance sampling, with the design points (table, JSON, SVG)"
+    )]
+    Reliability(reliability::Args),
+    #[command(
         about = "Sobol indices of v_L and v_NL under nine (or any) uncertain parameters, by an adaptive sparse grid checked against sampling (table, JSON, bar chart)"
     )]
     Sensitivity(sensitivity::Args),
@@ -116,6 +121,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Gpc(args) => gpc::run(args),
         Command::Sensitivity(args) => sensitivity::run(args),
         Command::Risk(args) => risk::run(args),
+        Command::Reliability(args) => reliability::run(args),
         Command::Grids(args) => grids::run(args),
         Command::Params(args) => params::run(args),
     }

@@ -74,7 +74,7 @@ pub struct Args {
 }
 
 /// Parses FROM:TO:STEP into the speeds (at most 10,000).
-fn speeds(spec: &str) -> Result<Vec<f64>, InputError> {
+pub(super) fn speeds(spec: &str) -> Result<Vec<f64>, InputError> {
     let bad = |why: &str| InputError(format!("--speeds '{spec}' is invalid: {why}"));
     let parts: Vec<f64> = spec
         .split(':')

@@ -92,6 +92,9 @@ pub enum StudyError {
     /// Shard parts that do not make up one plan.
     #[error(transparent)]
     Shard(#[from] ShardError),
+    /// A reliability method's failure at a speed.
+    #[error("{0}")]
+    Reliability(String),
     /// The plan's JSON, for its digest.
     #[error("the plan as JSON: {0}")]
     Json(#[from] serde_json::Error),

@@ -11,6 +11,7 @@ pub mod grids;
 pub mod inputs;
 pub mod plan;
 pub mod quantity;
+pub mod reliability;
 pub mod risk;
 pub mod sensitivity;
 pub mod shard;

@@ -1,0 +1,171 @@
+//! `bifur reliability`: hunting risk at given speeds by FORM, SORM and importance sampling.
+
+use super::ParamArgs;
+use super::choices::PresetArg;
+use super::input::{FigureArgs, InputError};
+use super::output::write_figure;
+use crate::plot::reliability::reliability_svg;
+use crate::studies::reliability::{Quantity, ReliabilityOptions, ReliabilityResult, reliability};
+use anyhow::Result;
+use std::path::PathBuf;
+
+/// `--quantity`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum QuantityArg {
+    /// v_NL <= V: a hunting orbit exists at the speed.
+    VNonlinear,
+    /// v_L <= V: straight running is unstable at the speed.
+    VLinear,
+}
+
+/// Arguments of `bifur reliability`.
+#[derive(Debug, clap::Args)]
+#[command(
+    long_about = "Hunting risk at given speeds by structural-reliability methods: the limit state \
+    g(u) = v_NL(theta(u)) - V (or v_L) in the standard normal space of the random inputs, with \
+    its gradient from the critical speeds' sensitivities. At each speed FORM finds the design \
+    point (the most likely failing parameter set) and beta, SORM corrects Phi(-beta) by the \
+    curvatures there, and importance sampling centred at the design point estimates P to --cov \
+    with a 95 % interval. The inputs are the paper's stochastic model (k6, k4, D2) unless \
+    --uncertain or --inputs say otherwise."
+)]
+pub struct Args {
+    /// Speeds, comma-separated [m/s].
+    #[arg(long, value_name = "V1,V2,...", conflicts_with = "speeds")]
+    speed: Option<String>,
+    /// Speeds as FROM:TO:STEP [m/s].
+    #[arg(long, value_name = "FROM:TO:STEP")]
+    speeds: Option<String>,
+    /// The critical speed of the limit state.
+    #[arg(long, value_enum, default_value = "v-nonlinear")]
+    quantity: QuantityArg,
+    /// Importance sampling's target coefficient of variation.
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    cov: f64,
+    /// Importance sampling's largest number of samples per speed.
+    #[arg(long = "max-samples", default_value_t = 4000)]
+    max_samples: usize,
+    /// Uncertain parameters, comma-separated: from k6, k4, D2 with the presets, any with
+    /// --relative-std.
+    #[arg(long = "uncertain", default_value = "k6,k4,D2")]
+    uncertain: String,
+    /// Make the --uncertain parameters lognormal with this standard deviation relative to
+    /// their values, instead of the presets.
+    #[arg(long = "relative-std", allow_negative_numbers = true)]
+    relative_std: Option<f64>,
+    /// How the per-side k4 and D2 enter the equations (docs/model.md, correction 3).
+    #[arg(long, value_enum, default_value = "independent-sides")]
+    preset: PresetArg,
+    /// TOML file of distributions instead of the presets (see `bifur uq --help`).
+    #[arg(long, value_name = "FILE.toml")]
+    inputs: Option<PathBuf>,
+    /// Seed of the importance samples.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    figure: FigureArgs,
+    #[command(flatten)]
+    params: ParamArgs,
+}
+
+/// The speeds of --speed or --speeds.
+fn speed_list(args: &Args) -> Result<Vec<f64>, InputError> {
+    match (&args.speed, &args.speeds) {
+        (Some(list), None) => list
+            .split(',')
+            .map(|s| {
+                s.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite() && *v > 0.0)
+                    .ok_or_else(|| {
+                        InputError(format!(
+                            "--speed '{list}': '{}' is not a positive speed",
+                            s.trim()
+                        ))
+                    })
+            })
+            .collect(),
+        (None, Some(spec)) => super::risk::speeds(spec),
+        _ => Err(InputError(
+            "give the speeds with --speed V1,V2,... or --speeds FROM:TO:STEP".into(),
+        )),
+    }
+}
+
+/// The printed table.
+fn summary(r: &ReliabilityResult) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:>8} {:>8} {:>11} {:>11} {:>11} {:>25} {:>7}  design point",
+        "v [m/s]", "beta", "P_FORM", "P_SORM", "P_IS", "95 % interval (cov)", "samples"
+    );
+    for x in &r.speeds {
+        let design: Vec<String> = x
+            .design_point
+            .iter()
+            .map(|(n, v)| format!("{n}={v:.5e} ({:.0} %)", 100.0 * x.importance[n]))
+            .collect();
+        let _ = writeln!(
+            s,
+            "{:>8.2} {:>8.4} {:>11.4e} {:>11} {:>11.4e} [{:.3e}, {:.3e}] ({:.3}) {:>7}  {}",
+            x.speed,
+            x.beta,
+            x.p_form,
+            x.p_sorm.map_or("-".to_string(), |p| format!("{p:.4e}")),
+            x.p_is.value,
+            x.p_is.lower,
+            x.p_is.upper,
+            x.p_is.cov,
+            x.p_is.samples,
+            design.join(" ")
+        );
+    }
+    let _ = writeln!(s, "{:.1} s", r.wall_time_s);
+    s
+}
+
+/// Runs `bifur reliability`.
+pub fn run(args: Args) -> Result<()> {
+    let base = args.params.resolve()?;
+    let speeds = speed_list(&args)?;
+    if !(args.cov > 0.0 && args.cov < 1.0) {
+        return Err(InputError(format!(
+            "--cov {} is invalid: it must lie strictly between 0 and 1",
+            args.cov
+        ))
+        .into());
+    }
+    if !(100..=1_000_000).contains(&args.max_samples) {
+        return Err(InputError(format!(
+            "--max-samples {} is invalid: it must be between 100 and 1e6",
+            args.max_samples
+        ))
+        .into());
+    }
+    args.figure.check()?;
+    let inputs = super::uq::resolve_inputs(
+        &args.uncertain,
+        args.preset.into(),
+        args.inputs.as_ref(),
+        args.relative_std,
+        &base,
+    )?;
+    let mut opts = ReliabilityOptions {
+        speeds,
+        quantity: match args.quantity {
+            QuantityArg::VNonlinear => Quantity::VNonlinear,
+            QuantityArg::VLinear => Quantity::VLinear,
+        },
+        ..ReliabilityOptions::default()
+    };
+    opts.importance.target_cov = args.cov;
+    opts.importance.max_samples = args.max_samples;
+    opts.importance.seed = args.seed;
+    let r = reliability(&inputs, &base, &opts)?;
+    print!("{}", summary(&r));
+    write_figure(&args.figure, &r, reliability_svg)?;
+    Ok(())
+}

@@ -1,0 +1,261 @@
+//! Hunting risk at a given speed by structural-reliability methods (`bifur reliability`):
+//! the limit state g(u) = v(theta(u)) - V in the standard normal space u of the random
+//! inputs (v = v_NL: failure is a hunting orbit existing at V; or v = v_L: straight
+//! running unstable), with its gradient from the critical speeds' sensitivities
+//! (`critical::gradient`) and the isoprobabilistic transform's Jacobian. At each speed:
+//! FORM (the design point, beta, Phi(-beta), the importance factors), SORM
+//! (Hohenbichler-Rackwitz and Breitung) and importance sampling centred at the design
+//! point, to a target coefficient of variation. Consecutive speeds start FORM at the
+//! previous design point.
+
+use super::error::StudyError;
+use super::inputs::RandomInputs;
+use crate::critical::gradient::sensitivities;
+use crate::critical::{BranchOptions, CriticalAnalysis, CriticalOptions, analyze};
+use crate::model::BogieParams;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::time::Instant;
+use uq::reliability::{
+    DesignPoint, FormOptions, ImportanceOptions, ImportanceSampling, LimitState, ModelError, form,
+    importance_sampling, sorm,
+};
+
+/// Which critical speed the limit state compares with the speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// v_NL: a hunting orbit exists at the speed (a large disturbance can start hunting).
+    VNonlinear,
+    /// v_L: straight running is unstable at the speed.
+    VLinear,
+}
+
+/// Options of a reliability study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReliabilityOptions {
+    /// The speeds [m/s], increasing.
+    pub speeds: Vec<f64>,
+    /// The critical speed of the limit state.
+    pub quantity: Quantity,
+    /// FORM's options.
+    pub form: FormOptions,
+    /// Importance sampling's options.
+    pub importance: ImportanceOptions,
+    /// The difference step of SORM's Hessian in u.
+    pub sorm_step: f64,
+}
+
+impl Default for ReliabilityOptions {
+    fn default() -> Self {
+        Self {
+            speeds: vec![60.0],
+            quantity: Quantity::VNonlinear,
+            form: FormOptions {
+                // v is accurate to 1e-9 m/s and its gradient to 1e-6: |du| below 1e-4 and
+                // |g| below 1e-6 m/s locate beta to 1e-8 (FORM's error is quadratic).
+                step_tol: 1e-4,
+                g_tol: 1e-8,
+                ..FormOptions::default()
+            },
+            importance: ImportanceOptions::default(),
+            sorm_step: 0.05,
+        }
+    }
+}
+
+/// The results at one speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedReliability {
+    /// The speed [m/s].
+    pub speed: f64,
+    /// The reliability index (negative where the mean inputs fail).
+    pub beta: f64,
+    /// FORM's probability Phi(-beta).
+    pub p_form: f64,
+    /// SORM's probability (Hohenbichler-Rackwitz), where SORM applies (beta > 0).
+    pub p_sorm: Option<f64>,
+    /// SORM's probability by Breitung's formula.
+    pub p_sorm_breitung: Option<f64>,
+    /// The principal curvatures at the design point.
+    pub curvatures: Vec<f64>,
+    /// Importance sampling at the design point.
+    pub p_is: ImportanceSampling,
+    /// The design point in the parameters' SI units.
+    pub design_point: BTreeMap<String, f64>,
+    /// The design point in the standard normal space.
+    pub design_point_u: Vec<f64>,
+    /// The importance factors alpha_i^2 by parameter.
+    pub importance: BTreeMap<String, f64>,
+    /// Critical-speed analyses (with and without gradients).
+    pub evaluations: usize,
+    /// Wall time of this speed [s].
+    pub wall_time_s: f64,
+}
+
+/// A reliability study's results.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReliabilityResult {
+    /// The limit state's critical speed.
+    pub quantity: Quantity,
+    /// The uncertain parameters, in the order of u.
+    pub parameters: Vec<String>,
+    /// One entry per speed.
+    pub speeds: Vec<SpeedReliability>,
+    /// Total wall time [s].
+    pub wall_time_s: f64,
+}
+
+/// The limit state v(theta(u)) - speed.
+struct CriticalSpeedLimit<'a> {
+    inputs: &'a RandomInputs,
+    base: &'a BogieParams,
+    quantity: Quantity,
+    speed: f64,
+    evaluations: std::sync::atomic::AtomicUsize,
+}
+
+impl CriticalSpeedLimit<'_> {
+    /// The critical speed at u, with its gradient in u when asked.
+    fn speed_at(&self, u: &[f64], gradient: bool) -> Result<(f64, Vec<f64>), ModelError> {
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let params = self.inputs.params_at(self.base, u)?;
+        let copts = CriticalOptions::default();
+        // The UQ options first; where their one tier cannot certify v_NL, `critical`'s
+        // two tiers (a point in the far tail of k6, u = (-3.73, -1.64, 0.02), is
+        // certified there, at the same fold to 2e-9 m/s).
+        let mut bopts = BranchOptions::fold_search();
+        let analysis = match analyze(&params, &copts, &bopts, None, &mut |_, _| {}) {
+            Ok(a) => a,
+            Err(_) => {
+                bopts = BranchOptions::default();
+                analyze(&params, &copts, &bopts, None, &mut |_, _| {})?
+            }
+        };
+        let (lin, nl) = match analysis {
+            CriticalAnalysis::Found {
+                linear, nonlinear, ..
+            } => (linear, nonlinear),
+            CriticalAnalysis::NoHopf(n) => {
+                return Err(format!("no Hopf point at u = {u:?}: {}", n.reason).into());
+            }
+        };
+        let v = match self.quantity {
+            Quantity::VNonlinear => nl.v_nonlinear,
+            Quantity::VLinear => lin.v_linear,
+        };
+        if !gradient {
+            return Ok((v, Vec::new()));
+        }
+        let s = sensitivities(&params, &lin, &nl, &bopts)?;
+        let dv_dtheta = match self.quantity {
+            Quantity::VNonlinear => s.v_nonlinear.ok_or_else(|| {
+                s.v_nonlinear_unavailable
+                    .clone()
+                    .unwrap_or_else(|| "no gradient of v_NL".into())
+            })?,
+            Quantity::VLinear => s.v_linear,
+        };
+        // dtheta/du by central differences of the (analytic) transform.
+        let names = self.inputs.names();
+        let mut grad = vec![0.0; u.len()];
+        for (j, g) in grad.iter_mut().enumerate() {
+            let h = 1e-6;
+            let (mut up, mut um) = (u.to_vec(), u.to_vec());
+            up[j] += h;
+            um[j] -= h;
+            let (tp, tm) = (self.inputs.values_at(&up), self.inputs.values_at(&um));
+            *g = names
+                .iter()
+                .enumerate()
+                .map(|(k, n)| dv_dtheta[n] * (tp[k] - tm[k]) / (2.0 * h))
+                .sum();
+        }
+        Ok((v, grad))
+    }
+}
+
+impl LimitState for CriticalSpeedLimit<'_> {
+    fn dim(&self) -> usize {
+        self.inputs.dim()
+    }
+    fn value(&self, u: &[f64]) -> Result<f64, ModelError> {
+        Ok(self.speed_at(u, false)?.0 - self.speed)
+    }
+    fn value_gradient(&self, u: &[f64]) -> Result<(f64, Vec<f64>), ModelError> {
+        let (v, grad) = self.speed_at(u, true)?;
+        Ok((v - self.speed, grad))
+    }
+}
+
+/// The reliability study of `inputs` around `base` at every speed of `opts`.
+pub fn reliability(
+    inputs: &RandomInputs,
+    base: &BogieParams,
+    opts: &ReliabilityOptions,
+) -> Result<ReliabilityResult, StudyError> {
+    let start = Instant::now();
+    let names = inputs.names();
+    let mut out = Vec::with_capacity(opts.speeds.len());
+    let mut previous: Option<Vec<f64>> = None;
+    for &speed in &opts.speeds {
+        let t0 = Instant::now();
+        let limit = CriticalSpeedLimit {
+            inputs,
+            base,
+            quantity: opts.quantity,
+            speed,
+            evaluations: Default::default(),
+        };
+        let failed = |what: &str, e: uq::reliability::ReliabilityError| {
+            StudyError::Reliability(format!("{what} at {speed} m/s: {e}"))
+        };
+        let dp: DesignPoint = form(&limit, previous.as_deref(), &opts.form)
+            .or_else(|_| form(&limit, None, &opts.form))
+            .map_err(|e| failed("FORM", e))?;
+        let second = (dp.beta > 0.0)
+            .then(|| sorm(&limit, &dp, opts.sorm_step))
+            .transpose()
+            .map_err(|e| failed("SORM", e))?;
+        let p_is = importance_sampling(&limit, std::slice::from_ref(&dp.u), &opts.importance)
+            .map_err(|e| failed("importance sampling", e))?;
+        eprintln!(
+            "reliability: v = {speed} m/s: beta {:.4}, P_FORM {:.3e}, P_SORM {}, P_IS {:.3e} (cov {:.3}, {} samples)",
+            dp.beta,
+            dp.p_form,
+            second
+                .as_ref()
+                .map_or("-".to_string(), |s| format!("{:.3e}", s.p_hohenbichler)),
+            p_is.value,
+            p_is.cov,
+            p_is.samples
+        );
+        let values = inputs.values_at(&dp.u);
+        out.push(SpeedReliability {
+            speed,
+            beta: dp.beta,
+            p_form: dp.p_form,
+            p_sorm: second.as_ref().map(|s| s.p_hohenbichler),
+            p_sorm_breitung: second.as_ref().map(|s| s.p_breitung),
+            curvatures: second.map(|s| s.curvatures).unwrap_or_default(),
+            p_is,
+            design_point: names.iter().cloned().zip(values).collect(),
+            importance: names
+                .iter()
+                .cloned()
+                .zip(dp.importance.iter().copied())
+                .collect(),
+            design_point_u: dp.u.clone(),
+            evaluations: limit.evaluations.load(std::sync::atomic::Ordering::Relaxed),
+            wall_time_s: t0.elapsed().as_secs_f64(),
+        });
+        previous = Some(dp.u);
+    }
+    Ok(ReliabilityResult {
+        quantity: opts.quantity,
+        parameters: names,
+        speeds: out,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
