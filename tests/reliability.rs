@@ -1,7 +1,7 @@
 //! `bifur reliability` on the paper's stochastic model (k6, k4, D2): at 62 m/s, where
 //! direct Monte Carlo resolves P(v_NL <= v) (about 0.09), FORM, SORM and importance
 //! sampling agree with a Monte Carlo interval of 1000 runs; in the tail (57 m/s, P about
-//! 8e-7) the importance-sampling interval holds the SORM value. Slow (30 s on two cores):
+//! 8e-7) the importance-sampling interval holds the SORM value. Slow (10 s on two cores):
 //! `cargo test --release --test reliability -- --ignored`.
 
 use bifur::critical::{BranchOptions, CriticalAnalysis, CriticalOptions, analyze};

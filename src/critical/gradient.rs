@@ -140,6 +140,15 @@ fn critical_real_part(params: &BogieParams, v: f64, omega: f64) -> CriticalResul
         .map_or(f64::NAN, |l| l.re))
 }
 
+/// dv_L / dtheta over every settable parameter, from the Hopf condition alone (no
+/// periodic branch).
+pub fn linear_sensitivities(
+    params: &BogieParams,
+    lin: &LinearCritical,
+) -> CriticalResult<BTreeMap<String, f64>> {
+    linear_gradient(params, lin, &gradient_parameters())
+}
+
 fn linear_gradient(
     params: &BogieParams,
     lin: &LinearCritical,

@@ -6,15 +6,21 @@
 //! FORM (the design point, beta, Phi(-beta), the importance factors), SORM
 //! (Hohenbichler-Rackwitz and Breitung) and importance sampling centred at the design
 //! point, to a target coefficient of variation. Consecutive speeds start FORM at the
-//! previous design point.
+//! previous design point; the importance samples start v_NL warm from the design point's
+//! folds (certified, cold where refused).
 
 use super::error::StudyError;
 use super::inputs::RandomInputs;
-use crate::critical::gradient::sensitivities;
-use crate::critical::{BranchOptions, CriticalAnalysis, CriticalOptions, analyze};
+use super::quantity::{NodeState, RetryPolicy, SpeedPath, chained_speeds};
+use crate::critical::gradient::{linear_sensitivities, sensitivities};
+use crate::critical::{
+    BranchOptions, CriticalAnalysis, CriticalOptions, LinearCritical, NonlinearCritical, analyze,
+    linear_critical_speed,
+};
 use crate::model::BogieParams;
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use uq::reliability::{
     DesignPoint, FormOptions, ImportanceOptions, ImportanceSampling, LimitState, ModelError, form,
@@ -89,6 +95,8 @@ pub struct SpeedReliability {
     pub importance: BTreeMap<String, f64>,
     /// Critical-speed analyses (with and without gradients).
     pub evaluations: usize,
+    /// Of them, the importance samples warm-started from the design point's folds.
+    pub warm_evaluations: usize,
     /// Wall time of this speed [s].
     pub wall_time_s: f64,
 }
@@ -106,56 +114,110 @@ pub struct ReliabilityResult {
     pub wall_time_s: f64,
 }
 
-/// The limit state v(theta(u)) - speed.
+/// The limit state v(theta(u)) - speed. Its values (the importance samples) are
+/// warm-started from the folds of `anchor` (the design point's analysis) where it is
+/// set, through the studies' certified warm starts (`quantity::chained_speeds`, cold
+/// where a warm result is refused); gradients (FORM's and SORM's points) come from cold
+/// analyses.
 struct CriticalSpeedLimit<'a> {
     inputs: &'a RandomInputs,
     base: &'a BogieParams,
     quantity: Quantity,
     speed: f64,
-    evaluations: std::sync::atomic::AtomicUsize,
+    anchor: Option<NodeState>,
+    evaluations: AtomicUsize,
+    warm: AtomicUsize,
 }
 
-impl CriticalSpeedLimit<'_> {
-    /// The critical speed at u, with its gradient in u when asked.
-    fn speed_at(&self, u: &[f64], gradient: bool) -> Result<(f64, Vec<f64>), ModelError> {
-        self.evaluations
-            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let params = self.inputs.params_at(self.base, u)?;
+impl<'a> CriticalSpeedLimit<'a> {
+    fn new(
+        inputs: &'a RandomInputs,
+        base: &'a BogieParams,
+        quantity: Quantity,
+        speed: f64,
+    ) -> Self {
+        Self {
+            inputs,
+            base,
+            quantity,
+            speed,
+            anchor: None,
+            evaluations: AtomicUsize::new(0),
+            warm: AtomicUsize::new(0),
+        }
+    }
+
+    /// The UQ options first; where their one tier cannot certify v_NL, `critical`'s two
+    /// tiers (a point in the far tail of k6, u = (-3.73, -1.64, 0.02), is certified
+    /// there, at the same fold to 2e-9 m/s).
+    fn analysis(
+        &self,
+        params: &BogieParams,
+    ) -> Result<(LinearCritical, NonlinearCritical, BranchOptions), ModelError> {
         let copts = CriticalOptions::default();
-        // The UQ options first; where their one tier cannot certify v_NL, `critical`'s
-        // two tiers (a point in the far tail of k6, u = (-3.73, -1.64, 0.02), is
-        // certified there, at the same fold to 2e-9 m/s).
         let mut bopts = BranchOptions::fold_search();
-        let analysis = match analyze(&params, &copts, &bopts, None, &mut |_, _| {}) {
+        let analysis = match analyze(params, &copts, &bopts, None, &mut |_, _| {}) {
             Ok(a) => a,
             Err(_) => {
                 bopts = BranchOptions::default();
-                analyze(&params, &copts, &bopts, None, &mut |_, _| {})?
+                analyze(params, &copts, &bopts, None, &mut |_, _| {})?
             }
         };
-        let (lin, nl) = match analysis {
+        match analysis {
             CriticalAnalysis::Found {
                 linear, nonlinear, ..
-            } => (linear, nonlinear),
-            CriticalAnalysis::NoHopf(n) => {
-                return Err(format!("no Hopf point at u = {u:?}: {}", n.reason).into());
-            }
-        };
-        let v = match self.quantity {
-            Quantity::VNonlinear => nl.v_nonlinear,
-            Quantity::VLinear => lin.v_linear,
-        };
-        if !gradient {
-            return Ok((v, Vec::new()));
+            } => Ok((linear, nonlinear, bopts)),
+            CriticalAnalysis::NoHopf(n) => Err(format!("no Hopf point: {}", n.reason).into()),
         }
-        let s = sensitivities(&params, &lin, &nl, &bopts)?;
-        let dv_dtheta = match self.quantity {
-            Quantity::VNonlinear => s.v_nonlinear.ok_or_else(|| {
-                s.v_nonlinear_unavailable
-                    .clone()
-                    .unwrap_or_else(|| "no gradient of v_NL".into())
-            })?,
-            Quantity::VLinear => s.v_linear,
+    }
+
+    /// The critical speed at u alone.
+    fn speed_at(&self, u: &[f64]) -> Result<f64, ModelError> {
+        self.evaluations.fetch_add(1, Ordering::Relaxed);
+        let params = self.inputs.params_at(self.base, u)?;
+        if self.quantity == Quantity::VLinear {
+            return Ok(linear_critical_speed(&params, &CriticalOptions::default())?.v_linear);
+        }
+        if let Some(anchor) = &self.anchor {
+            let params_at = |z: &[f64]| self.inputs.params_at(self.base, z);
+            let copts = CriticalOptions::default();
+            let (speeds, _) = chained_speeds(
+                u,
+                Some(anchor),
+                &params_at,
+                &copts,
+                &BranchOptions::fold_search(),
+                &RetryPolicy::default(),
+            );
+            if let Ok(s) = speeds {
+                if s.path == SpeedPath::Warm {
+                    self.warm.fetch_add(1, Ordering::Relaxed);
+                }
+                return Ok(s.v_nonlinear);
+            }
+        }
+        Ok(self.analysis(&params)?.1.v_nonlinear)
+    }
+
+    /// The critical speed at u with its gradient in u.
+    fn speed_gradient_at(&self, u: &[f64]) -> Result<(f64, Vec<f64>), ModelError> {
+        self.evaluations.fetch_add(1, Ordering::Relaxed);
+        let params = self.inputs.params_at(self.base, u)?;
+        let (v, dv_dtheta) = match self.quantity {
+            Quantity::VLinear => {
+                let lin = linear_critical_speed(&params, &CriticalOptions::default())?;
+                (lin.v_linear, linear_sensitivities(&params, &lin)?)
+            }
+            Quantity::VNonlinear => {
+                let (lin, nl, bopts) = self.analysis(&params)?;
+                let s = sensitivities(&params, &lin, &nl, &bopts)?;
+                let g = s.v_nonlinear.ok_or_else(|| {
+                    s.v_nonlinear_unavailable
+                        .clone()
+                        .unwrap_or_else(|| "no gradient of v_NL".into())
+                })?;
+                (nl.v_nonlinear, g)
+            }
         };
         // dtheta/du by central differences of the (analytic) transform.
         let names = self.inputs.names();
@@ -174,6 +236,23 @@ impl CriticalSpeedLimit<'_> {
         }
         Ok((v, grad))
     }
+
+    /// Sets the anchor of the warm starts: the cold analysis at u with its folds.
+    fn anchor_at(&mut self, u: &[f64]) {
+        if self.quantity == Quantity::VLinear {
+            return;
+        }
+        let params_at = |z: &[f64]| self.inputs.params_at(self.base, z);
+        let (speeds, state) = chained_speeds(
+            u,
+            None,
+            &params_at,
+            &CriticalOptions::default(),
+            &BranchOptions::fold_search(),
+            &RetryPolicy::default(),
+        );
+        self.anchor = speeds.ok().and(state).filter(|s| s.seed.is_some());
+    }
 }
 
 impl LimitState for CriticalSpeedLimit<'_> {
@@ -181,10 +260,10 @@ impl LimitState for CriticalSpeedLimit<'_> {
         self.inputs.dim()
     }
     fn value(&self, u: &[f64]) -> Result<f64, ModelError> {
-        Ok(self.speed_at(u, false)?.0 - self.speed)
+        Ok(self.speed_at(u)? - self.speed)
     }
     fn value_gradient(&self, u: &[f64]) -> Result<(f64, Vec<f64>), ModelError> {
-        let (v, grad) = self.speed_at(u, true)?;
+        let (v, grad) = self.speed_gradient_at(u)?;
         Ok((v - self.speed, grad))
     }
 }
@@ -201,13 +280,7 @@ pub fn reliability(
     let mut previous: Option<Vec<f64>> = None;
     for &speed in &opts.speeds {
         let t0 = Instant::now();
-        let limit = CriticalSpeedLimit {
-            inputs,
-            base,
-            quantity: opts.quantity,
-            speed,
-            evaluations: Default::default(),
-        };
+        let mut limit = CriticalSpeedLimit::new(inputs, base, opts.quantity, speed);
         let failed = |what: &str, e: uq::reliability::ReliabilityError| {
             StudyError::Reliability(format!("{what} at {speed} m/s: {e}"))
         };
@@ -218,6 +291,7 @@ pub fn reliability(
             .then(|| sorm(&limit, &dp, opts.sorm_step))
             .transpose()
             .map_err(|e| failed("SORM", e))?;
+        limit.anchor_at(&dp.u);
         let p_is = importance_sampling(&limit, std::slice::from_ref(&dp.u), &opts.importance)
             .map_err(|e| failed("importance sampling", e))?;
         eprintln!(
@@ -247,7 +321,8 @@ pub fn reliability(
                 .zip(dp.importance.iter().copied())
                 .collect(),
             design_point_u: dp.u.clone(),
-            evaluations: limit.evaluations.load(std::sync::atomic::Ordering::Relaxed),
+            evaluations: limit.evaluations.load(Ordering::Relaxed),
+            warm_evaluations: limit.warm.load(Ordering::Relaxed),
             wall_time_s: t0.elapsed().as_secs_f64(),
         });
         previous = Some(dp.u);
