@@ -59,6 +59,10 @@ pub struct Args {
     /// TOML file of distributions instead of the presets (see `bifur uq --help`).
     #[arg(long, value_name = "FILE.toml")]
     inputs: Option<PathBuf>,
+    /// The risk whose speed to report (0 < R < 1), e.g. 1e-6: interpolated between the
+    /// two speeds whose probabilities bracket it.
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    risk: Option<f64>,
     /// Seed of the importance samples.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -123,6 +127,18 @@ fn summary(r: &ReliabilityResult) -> String {
             design.join(" ")
         );
     }
+    if let Some(k) = &r.risk {
+        let show = |v: Option<f64>| v.map_or("not bracketed".to_string(), |v| format!("{v:.3}"));
+        let _ = writeln!(
+            s,
+            "risk {:e}: reached at v = {} m/s (95 %: {} to {}; FORM {})",
+            k.risk,
+            show(k.speed),
+            show(k.lower),
+            show(k.upper),
+            show(k.speed_form)
+        );
+    }
     let _ = writeln!(s, "{:.1} s", r.wall_time_s);
     s
 }
@@ -145,6 +161,14 @@ pub fn run(args: Args) -> Result<()> {
         ))
         .into());
     }
+    if let Some(r) = args.risk
+        && !(r > 0.0 && r < 1.0)
+    {
+        return Err(InputError(format!(
+            "--risk {r} is invalid: it must lie strictly between 0 and 1"
+        ))
+        .into());
+    }
     args.figure.check()?;
     let inputs = super::uq::resolve_inputs(
         &args.uncertain,
@@ -159,6 +183,7 @@ pub fn run(args: Args) -> Result<()> {
             QuantityArg::VNonlinear => Quantity::VNonlinear,
             QuantityArg::VLinear => Quantity::VLinear,
         },
+        risk: args.risk,
         ..ReliabilityOptions::default()
     };
     opts.importance.target_cov = args.cov;

@@ -5,9 +5,9 @@
 //! (`critical::gradient`) and the isoprobabilistic transform's Jacobian. At each speed:
 //! FORM (the design point, beta, Phi(-beta), the importance factors), SORM
 //! (Hohenbichler-Rackwitz and Breitung) and importance sampling centred at the design
-//! point, to a target coefficient of variation. Consecutive speeds start FORM at the
-//! previous design point; the importance samples start v_NL warm from the design point's
-//! folds (certified, cold where refused).
+//! points (FORM from the origin and from the previous speed's design point; a mixture
+//! where they differ), to a target coefficient of variation. The importance samples
+//! start v_NL warm from the design point's folds (certified, cold where refused).
 
 use super::error::StudyError;
 use super::inputs::RandomInputs;
@@ -23,8 +23,8 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use uq::reliability::{
-    DesignPoint, FormOptions, ImportanceOptions, ImportanceSampling, LimitState, ModelError, form,
-    importance_sampling, sorm,
+    DesignPoint, FormOptions, ImportanceOptions, ImportanceSampling, LimitState, ModelError,
+    design_points, importance_sampling, sorm,
 };
 
 /// Which critical speed the limit state compares with the speed.
@@ -50,6 +50,8 @@ pub struct ReliabilityOptions {
     pub importance: ImportanceOptions,
     /// The difference step of SORM's Hessian in u.
     pub sorm_step: f64,
+    /// A risk whose speed to report (interpolated between the speeds).
+    pub risk: Option<f64>,
 }
 
 impl Default for ReliabilityOptions {
@@ -66,6 +68,7 @@ impl Default for ReliabilityOptions {
             },
             importance: ImportanceOptions::default(),
             sorm_step: 0.05,
+            risk: None,
         }
     }
 }
@@ -93,12 +96,70 @@ pub struct SpeedReliability {
     pub design_point_u: Vec<f64>,
     /// The importance factors alpha_i^2 by parameter.
     pub importance: BTreeMap<String, f64>,
+    /// Further design points FORM found from other starts (farther from the origin);
+    /// importance sampling draws from all of them.
+    pub other_design_points: Vec<OtherDesignPoint>,
     /// Critical-speed analyses (with and without gradients).
     pub evaluations: usize,
     /// Of them, the importance samples warm-started from the design point's folds.
     pub warm_evaluations: usize,
     /// Wall time of this speed [s].
     pub wall_time_s: f64,
+}
+
+/// A further design point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OtherDesignPoint {
+    /// Its reliability index.
+    pub beta: f64,
+    /// It in the standard normal space.
+    pub design_point_u: Vec<f64>,
+    /// It in the parameters' SI units.
+    pub design_point: BTreeMap<String, f64>,
+}
+
+/// Two FORM results are one design point where they lie within this (relative to
+/// max(1, |u*|)) of each other: FORM stops at steps of 1e-4.
+const DISTINCT_DESIGN_POINTS: f64 = 1e-2;
+
+/// The speed at which the failure probability reaches a given risk, interpolated
+/// between the two computed speeds that bracket it (log P linear in the speed).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RiskSpeed {
+    /// The risk R.
+    pub risk: f64,
+    /// Where importance sampling's estimate reaches R [m/s].
+    pub speed: Option<f64>,
+    /// Where the upper end of its 95 % interval reaches R (the interval's low speed).
+    pub lower: Option<f64>,
+    /// Where the lower end reaches R (the interval's high speed).
+    pub upper: Option<f64>,
+    /// Where FORM's Phi(-beta) reaches R.
+    pub speed_form: Option<f64>,
+}
+
+impl RiskSpeed {
+    /// The risk's speeds in the results `speeds` (None where R is not bracketed).
+    pub fn of(risk: f64, speeds: &[SpeedReliability]) -> Self {
+        let at = |p: &dyn Fn(&SpeedReliability) -> f64| -> Option<f64> {
+            speeds.windows(2).find_map(|w| {
+                let (a, b) = (
+                    p(&w[0]).max(f64::MIN_POSITIVE),
+                    p(&w[1]).max(f64::MIN_POSITIVE),
+                );
+                let (la, lb, lr) = (a.ln(), b.ln(), risk.ln());
+                ((la - lr) * (lb - lr) <= 0.0 && la != lb)
+                    .then(|| w[0].speed + (lr - la) / (lb - la) * (w[1].speed - w[0].speed))
+            })
+        };
+        Self {
+            risk,
+            speed: at(&|s| s.p_is.value),
+            lower: at(&|s| s.p_is.upper),
+            upper: at(&|s| s.p_is.lower),
+            speed_form: at(&|s| s.p_form),
+        }
+    }
 }
 
 /// A reliability study's results.
@@ -110,6 +171,8 @@ pub struct ReliabilityResult {
     pub parameters: Vec<String>,
     /// One entry per speed.
     pub speeds: Vec<SpeedReliability>,
+    /// The speed of the risk asked for, if any.
+    pub risk: Option<RiskSpeed>,
     /// Total wall time [s].
     pub wall_time_s: f64,
 }
@@ -284,15 +347,19 @@ pub fn reliability(
         let failed = |what: &str, e: uq::reliability::ReliabilityError| {
             StudyError::Reliability(format!("{what} at {speed} m/s: {e}"))
         };
-        let dp: DesignPoint = form(&limit, previous.as_deref(), &opts.form)
-            .or_else(|_| form(&limit, None, &opts.form))
+        // FORM from the origin and from the previous speed's design point: every distinct
+        // design point found is kept, the closest is the primary one.
+        let starts: Vec<Vec<f64>> = previous.iter().cloned().collect();
+        let points = design_points(&limit, &starts, &opts.form, DISTINCT_DESIGN_POINTS)
             .map_err(|e| failed("FORM", e))?;
+        let dp: DesignPoint = points[0].clone();
+        let centres: Vec<Vec<f64>> = points.iter().map(|d| d.u.clone()).collect();
         let second = (dp.beta > 0.0)
             .then(|| sorm(&limit, &dp, opts.sorm_step))
             .transpose()
             .map_err(|e| failed("SORM", e))?;
         limit.anchor_at(&dp.u);
-        let p_is = importance_sampling(&limit, std::slice::from_ref(&dp.u), &opts.importance)
+        let p_is = importance_sampling(&limit, &centres, &opts.importance)
             .map_err(|e| failed("importance sampling", e))?;
         eprintln!(
             "reliability: v = {speed} m/s: beta {:.4}, P_FORM {:.3e}, P_SORM {}, P_IS {:.3e} (cov {:.3}, {} samples)",
@@ -321,6 +388,14 @@ pub fn reliability(
                 .zip(dp.importance.iter().copied())
                 .collect(),
             design_point_u: dp.u.clone(),
+            other_design_points: points[1..]
+                .iter()
+                .map(|d| OtherDesignPoint {
+                    beta: d.beta,
+                    design_point_u: d.u.clone(),
+                    design_point: names.iter().cloned().zip(inputs.values_at(&d.u)).collect(),
+                })
+                .collect(),
             evaluations: limit.evaluations.load(Ordering::Relaxed),
             warm_evaluations: limit.warm.load(Ordering::Relaxed),
             wall_time_s: t0.elapsed().as_secs_f64(),
@@ -330,7 +405,55 @@ pub fn reliability(
     Ok(ReliabilityResult {
         quantity: opts.quantity,
         parameters: names,
+        risk: opts.risk.map(|r| RiskSpeed::of(r, &out)),
         speeds: out,
         wall_time_s: start.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(speed: f64, p: f64) -> SpeedReliability {
+        SpeedReliability {
+            speed,
+            beta: 0.0,
+            p_form: p,
+            p_sorm: None,
+            p_sorm_breitung: None,
+            curvatures: vec![],
+            p_is: ImportanceSampling {
+                value: p,
+                lower: 0.5 * p,
+                upper: 2.0 * p,
+                cov: 0.05,
+                samples: 100,
+                failures: 50,
+                converged: true,
+            },
+            design_point: BTreeMap::new(),
+            design_point_u: vec![],
+            importance: BTreeMap::new(),
+            other_design_points: vec![],
+            evaluations: 0,
+            warm_evaluations: 0,
+            wall_time_s: 0.0,
+        }
+    }
+
+    /// P = 10^(v - 60): R = 1e-3 is reached at 57 m/s, the interval's ends (P halved
+    /// and doubled) at 57 -+ log10(2); a risk below the computed speeds is not bracketed.
+    #[test]
+    fn the_risk_speed_is_interpolated_in_log_p() {
+        let speeds: Vec<SpeedReliability> = (0..5)
+            .map(|k| at(55.0 + k as f64, 10f64.powf(k as f64 - 5.0)))
+            .collect();
+        let r = RiskSpeed::of(1e-3, &speeds);
+        let d = 2f64.log10();
+        assert!((r.speed.unwrap() - 57.0).abs() < 1e-12);
+        assert!((r.lower.unwrap() - (57.0 - d)).abs() < 1e-12);
+        assert!((r.upper.unwrap() - (57.0 + d)).abs() < 1e-12);
+        assert!(RiskSpeed::of(1e-9, &speeds).speed.is_none());
+    }
 }
