@@ -17,6 +17,6 @@ $b uq-figures --out-dir figures
 $b gpc --out figures/fig3.svg --json figures/fig3.json
 $b gpc --v 64 --x0 0.008,0,0,0 --t-end 20 --dt-out 0.02 --out figures/fig3_bistable_v64.svg --json figures/fig3_bistable_v64.json
 $b risk --risk 1e-3 --json figures/risk.json --out figures/risk.svg
-$b reliability --speeds 56:62:0.5 --risk 1e-6 --json figures/reliability.json --out figures/reliability.svg
+$b reliability --speeds 56:62:0.5 --risk 1e-6 --compare --json figures/reliability.json --out figures/reliability.svg
 $b sensitivity --json figures/sensitivity.json --out figures/sensitivity.svg
 $b grids --out-dir figures

@@ -6,6 +6,8 @@ use super::input::{FigureArgs, InputError};
 use super::output::write_figure;
 use crate::plot::reliability::reliability_svg;
 use crate::studies::reliability::{Quantity, ReliabilityOptions, ReliabilityResult, reliability};
+use crate::studies::risk::{RiskOptions, risk};
+use crate::studies::study::{Method, StudyOptions};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -63,6 +65,14 @@ pub struct Args {
     /// two speeds whose probabilities bracket it.
     #[arg(long, value_name = "R", allow_negative_numbers = true)]
     risk: Option<f64>,
+    /// Also run `bifur risk`'s chaos surrogate (SCM of order 4, 1e6 samples) over the
+    /// speeds with --mc-samples direct Monte Carlo checks, and draw both beside the
+    /// reliability methods.
+    #[arg(long)]
+    compare: bool,
+    /// Direct Monte Carlo runs of the comparison's checks (with --compare).
+    #[arg(long = "mc-samples", default_value_t = 1000)]
+    mc_samples: usize,
     /// Seed of the importance samples.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -189,7 +199,31 @@ pub fn run(args: Args) -> Result<()> {
     opts.importance.target_cov = args.cov;
     opts.importance.max_samples = args.max_samples;
     opts.importance.seed = args.seed;
-    let r = reliability(&inputs, &base, &opts)?;
+    let mut r = reliability(&inputs, &base, &opts)?;
+    if args.compare {
+        let (v0, v1) = (opts.speeds[0], opts.speeds[opts.speeds.len() - 1]);
+        let n = 200;
+        let risk_opts = RiskOptions {
+            speeds: (0..=n)
+                .map(|k| v0 + (v1 - v0) * k as f64 / n as f64)
+                .collect(),
+            method: Method::Scm,
+            order: 4,
+            surrogate_samples: 1_000_000,
+            mc_samples: args.mc_samples,
+            // The checks where the runs resolve P (at least 10 failures expected).
+            check_speeds: r
+                .speeds
+                .iter()
+                .filter(|s| s.p_form * args.mc_samples as f64 >= 10.0)
+                .map(|s| s.speed)
+                .collect(),
+            risk: None,
+            seed: args.seed,
+            study: StudyOptions::default(),
+        };
+        r.surrogate = Some(risk(&inputs, &base, &risk_opts)?);
+    }
     print!("{}", summary(&r));
     write_figure(&args.figure, &r, reliability_svg)?;
     Ok(())

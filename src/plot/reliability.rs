@@ -4,11 +4,13 @@
 
 use super::{LABEL_FONT, Result, TICK_FONT, drawing};
 use crate::studies::reliability::{Quantity, ReliabilityResult};
+use crate::studies::risk::RiskResult;
 use plotters::prelude::*;
 
 const FORM: RGBColor = RGBColor(20, 60, 160);
 const SORM: RGBColor = RGBColor(30, 140, 60);
 const IS: RGBColor = RGBColor(190, 40, 30);
+const GREY: RGBColor = RGBColor(120, 120, 120);
 
 /// Renders the figure as SVG.
 pub fn reliability_svg(r: &ReliabilityResult) -> Result<String> {
@@ -41,7 +43,11 @@ pub fn reliability_svg(r: &ReliabilityResult) -> Result<String> {
             Quantity::VLinear => "P(v_L ≤ v): straight running unstable",
         };
         let title = format!("{what}, uncertain {}", r.parameters.join(", "));
-        let subtitle = "FORM Phi(-beta), SORM (Hohenbichler-Rackwitz), importance sampling at the design point with 95 % intervals";
+        let subtitle = if r.surrogate.is_some() {
+            "FORM Phi(-beta), SORM (Hohenbichler-Rackwitz), importance sampling at the design point (95 %); beside them bifur risk's surrogate (95 % band) and direct Monte Carlo (95 %)"
+        } else {
+            "FORM Phi(-beta), SORM (Hohenbichler-Rackwitz), importance sampling at the design point with 95 % intervals"
+        };
         let root = super::titled(&root, &title, Some(subtitle))?;
         let (left, right) = root.split_horizontally(800);
         probability_panel(&left, r, (v0, v1), floor)?;
@@ -104,6 +110,9 @@ fn probability_panel(
         .map_err(drawing)?
         .label("SORM")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], SORM.stroke_width(2)));
+    if let Some(sur) = &r.surrogate {
+        surrogate_series(&mut chart, r.quantity, sur, clamp)?;
+    }
     for s in &r.speeds {
         let (lower, upper) = (clamp(s.p_is.lower), clamp(s.p_is.upper));
         chart
@@ -132,6 +141,94 @@ fn probability_panel(
         .map_err(drawing)?;
     Ok(())
 }
+
+/// `bifur risk`'s surrogate curve with its band (grey; dropped below the sampling's
+/// resolution, where it is 0) and its direct Monte Carlo checks (black squares with
+/// their intervals).
+fn surrogate_series(
+    chart: &mut LogPanel<'_, '_>,
+    quantity: Quantity,
+    sur: &RiskResult,
+    clamp: impl Fn(f64) -> f64,
+) -> Result<()> {
+    let pick = |nonlinear: f64, linear: f64| match quantity {
+        Quantity::VNonlinear => nonlinear,
+        Quantity::VLinear => linear,
+    };
+    let (p, band) = match quantity {
+        Quantity::VNonlinear => (&sur.p_nonlinear, &sur.p_nonlinear_band),
+        Quantity::VLinear => (&sur.p_linear, &sur.p_linear_band),
+    };
+    let resolved = 1.0 / sur.surrogate.samples.max(1) as f64;
+    let points: Vec<(f64, f64, f64, f64)> = sur
+        .speeds
+        .iter()
+        .zip(p)
+        .zip(band)
+        .filter(|((_, p), _)| **p >= resolved)
+        .map(|((&v, &p), b)| (v, clamp(p), clamp(b.lower.max(resolved)), clamp(b.upper)))
+        .collect();
+    let mut poly: Vec<(f64, f64)> = points.iter().map(|q| (q.0, q.3)).collect();
+    poly.extend(points.iter().rev().map(|q| (q.0, q.2)));
+    chart
+        .draw_series(std::iter::once(Polygon::new(poly, GREY.mix(0.25))))
+        .map_err(drawing)?;
+    chart
+        .draw_series(LineSeries::new(
+            points.iter().map(|q| (q.0, q.1)),
+            GREY.stroke_width(2),
+        ))
+        .map_err(drawing)?
+        .label(format!(
+            "chaos surrogate (bifur risk, SCM {}, {:.0e} samples)",
+            sur.surrogate.order, sur.surrogate.samples as f64
+        ))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY.stroke_width(2)));
+    let checks: Vec<(f64, f64, f64, f64)> = sur
+        .monte_carlo
+        .iter()
+        .map(|c| {
+            let b = match quantity {
+                Quantity::VNonlinear => c.p_nonlinear_band,
+                Quantity::VLinear => c.p_linear_band,
+            };
+            (c.speed, pick(c.p_nonlinear, c.p_linear), b.lower, b.upper)
+        })
+        .filter(|c| c.1 > 0.0)
+        .collect();
+    for &(v, _, lower, upper) in &checks {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(v, clamp(lower)), (v, clamp(upper))],
+                BLACK.stroke_width(1),
+            )))
+            .map_err(drawing)?;
+    }
+    chart
+        .draw_series(checks.iter().map(|&(v, p, _, _)| {
+            Rectangle::new(
+                [(v - 0.04, clamp(p) * 0.93), (v + 0.04, clamp(p) / 0.93)],
+                BLACK.filled(),
+            )
+        }))
+        .map_err(drawing)?
+        .label(format!(
+            "direct Monte Carlo ({} runs, 95 %)",
+            sur.monte_carlo_samples
+        ))
+        .legend(|(x, y)| Rectangle::new([(x + 6, y - 4), (x + 14, y + 4)], BLACK.filled()));
+    Ok(())
+}
+
+/// The log-probability panel's chart.
+type LogPanel<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::combinators::LogCoord<f64>,
+    >,
+>;
 
 /// The importance factors of the design point at the speed of the smallest FORM
 /// probability, one bar per parameter.

@@ -12,6 +12,7 @@
 use super::error::StudyError;
 use super::inputs::RandomInputs;
 use super::quantity::{NodeState, RetryPolicy, SpeedPath, chained_speeds};
+use super::risk::RiskResult;
 use crate::critical::gradient::{linear_sensitivities, sensitivities};
 use crate::critical::{
     BranchOptions, CriticalAnalysis, CriticalOptions, LinearCritical, NonlinearCritical, analyze,
@@ -173,6 +174,10 @@ pub struct ReliabilityResult {
     pub speeds: Vec<SpeedReliability>,
     /// The speed of the risk asked for, if any.
     pub risk: Option<RiskSpeed>,
+    /// `bifur risk`'s chaos surrogate over the same speeds, with its direct Monte Carlo
+    /// checks, for comparison (with `--compare`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub surrogate: Option<RiskResult>,
     /// Total wall time [s].
     pub wall_time_s: f64,
 }
@@ -406,6 +411,7 @@ pub fn reliability(
         quantity: opts.quantity,
         parameters: names,
         risk: opts.risk.map(|r| RiskSpeed::of(r, &out)),
+        surrogate: None,
         speeds: out,
         wall_time_s: start.elapsed().as_secs_f64(),
     })
