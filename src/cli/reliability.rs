@@ -65,9 +65,9 @@ pub struct Args {
     /// two speeds whose probabilities bracket it.
     #[arg(long, value_name = "R", allow_negative_numbers = true)]
     risk: Option<f64>,
-    /// Also run `bifur risk`'s chaos surrogate (SCM of order 4, 1e6 samples) over the
-    /// speeds with --mc-samples direct Monte Carlo checks, and draw both beside the
-    /// reliability methods.
+    /// Also run `bifur risk`'s chaos surrogate (SCM of order 4, or the sparse grid of level
+    /// 3 beyond four inputs; 1e6 samples) over the speeds with --mc-samples direct Monte
+    /// Carlo checks, and draw both beside the reliability methods.
     #[arg(long)]
     compare: bool,
     /// Direct Monte Carlo runs of the comparison's checks (with --compare).
@@ -207,8 +207,14 @@ pub fn run(args: Args) -> Result<()> {
             speeds: (0..=n)
                 .map(|k| v0 + (v1 - v0) * k as f64 / n as f64)
                 .collect(),
-            method: Method::Scm,
-            order: 4,
+            // SCM of order 4 up to four inputs (625 nodes); beyond, the nested sparse
+            // grid of level 3 (9 inputs: 1,177 nodes), as `bifur risk` offers.
+            method: if inputs.dim() <= 4 {
+                Method::Scm
+            } else {
+                Method::Sparse
+            },
+            order: if inputs.dim() <= 4 { 4 } else { 3 },
             surrogate_samples: 1_000_000,
             mc_samples: args.mc_samples,
             // The checks where the runs resolve P (at least 10 failures expected).

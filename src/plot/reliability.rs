@@ -180,8 +180,10 @@ fn surrogate_series(
         ))
         .map_err(drawing)?
         .label(format!(
-            "chaos surrogate (bifur risk, SCM {}, {:.0e} samples)",
-            sur.surrogate.order, sur.surrogate.samples as f64
+            "chaos surrogate (bifur risk, {} {}, {:.0e} samples)",
+            sur.surrogate.method.title(),
+            sur.surrogate.order,
+            sur.surrogate.samples as f64
         ))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY.stroke_width(2)));
     let checks: Vec<(f64, f64, f64, f64)> = sur
