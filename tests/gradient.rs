@@ -116,3 +116,33 @@ fn a_supercritical_bogie_s_gradients_match_finite_differences() {
     }
     check(&p, &["k6", "D2", "lambda"]);
 }
+
+/// A damper at the bound of its domain (D2 = 0): the differences in D2 are one-sided
+/// there (forward, Richardson-extrapolated, at a step of 1e-3 of the printed D2, where a
+/// step relative to D2 = 0 would vanish), where a central one would need D2 < 0; the
+/// gradient matches forward differences of the whole analysis to 1e-6 (measured 3e-7).
+#[test]
+fn a_parameter_at_its_domain_bound_gets_a_one_sided_gradient() {
+    let mut p = BogieParams::default();
+    p.set("D2", 0.0).unwrap();
+    let (_, _, lin, nl) = speeds(&p);
+    let s = sensitivities(&p, &lin, &nl, &BranchOptions::default()).unwrap();
+    // A step of 1e-3 of the printed D2 (1.46e4 N s/m), as the stencil's at 0.
+    let h = 1e-3 * BogieParams::default().d2;
+    let forward = |h: f64| {
+        let (l1, n1, _, _) = speeds(&moved(&p, "D2", h));
+        ((l1 - lin.v_linear) / h, (n1 - nl.v_nonlinear) / h)
+    };
+    let ((l1, n1), (l2, n2)) = (forward(h), forward(h / 2.0));
+    let (fd_l, fd_nl) = (2.0 * l2 - l1, 2.0 * n2 - n1);
+    let (ours_l, ours_nl) = (s.v_linear["D2"], s.v_nonlinear.unwrap()["D2"]);
+    println!("D2 = 0: v_L {ours_l:e} vs {fd_l:e}; v_NL {ours_nl:e} vs {fd_nl:e}");
+    assert!(
+        (ours_l - fd_l).abs() <= 1e-6 * fd_l.abs(),
+        "{ours_l:e} {fd_l:e}"
+    );
+    assert!(
+        (ours_nl - fd_nl).abs() <= 1e-6 * fd_nl.abs(),
+        "{ours_nl:e} {fd_nl:e}"
+    );
+}

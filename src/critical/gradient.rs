@@ -22,7 +22,7 @@
 //!   doubling, torus or symmetry-breaking point the gradient is not available (it needs
 //!   that bifurcation's own defining system), and says so.
 
-use super::error::{CriticalResult, numerical};
+use super::error::{CriticalError, CriticalResult, numerical};
 use super::hunting::bogie_orbit_problem;
 use super::linear::LinearCritical;
 use super::nonlinear::{NonlinearCase, NonlinearCritical};
@@ -47,6 +47,10 @@ const LINEAR_STEP: f64 = 1e-3;
 /// parameter, for the flow's sensitivity: f is smooth in every parameter, so the
 /// truncation error is 1e-12 and the rounding 1e-10 relative.
 const FIELD_STEP: f64 = 1e-6;
+
+/// The fold solved again for its left null vector must lie within this (relative) of the
+/// reported v_NL: both are solutions of the same system at tolerances of 1e-10.
+const FOLD_IDENTITY_TOL: f64 = 1e-7;
 
 /// The gradients of v_L and v_NL over every settable parameter, in m/s per SI unit, and
 /// the elasticities (theta / v) dv/dtheta.
@@ -74,22 +78,75 @@ pub fn gradient_parameters() -> Vec<&'static str> {
 }
 
 /// `params` with `name` moved by `delta` (through `BogieParams::set`, as `--set` does).
-fn moved(params: &BogieParams, name: &str, delta: f64) -> BogieParams {
+fn moved(params: &BogieParams, name: &str, delta: f64) -> CriticalResult<BogieParams> {
     let mut p = params.clone();
     let value = p.get(name).expect("a parameter of the list") + delta;
-    p.set(name, value)
-        .expect("a small step keeps the parameter in its domain");
-    p
+    p.set(name, value).map_err(|e| {
+        CriticalError::Uncertified(format!(
+            "the sensitivity to {name}: its difference step to {value} is refused: {e}"
+        ))
+    })?;
+    Ok(p)
 }
 
-/// The step of a central difference in parameter `name`: `rel` of its value (of 1e-3
-/// of its unit where it is zero).
-fn step_of(params: &BogieParams, name: &str, rel: f64) -> f64 {
-    let value = params.get(name).expect("a parameter of the list");
-    if value != 0.0 {
-        rel * value.abs()
-    } else {
-        rel * 1e-3
+/// The two points of a difference quotient in parameter `name` at step h: theta + h and
+/// theta - h (central), or theta + h and theta itself (forward) where theta - h would
+/// leave the parameter's domain (a spring or damper set to 0).
+#[derive(Debug, Clone, Copy)]
+struct Stencil {
+    h: f64,
+    central: bool,
+}
+
+impl Stencil {
+    /// The stencil of relative step `rel`: of theta, or where theta = 0 of the
+    /// parameter's printed value (the scale of its effect; 1e-3 where that is 0 too).
+    fn new(params: &BogieParams, name: &str, rel: f64) -> Self {
+        let value = params.get(name).expect("a parameter of the list");
+        let printed = BogieParams::default()
+            .get(name)
+            .expect("a parameter of the list");
+        let scale = [value, printed, 1e-3]
+            .into_iter()
+            .find(|x| *x != 0.0)
+            .expect("1e-3 is not zero");
+        let h = rel * scale.abs();
+        let central = BogieParams::lower_bound(name).is_none_or(|lo| value - h >= lo);
+        Self { h, central }
+    }
+
+    /// The parameters at the stencil's two points, at `scale` times its step, and the
+    /// distance between them.
+    fn points(
+        self,
+        params: &BogieParams,
+        name: &str,
+        scale: f64,
+    ) -> CriticalResult<(BogieParams, BogieParams, f64)> {
+        let h = scale * self.h;
+        let plus = moved(params, name, h)?;
+        Ok(if self.central {
+            (plus, moved(params, name, -h)?, 2.0 * h)
+        } else {
+            (plus, params.clone(), h)
+        })
+    }
+
+    /// The derivative of f in the parameter from the quotients at the step and at half of
+    /// it, Richardson-extrapolated (error O(h^4) central, O(h^2) forward).
+    fn derivative(
+        self,
+        params: &BogieParams,
+        name: &str,
+        mut f: impl FnMut(&BogieParams) -> CriticalResult<f64>,
+    ) -> CriticalResult<f64> {
+        let mut quotient = |scale: f64| -> CriticalResult<f64> {
+            let (a, b, width) = self.points(params, name, scale)?;
+            Ok((f(&a)? - f(&b)?) / width)
+        };
+        let (coarse, fine) = (quotient(1.0)?, quotient(0.5)?);
+        let k = if self.central { 4.0 } else { 2.0 };
+        Ok((k * fine - coarse) / (k - 1.0))
     }
 }
 
@@ -114,7 +171,7 @@ pub fn sensitivities(
     };
     let elasticity = |g: &BTreeMap<String, f64>, v: f64| -> BTreeMap<String, f64> {
         g.iter()
-            .map(|(n, d)| (n.clone(), params.get(n).unwrap_or(f64::NAN) / v * d))
+            .map(|(n, d)| (n.clone(), params.get(n).unwrap_or(f64::NAN) / v * d + 0.0))
             .collect()
     };
     Ok(Sensitivities {
@@ -155,31 +212,23 @@ fn linear_gradient(
     names: &[&str],
 ) -> CriticalResult<BTreeMap<String, f64>> {
     let (v, omega) = (lin.v_linear, lin.hopf_omega);
-    let g_v = richardson(LINEAR_STEP * v, |h| {
-        Ok(critical_real_part(params, v + h, omega)? - critical_real_part(params, v - h, omega)?)
-    })?;
+    let at = |h: f64| {
+        Ok(
+            (critical_real_part(params, v + h, omega)? - critical_real_part(params, v - h, omega)?)
+                / (2.0 * h),
+        )
+    };
+    let hv = LINEAR_STEP * v;
+    let g_v = (4.0 * at(0.5 * hv)? - at(hv)?) / 3.0;
     let mut out = BTreeMap::new();
     for name in names {
-        let g_theta = richardson(step_of(params, name, LINEAR_STEP), |h| {
-            Ok(critical_real_part(&moved(params, name, h), v, omega)?
-                - critical_real_part(&moved(params, name, -h), v, omega)?)
-        })?;
+        let g_theta = Stencil::new(params, name, LINEAR_STEP)
+            .derivative(params, name, |p| critical_real_part(p, v, omega))?;
         // A parameter that does not enter the Jacobian at x = 0 (the flange's, the dead
         // band's) gives an exact zero (not -0).
         out.insert(name.to_string(), -g_theta / g_v + 0.0);
     }
     Ok(out)
-}
-
-/// The derivative from central differences `difference(h)` = f(x + h) - f(x - h) at h and
-/// h / 2, extrapolated (Richardson: error O(h^4)).
-fn richardson(
-    h: f64,
-    mut difference: impl FnMut(f64) -> CriticalResult<f64>,
-) -> CriticalResult<f64> {
-    let coarse = difference(h)? / (2.0 * h);
-    let fine = difference(0.5 * h)? / h;
-    Ok((4.0 * fine - coarse) / 3.0)
 }
 
 fn fold_gradient(
@@ -215,6 +264,13 @@ fn fold_gradient(
     };
     let fold = solve_fold(&mut problem, &u0, nl.v_nonlinear, &borders, &fold_opts)
         .map_err(numerical(context()))?;
+    // The fold solved again must be v_NL's own, not a neighbour the solver slid to.
+    if (fold.p - nl.v_nonlinear).abs() > FOLD_IDENTITY_TOL * nl.v_nonlinear.abs().max(1.0) {
+        return Err(CriticalError::Uncertified(format!(
+            "the fold solved again for the sensitivity lies at {} m/s, not at v_NL = {} m/s",
+            fold.p, nl.v_nonlinear
+        )));
+    }
     let u = DVector::from_column_slice(&fold.u);
     let (n, m) = (4, problem.segment_count());
     let tau = problem.period(&u) / (2.0 * m as f64);
@@ -229,7 +285,7 @@ fn fold_gradient(
     });
     let mut out = BTreeMap::new();
     for name in names {
-        let field = ParameterField::new(params, name, fold.p);
+        let field = ParameterField::new(params, name, fold.p)?;
         let theta = params.get(name).expect("a parameter of the list");
         let mut w_r_theta = 0.0;
         for i in 0..m {
@@ -254,20 +310,21 @@ struct ParameterField {
     base: Bogie,
     plus: Bogie,
     minus: Bogie,
-    h: f64,
+    width: f64,
     v: f64,
 }
 
 impl ParameterField {
-    fn new(params: &BogieParams, name: &str, v: f64) -> Self {
-        let h = step_of(params, name, FIELD_STEP);
-        Self {
+    fn new(params: &BogieParams, name: &str, v: f64) -> CriticalResult<Self> {
+        let (plus, minus, width) =
+            Stencil::new(params, name, FIELD_STEP).points(params, name, 1.0)?;
+        Ok(Self {
             base: Bogie::new(params.clone()),
-            plus: Bogie::new(moved(params, name, h)),
-            minus: Bogie::new(moved(params, name, -h)),
-            h,
+            plus: Bogie::new(plus),
+            minus: Bogie::new(minus),
+            width,
             v,
-        }
+        })
     }
 
     fn dfdtheta_on(&self, piece: Option<Piece>, x: &[f64], fp: &mut [f64]) {
@@ -283,7 +340,7 @@ impl ParameterField {
             }
         }
         for c in 0..4 {
-            fp[c] = (a[c] - b[c]) / (2.0 * self.h);
+            fp[c] = (a[c] - b[c]) / self.width;
         }
     }
 }
