@@ -61,8 +61,9 @@ impl Default for ReliabilityOptions {
             speeds: vec![60.0],
             quantity: Quantity::VNonlinear,
             form: FormOptions {
-                // v is accurate to 1e-9 m/s and its gradient to 1e-6: |du| below 1e-4 and
-                // |g| below 1e-6 m/s locate beta to 1e-8 (FORM's error is quadratic).
+                // v is accurate to 1e-9 m/s and its gradient to 1e-6: steps below 1e-4
+                // (along the limit state, where beta changes to second order) and |g|
+                // below 1e-8 of g(0) (4e-8 m/s on the paper's model, across it).
                 step_tol: 1e-4,
                 g_tol: 1e-8,
                 ..FormOptions::default()
@@ -222,20 +223,13 @@ impl<'a> CriticalSpeedLimit<'a> {
         &self,
         params: &BogieParams,
     ) -> Result<(LinearCritical, NonlinearCritical, BranchOptions), ModelError> {
-        let copts = CriticalOptions::default();
-        let mut bopts = BranchOptions::fold_search();
-        let analysis = match analyze(params, &copts, &bopts, None, &mut |_, _| {}) {
-            Ok(a) => a,
+        let first = BranchOptions::fold_search();
+        match found(params, &first) {
+            Ok((lin, nl)) => Ok((lin, nl, first)),
             Err(_) => {
-                bopts = BranchOptions::default();
-                analyze(params, &copts, &bopts, None, &mut |_, _| {})?
+                let second = BranchOptions::default();
+                found(params, &second).map(|(lin, nl)| (lin, nl, second))
             }
-        };
-        match analysis {
-            CriticalAnalysis::Found {
-                linear, nonlinear, ..
-            } => Ok((linear, nonlinear, bopts)),
-            CriticalAnalysis::NoHopf(n) => Err(format!("no Hopf point: {}", n.reason).into()),
         }
     }
 
@@ -257,12 +251,17 @@ impl<'a> CriticalSpeedLimit<'a> {
                 &BranchOptions::fold_search(),
                 &RetryPolicy::default(),
             );
-            if let Ok(s) = speeds {
-                if s.path == SpeedPath::Warm {
-                    self.warm.fetch_add(1, Ordering::Relaxed);
+            return match speeds {
+                Ok(s) => {
+                    if s.path == SpeedPath::Warm {
+                        self.warm.fetch_add(1, Ordering::Relaxed);
+                    }
+                    Ok(s.v_nonlinear)
                 }
-                return Ok(s.v_nonlinear);
-            }
+                // The studies' path has already traced the branch cold at the UQ
+                // options (and retried it finer): on to `critical`'s.
+                Err(_) => Ok(found(&params, &BranchOptions::default())?.1.v_nonlinear),
+            };
         }
         Ok(self.analysis(&params)?.1.v_nonlinear)
     }
@@ -333,6 +332,25 @@ impl LimitState for CriticalSpeedLimit<'_> {
     fn value_gradient(&self, u: &[f64]) -> Result<(f64, Vec<f64>), ModelError> {
         let (v, grad) = self.speed_gradient_at(u)?;
         Ok((v - self.speed, grad))
+    }
+}
+
+/// v_L and v_NL of `params` at the options `bopts` in the default window.
+fn found(
+    params: &BogieParams,
+    bopts: &BranchOptions,
+) -> Result<(LinearCritical, NonlinearCritical), ModelError> {
+    match analyze(
+        params,
+        &CriticalOptions::default(),
+        bopts,
+        None,
+        &mut |_, _| {},
+    )? {
+        CriticalAnalysis::Found {
+            linear, nonlinear, ..
+        } => Ok((linear, nonlinear)),
+        CriticalAnalysis::NoHopf(n) => Err(format!("no Hopf point: {}", n.reason).into()),
     }
 }
 

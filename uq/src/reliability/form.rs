@@ -76,22 +76,35 @@ pub fn form(
     u0: Option<&[f64]>,
     opts: &FormOptions,
 ) -> Result<DesignPoint, ReliabilityError> {
+    let at_origin = value_gradient(g, &vec![0.0; g.dim()])?;
+    form_from(g, &at_origin, u0, opts)
+}
+
+/// [`form`] with g and its gradient at the origin already evaluated (g(0) gives the
+/// sign of beta and the scale of the tolerance on g; from the origin it is also the
+/// first iterate). `evaluations` counts the origin's.
+fn form_from(
+    g: &dyn LimitState,
+    at_origin: &(f64, Vec<f64>),
+    u0: Option<&[f64]>,
+    opts: &FormOptions,
+) -> Result<DesignPoint, ReliabilityError> {
     let n = g.dim();
-    let origin = vec![0.0; n];
-    let (g_origin, _) = value_gradient(g, &origin)?;
+    let g_origin = at_origin.0;
     let mut evaluations = 1;
-    let mut u = u0.map_or_else(|| origin.clone(), <[f64]>::to_vec);
+    let mut u = u0.map_or_else(|| vec![0.0; n], <[f64]>::to_vec);
     if u.len() != n {
         return Err(ReliabilityError::InvalidArgument(format!(
             "a FORM start of {} components for a limit state of {n}",
             u.len()
         )));
     }
-    let (mut gu, mut a) = if u0.is_some() {
-        evaluations += 1;
-        value_gradient(g, &u)?
-    } else {
-        value_gradient(g, &origin)?
+    let (mut gu, mut a) = match u0 {
+        Some(_) => {
+            evaluations += 1;
+            value_gradient(g, &u)?
+        }
+        None => at_origin.clone(),
     };
     let g_scale = if g_origin != 0.0 { g_origin.abs() } else { 1.0 };
     let mut step = f64::INFINITY;
@@ -171,8 +184,8 @@ fn design_point(
     }
 }
 
-/// The distinct design points FORM finds from the origin and from each of `starts`,
-/// by increasing |beta|: two are one where they lie within `same` (relative to
+/// The distinct design points FORM finds from the origin and from each of `starts` (g
+/// at the origin evaluated once for all), by increasing |beta|: two are one where they lie within `same` (relative to
 /// max(1, |u*|)) of each other. A start from which FORM fails is skipped; all failing is
 /// the last failure.
 pub fn design_points(
@@ -181,11 +194,12 @@ pub fn design_points(
     opts: &FormOptions,
     same: f64,
 ) -> Result<Vec<DesignPoint>, ReliabilityError> {
+    let at_origin = value_gradient(g, &vec![0.0; g.dim()])?;
     let mut found: Vec<DesignPoint> = Vec::new();
     let mut last_error = None;
     let origin = std::iter::once(None);
     for start in origin.chain(starts.iter().map(|s| Some(s.as_slice()))) {
-        match form(g, start, opts) {
+        match form_from(g, &at_origin, start, opts) {
             Ok(dp) => {
                 let close = |other: &DesignPoint| {
                     let d: Vec<f64> = dp.u.iter().zip(&other.u).map(|(a, b)| a - b).collect();
