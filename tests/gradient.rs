@@ -101,17 +101,7 @@ fn the_third_fold_s_gradients_match_finite_differences() {
 #[test]
 fn a_supercritical_bogie_s_gradients_match_finite_differences() {
     let mut p = BogieParams::default();
-    for (n, v) in [
-        ("m", 4129.0),
-        ("I", 19522.0),
-        ("k4", 553500.0),
-        ("k6", 2539000.0),
-        ("D2", 17590.0),
-        ("muN", 4251.0),
-        ("Gpiab", 9100000.0),
-        ("lambda", 0.1626),
-        ("a", 0.2564),
-    ] {
+    for (n, v) in common::CASE_ONE {
         p.set(n, v).unwrap();
     }
     check(&p, &["k6", "D2", "lambda"]);

@@ -2,6 +2,7 @@
 //! parameters agree with the cold trace from the Hopf point to 1e-8 m/s, and a warm start
 //! is refused (so the caller traces the branch) where it cannot be certified.
 
+#[allow(dead_code)] // the helpers this file does not use
 mod common;
 
 use bifur::critical::BranchOptions;

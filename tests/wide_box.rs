@@ -87,17 +87,7 @@ fn the_lowest_fold_not_the_first() {
 /// creep law, hence the 5e-4 on the first fold).
 #[test]
 fn a_supercritical_branch_that_folds_back_below_v_l() {
-    let p = with(&[
-        ("m", 4129.0),
-        ("I", 19522.0),
-        ("k4", 553500.0),
-        ("k6", 2539000.0),
-        ("D2", 17590.0),
-        ("muN", 4251.0),
-        ("Gpiab", 9100000.0),
-        ("lambda", 0.1626),
-        ("a", 0.2564),
-    ]);
+    let p = with(&common::CASE_ONE);
     let (lin, nl, branch) = common::found_at_uq_options(&p);
     assert_eq!(nl.hopf_kind, HopfKind::Supercritical);
     assert_eq!(nl.case, NonlinearCase::Fold);

@@ -39,3 +39,17 @@ pub const CASE_ZERO: [(&str, f64); 9] = [
     ("lambda", 0.0444212),
     ("a", 0.387237),
 ];
+
+/// Case 1 of the wide box: a supercritical Hopf point at 17.3197 m/s whose branch folds
+/// back below v_L; v_NL is its lower fold, 17.2306 m/s (AUTO-07p).
+pub const CASE_ONE: [(&str, f64); 9] = [
+    ("m", 4129.0),
+    ("I", 19522.0),
+    ("k4", 553500.0),
+    ("k6", 2539000.0),
+    ("D2", 17590.0),
+    ("muN", 4251.0),
+    ("Gpiab", 9100000.0),
+    ("lambda", 0.1626),
+    ("a", 0.2564),
+];
