@@ -2,7 +2,9 @@
 //! `--params FILE.toml`) and checked numbers. Every failure is an [`InputError`], which
 //! the binary reports on one line with exit code 2.
 
+use super::choices::PresetArg;
 use crate::model::BogieParams;
+use crate::studies::inputs::RandomInputs;
 use clap::Args;
 use std::fmt;
 use std::path::PathBuf;
@@ -294,6 +296,39 @@ impl FigureArgs {
     /// Checks both paths before any work ([`check_figure_paths`]).
     pub fn check(&self) -> Result<(), InputError> {
         check_figure_paths(self.json.as_deref(), self.out.as_deref())
+    }
+}
+
+/// The random inputs of `risk` and `reliability`: the paper's presets, or any parameters
+/// lognormal around their values, or a TOML file of distributions.
+#[derive(Debug, Clone, Args)]
+pub struct RandomInputArgs {
+    /// Uncertain parameters, comma-separated: from k6, k4, D2 with the presets, any with
+    /// --relative-std.
+    #[arg(long = "uncertain", default_value = "k6,k4,D2")]
+    pub uncertain: String,
+    /// Make the --uncertain parameters lognormal with this standard deviation relative to
+    /// their values, instead of the presets.
+    #[arg(long = "relative-std", allow_negative_numbers = true)]
+    pub relative_std: Option<f64>,
+    /// How the per-side k4 and D2 enter the equations (docs/model.md, correction 3).
+    #[arg(long, value_enum, default_value = "independent-sides")]
+    pub preset: PresetArg,
+    /// TOML file of distributions instead of the presets (see `bifur uq --help`).
+    #[arg(long, value_name = "FILE.toml")]
+    pub inputs: Option<PathBuf>,
+}
+
+impl RandomInputArgs {
+    /// The inputs around `base` (see `uq::resolve_inputs`).
+    pub fn resolve(&self, base: &BogieParams) -> Result<RandomInputs, InputError> {
+        super::uq::resolve_inputs(
+            &self.uncertain,
+            self.preset.into(),
+            self.inputs.as_ref(),
+            self.relative_std,
+            base,
+        )
     }
 }
 

@@ -1,15 +1,13 @@
 //! `bifur reliability`: hunting risk at given speeds by FORM, SORM and importance sampling.
 
 use super::ParamArgs;
-use super::choices::PresetArg;
-use super::input::{FigureArgs, InputError};
+use super::input::{FigureArgs, InputError, RandomInputArgs};
 use super::output::write_figure;
 use crate::plot::reliability::reliability_svg;
 use crate::studies::reliability::{Quantity, ReliabilityOptions, ReliabilityResult, reliability};
 use crate::studies::risk::{RiskOptions, risk};
 use crate::studies::study::{Method, StudyOptions};
 use anyhow::Result;
-use std::path::PathBuf;
 
 /// `--quantity`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -47,20 +45,8 @@ pub struct Args {
     /// Importance sampling's largest number of samples per speed.
     #[arg(long = "max-samples", default_value_t = 4000)]
     max_samples: usize,
-    /// Uncertain parameters, comma-separated: from k6, k4, D2 with the presets, any with
-    /// --relative-std.
-    #[arg(long = "uncertain", default_value = "k6,k4,D2")]
-    uncertain: String,
-    /// Make the --uncertain parameters lognormal with this standard deviation relative to
-    /// their values, instead of the presets.
-    #[arg(long = "relative-std", allow_negative_numbers = true)]
-    relative_std: Option<f64>,
-    /// How the per-side k4 and D2 enter the equations (docs/model.md, correction 3).
-    #[arg(long, value_enum, default_value = "independent-sides")]
-    preset: PresetArg,
-    /// TOML file of distributions instead of the presets (see `bifur uq --help`).
-    #[arg(long, value_name = "FILE.toml")]
-    inputs: Option<PathBuf>,
+    #[command(flatten)]
+    random: RandomInputArgs,
     /// The risk whose speed to report (0 < R < 1), e.g. 1e-6: interpolated between the
     /// two speeds whose probabilities bracket it.
     #[arg(long, value_name = "R", allow_negative_numbers = true)]
@@ -180,13 +166,7 @@ pub fn run(args: Args) -> Result<()> {
         .into());
     }
     args.figure.check()?;
-    let inputs = super::uq::resolve_inputs(
-        &args.uncertain,
-        args.preset.into(),
-        args.inputs.as_ref(),
-        args.relative_std,
-        &base,
-    )?;
+    let inputs = args.random.resolve(&base)?;
     let mut opts = ReliabilityOptions {
         speeds,
         quantity: match args.quantity {

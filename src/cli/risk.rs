@@ -1,15 +1,14 @@
 //! `bifur risk`: hunting risk against speed.
 
 use super::ParamArgs;
-use super::choices::{MethodArg, PresetArg};
-use super::input::{FigureArgs, InputError};
+use super::choices::MethodArg;
+use super::input::{FigureArgs, InputError, RandomInputArgs};
 use super::output::write_figure;
 use crate::plot::risk::risk_svg;
 use crate::studies::risk::{RiskOptions, RiskResult, risk};
 use crate::studies::study::{Method, StudyOptions};
 use anyhow::Result;
 use std::fmt::Write as _;
-use std::path::PathBuf;
 
 /// Arguments of `bifur risk`.
 #[derive(Debug, clap::Args)]
@@ -47,20 +46,8 @@ pub struct Args {
     /// P(v_NL <= v) is nearest 5, 25, 50, 75 and 95 %).
     #[arg(long = "check-speeds", value_name = "V1,V2,...")]
     check_speeds: Option<String>,
-    /// Uncertain parameters, comma-separated: from k6, k4, D2 with the presets, any with
-    /// --relative-std.
-    #[arg(long = "uncertain", default_value = "k6,k4,D2")]
-    uncertain: String,
-    /// Make the --uncertain parameters lognormal with this standard deviation relative to
-    /// their values, instead of the presets.
-    #[arg(long = "relative-std", allow_negative_numbers = true)]
-    relative_std: Option<f64>,
-    /// How the per-side k4 and D2 enter the equations (docs/model.md, correction 3).
-    #[arg(long, value_enum, default_value = "independent-sides")]
-    preset: PresetArg,
-    /// TOML file of distributions instead of the presets (see `bifur uq --help`).
-    #[arg(long, value_name = "FILE.toml")]
-    inputs: Option<PathBuf>,
+    #[command(flatten)]
+    random: RandomInputArgs,
     /// Seed of the samples.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -226,13 +213,7 @@ pub fn run(args: Args) -> Result<()> {
             .collect::<Result<_, _>>()?,
     };
     args.figure.check()?;
-    let inputs = super::uq::resolve_inputs(
-        &args.uncertain,
-        args.preset.into(),
-        args.inputs.as_ref(),
-        args.relative_std,
-        &base,
-    )?;
+    let inputs = args.random.resolve(&base)?;
     super::uq::note_bounded(&inputs, method);
     let opts = RiskOptions {
         speeds,
