@@ -17,7 +17,8 @@ pub fn reliability_svg(r: &ReliabilityResult) -> Result<String> {
     let mut svg = String::new();
     let speeds: Vec<f64> = r.speeds.iter().map(|s| s.speed).collect();
     let (v0, v1) = match (speeds.first(), speeds.last()) {
-        (Some(&a), Some(&b)) if b > a => (a, b),
+        // 2 % of margin on each side, so that the points at the ends are not cut.
+        (Some(&a), Some(&b)) if b > a => (a - 0.02 * (b - a), b + 0.02 * (b - a)),
         (Some(&a), _) => (a - 1.0, a + 1.0),
         _ => (0.0, 1.0),
     };
