@@ -52,6 +52,15 @@ pub struct Diagram {
     pub params: BogieParams,
 }
 
+/// The branch options of a drawn diagram: `bifur critical`'s, with steps of at most 0.5
+/// (in mm and m/s), which keep the polyline smooth at the figure's scale (v_NL is the
+/// same to 1e-11).
+pub fn figure_options() -> BranchOptions {
+    let mut opts = BranchOptions::default();
+    opts.continuation.ds_max = 0.5;
+    opts
+}
+
 /// Computes the diagram over [v_min, v_max]: the branch is followed over the union of
 /// that range and the window of `bifur critical` (`copts`), so v_NL is the same number
 /// `critical` reports. `progress(step, v)` sees each orbit.

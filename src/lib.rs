@@ -9,8 +9,12 @@
 //! - [`curve`]: v_L and v_NL as curves in a second parameter;
 //! - [`simulate`]: time series at constant speed;
 //! - [`plot`]: SVG figures;
+//! - [`api`]: entry points for programs that embed bifur (the Python package, the model
+//!   server): parameters by name, results as the command's JSON or as numbers;
+//! - [`serve`]: the UM-Bridge model server (`bifur serve`);
 //! - [`cli`]: the command-line interface (one file per subcommand).
 
+pub mod api;
 pub mod cli;
 pub mod critical;
 pub mod curve;
@@ -18,5 +22,6 @@ pub mod diagram;
 pub mod model;
 pub mod plot;
 pub mod ramp;
+pub mod serve;
 pub mod simulate;
 pub mod studies;

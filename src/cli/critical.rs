@@ -4,13 +4,13 @@
 use super::ParamArgs;
 use super::input::{WindowArgs, orbit_progress, positive};
 use crate::critical::gradient::{Sensitivities, sensitivities};
+use crate::critical::report::{found_report, no_hopf_report};
 use crate::critical::verify::{Verification, verify};
 use crate::critical::{
     BranchOptions, CriticalAnalysis, LinearCritical, NoHopf, NonlinearCritical, analyze,
 };
 use crate::model::BogieParams;
 use anyhow::Result;
-use serde_json::json;
 
 /// Arguments of `bifur critical`.
 #[derive(Debug, clap::Args)]
@@ -106,35 +106,14 @@ pub fn run(args: Args) -> Result<()> {
         .then(|| verify(&params, &lin, &nl, &branch, verify_time))
         .transpose()?;
     if args.json {
-        let out = json!({
-            "v_linear": lin.v_linear,
-            "hopf_omega": lin.hopf_omega,
-            "hopf_period": lin.hopf_period,
-            "v_nonlinear": nl.v_nonlinear,
-            "case": nl.case,
-            "folds": nl.folds,
-            "fold_period": nl.fold_period,
-            "fold_amplitude_q1": nl.fold_amplitude_q1,
-            "fold_multipliers": nl.fold_multipliers,
-            "hopf_kind": nl.hopf_kind,
-            "lyapunov_coefficient": nl.lyapunov_coefficient,
-            "lyapunov_order": nl.amplitude_order,
-            "branch_start": branch.start,
-            "branch_window": branch.window,
-            "max_trivial_multiplier_distance": nl.max_trivial_multiplier_distance,
-            "max_trivial_defect": nl.max_trivial_defect,
-            "orbits_computed": nl.orbits_computed,
-            "method": nl.method,
-            "verification": verification,
-            "params": params,
-        });
-        let mut out = out;
-        if let Some(s) = &sensitivities {
-            out["gradient"] = json!({"v_linear": s.v_linear, "v_nonlinear": s.v_nonlinear});
-            out["elasticity"] =
-                json!({"v_linear": s.elasticity_linear, "v_nonlinear": s.elasticity_nonlinear});
-            out["gradient_unavailable"] = json!(s.v_nonlinear_unavailable);
-        }
+        let out = found_report(
+            &params,
+            &lin,
+            &nl,
+            &branch,
+            sensitivities.as_ref(),
+            verification.as_ref(),
+        );
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         print_speeds(&lin, &nl);
@@ -182,15 +161,7 @@ fn print_sensitivities(s: &Sensitivities) {
 /// The result without a Hopf point in the window, as JSON or text.
 fn print_no_hopf(none: &NoHopf, params: &BogieParams, json: bool) -> Result<()> {
     if json {
-        let out = json!({
-            "v_linear": null,
-            "v_nonlinear": null,
-            "reason": none.reason,
-            "v_range": [none.v_min, none.v_max],
-            "max_real_part": none.max_real_part,
-            "max_complex_real_part": none.max_complex_real_part,
-            "params": params,
-        });
+        let out = no_hopf_report(none, params);
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!(

@@ -3,8 +3,7 @@
 use super::ParamArgs;
 use super::input::{InputError, WindowArgs, check_output_path, orbit_progress, positive};
 use super::output::write_output;
-use crate::critical::BranchOptions;
-use crate::diagram::diagram;
+use crate::diagram::{diagram, figure_options};
 use crate::plot::diagram::diagram_svg;
 use crate::ramp::RampOptions;
 use anyhow::Result;
@@ -60,12 +59,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(j) = &args.json {
         check_output_path("--json", j, "json")?;
     }
-    let mut opts = BranchOptions::default();
-    // A drawn branch needs more orbits than a critical speed: steps of at most 0.5 (in
-    // mm and m/s) keep the polyline smooth at the figure's scale (v_NL is the same to
-    // 1e-11).
-    opts.continuation.ds_max = 0.5;
-    opts = opts.with_segments(super::input::segments(args.segments)?);
+    let opts = figure_options().with_segments(super::input::segments(args.segments)?);
     let ramp = args.ramp.then(|| RampOptions {
         v_start: v_max,
         rate: args.ramp_rate,

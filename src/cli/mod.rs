@@ -14,6 +14,7 @@ mod ramp;
 mod reliability;
 mod risk;
 mod sensitivity;
+mod serve;
 mod simulate;
 mod table1;
 mod uq;
@@ -33,7 +34,7 @@ pub struct Cli {
 
 impl Cli {
     /// The command line parsed. `bifur critical ...` is first parsed by a parser of that
-    /// subcommand alone: clap builds the arguments of all seventeen subcommands before it
+    /// subcommand alone: clap builds the arguments of every subcommand before it
     /// parses, 0.3 ms of a 10 ms `bifur critical` (measured in fresh processes), the
     /// command that scripts and benchmarks call many times. Only a parse that succeeds is
     /// taken from it; help, version and every error come from the full parser, so what
@@ -99,6 +100,8 @@ enum Command {
         about = "Sobol indices of v_L and v_NL under nine (or any) uncertain parameters, by an adaptive sparse grid checked against sampling (table, JSON, bar chart)"
     )]
     Sensitivity(sensitivity::Args),
+    #[command(about = "Serve v_L and v_NL (and their gradients) as an UM-Bridge model over HTTP")]
+    Serve(serve::Args),
     #[command(about = "The paper's Fig. 3: q1(t, Z) by Galerkin gPC, collocation and Monte Carlo")]
     Gpc(gpc::Args),
     #[command(
@@ -124,5 +127,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reliability(args) => reliability::run(args),
         Command::Grids(args) => grids::run(args),
         Command::Params(args) => params::run(args),
+        Command::Serve(args) => serve::run(args),
     }
 }

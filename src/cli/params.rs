@@ -2,6 +2,7 @@
 //! `--stochastic` the distributions of the uncertain ones.
 
 use super::choices::PresetArg;
+use crate::api::params::parameter_table;
 use crate::model::BogieParams;
 use crate::studies::inputs::{PRESET_NAMES, RandomInputs};
 use anyhow::Result;
@@ -29,7 +30,6 @@ pub struct Args {
 
 /// Runs `bifur params`.
 pub fn run(args: Args) -> Result<()> {
-    let p = BogieParams::default();
     if args.stochastic {
         let inputs =
             RandomInputs::preset(&PRESET_NAMES, args.preset.into()).map_err(anyhow::Error::msg)?;
@@ -57,31 +57,19 @@ pub fn run(args: Args) -> Result<()> {
         }
         return Ok(());
     }
-    let rows: Vec<_> = BogieParams::names()
-        .into_iter()
-        .map(|n| {
-            (
-                n,
-                BogieParams::unit(n).unwrap_or(""),
-                p.get(n).unwrap_or(f64::NAN),
-                BogieParams::meaning(n).unwrap_or(""),
-                BogieParams::is_derived(n),
-            )
-        })
-        .collect();
+    let rows = parameter_table();
     if args.json {
-        let list: Vec<_> = rows
-            .iter()
-            .map(|(n, u, v, m, d)| json!({"name": n, "unit": u, "default": v, "meaning": m, "derived": d}))
-            .collect();
         println!(
             "{}",
-            serde_json::to_string_pretty(&json!({ "parameters": list }))?
+            serde_json::to_string_pretty(&json!({ "parameters": rows }))?
         );
     } else {
         println!("{:<7} {:>16} {:<8} meaning", "name", "default", "unit");
-        for (n, u, v, m, _) in rows {
-            println!("{n:<7} {v:>16} {u:<8} {m}");
+        for r in rows {
+            println!(
+                "{:<7} {:>16} {:<8} {}",
+                r.name, r.default, r.unit, r.meaning
+            );
         }
     }
     Ok(())

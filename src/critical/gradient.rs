@@ -150,14 +150,27 @@ impl Stencil {
     }
 }
 
-/// The sensitivities of `lin` and `nl` (computed for `params` with `opts`).
+/// The sensitivities of `lin` and `nl` (computed for `params` with `opts`) to every
+/// settable parameter.
 pub fn sensitivities(
     params: &BogieParams,
     lin: &LinearCritical,
     nl: &NonlinearCritical,
     opts: &BranchOptions,
 ) -> CriticalResult<Sensitivities> {
-    let names = gradient_parameters();
+    sensitivities_over(params, lin, nl, opts, &gradient_parameters())
+}
+
+/// [`sensitivities`] to the parameters `names` alone (each must be one of
+/// [`gradient_parameters`]): the cost grows with their number.
+pub fn sensitivities_over(
+    params: &BogieParams,
+    lin: &LinearCritical,
+    nl: &NonlinearCritical,
+    opts: &BranchOptions,
+    names: &[&str],
+) -> CriticalResult<Sensitivities> {
+    let names = names.to_vec();
     let v_linear = linear_gradient(params, lin, &names)?;
     let (v_nonlinear, unavailable) = match nl.case {
         NonlinearCase::Fold => (Some(fold_gradient(params, nl, opts, &names)?), None),

@@ -13,6 +13,7 @@ pub mod hunting;
 pub mod linear;
 pub mod nonlinear;
 pub mod options;
+pub mod report;
 mod tiers;
 mod upper;
 pub mod verify;

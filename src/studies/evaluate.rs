@@ -36,7 +36,7 @@ pub struct NodeFailure {
 /// The progress of an evaluation, as the engine's observer: a bar (indicatif) on a
 /// terminal; otherwise (a batch job, a log file) a line on stderr every 10 % or every
 /// 10 seconds, whichever comes first.
-struct Progress {
+pub(crate) struct Progress {
     /// No bar, no lines (a caller that reports its own progress).
     silent: bool,
     bar: ProgressBar,
@@ -50,7 +50,7 @@ struct Progress {
 impl Progress {
     /// Progress of `count` points under `label` (None: silent): a bar on a terminal,
     /// else a line every few seconds.
-    fn new(label: Option<&str>, count: usize) -> Result<Self> {
+    pub(crate) fn new(label: Option<&str>, count: usize) -> Result<Self> {
         let silent = label.is_none();
         let label = label.unwrap_or("");
         let bar = if silent {
