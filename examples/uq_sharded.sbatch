@@ -8,9 +8,8 @@
 # Each task checkpoints its finished points, so a preempted or failed task resubmitted
 # with the same array index resumes where it stopped.
 #
-# bifur is built for the CPU of the machine that builds it (.cargo/config.toml). Build it
-# on a compute node, or for all of them with RUSTFLAGS="-C target-cpu=x86-64-v3" (or
-# x86-64) where the login node's CPU is newer than the nodes' (README, "Set-up").
+# The default build is portable (README, "Set-up"): one binary built on the login node
+# runs on every compute node.
 #SBATCH --job-name=bifur-uq
 #SBATCH --cpus-per-task=4
 #SBATCH --time=02:00:00

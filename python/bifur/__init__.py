@@ -80,7 +80,8 @@ def critical(
     v_range: the speed window (lo, hi) [m/s], default (5, 300).
     """
     text = _native.critical_json(_pairs(params), _range(v_range), bool(gradient))
-    return json.loads(text)
+    record: Dict[str, Any] = json.loads(text)
+    return record
 
 
 class Batch(NamedTuple):
@@ -223,4 +224,5 @@ def uq(
         bool(warm),
         bool(allow_failures),
     )
-    return json.loads(text)
+    record: Dict[str, Any] = json.loads(text)
+    return record
