@@ -13,10 +13,11 @@ venv=${BIFUR_VENV:-target/python-venv}
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
+venv=$(cd "$venv" && pwd)
 "$venv/bin/python" -m pip install --quiet --upgrade pip
 "$venv/bin/python" -m pip install --quiet "maturin>=1.9,<2" numpy scipy pytest umbridge "dask[distributed]" mypy
 "$venv/bin/python" -m pip install --quiet ./python
 # The package's annotations and stubs hold (it ships py.typed).
-(cd python && "../$venv/bin/python" -m mypy --strict bifur)
+(cd python && "$venv/bin/python" -m mypy --strict bifur)
 cargo build --quiet --bin bifur
 BIFUR_BIN="$PWD/target/debug/bifur" "$venv/bin/python" -m pytest -q python/tests "$@"
