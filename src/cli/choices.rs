@@ -21,17 +21,26 @@ pub enum MethodArg {
     /// The dimension-adaptive nested sparse grid, grown until its error estimate falls
     /// below `tolerance` (or `max-nodes` are spent).
     Adaptive,
+    /// Multi-element collocation for wide inputs: elements split where v_NL's character
+    /// changes (located by bisection), Gauss-Legendre in each element's own measure.
+    MultiElement,
 }
 
-impl From<MethodArg> for Method {
-    fn from(m: MethodArg) -> Self {
-        match m {
+impl MethodArg {
+    /// The engine's method; multi-element has none (it is its own study).
+    pub fn engine(self) -> Result<Method, super::InputError> {
+        Ok(match self {
             MethodArg::Scm => Method::Scm,
             MethodArg::Sparse => Method::Sparse,
             MethodArg::Mc => Method::Mc,
             MethodArg::Qmc => Method::Qmc,
             MethodArg::Adaptive => Method::Adaptive,
-        }
+            MethodArg::MultiElement => {
+                return Err(super::InputError(
+                    "--method multi-element has no plan of nodes (it locates its boundaries as it goes): run `bifur uq --method multi-element` in one process".into(),
+                ));
+            }
+        })
     }
 }
 

@@ -79,7 +79,7 @@ enum Command {
     #[command(about = "Time series of q1 and q2 at constant speed (SVG plot and/or CSV)")]
     Simulate(simulate::Args),
     #[command(about = "Uncertainty quantification of v_L and v_NL (SCM, sparse grid, MC, QMC)")]
-    Uq(uq::Args),
+    Uq(Box<uq::Args>),
     #[command(about = "The paper's Table 1: MC, QMC and SCM for all subsets of {k6, k4, D2}")]
     Table1(table1::Args),
     #[command(about = "The paper's Figs. 4-6: SCM convergence against MC, and histograms")]
@@ -118,7 +118,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Diagram(args) => diagram::run(args),
         Command::Ramp(args) => ramp::run(args),
         Command::Simulate(args) => simulate::run(args),
-        Command::Uq(args) => uq::run(args),
+        Command::Uq(args) => uq::run(*args),
         Command::Table1(args) => table1::run(args),
         Command::UqFigures(args) => uq_figures::run(args),
         Command::Gpc(args) => gpc::run(args),

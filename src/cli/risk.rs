@@ -147,7 +147,7 @@ pub fn summary(r: &RiskResult) -> String {
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
     let speeds = speeds(&args.speeds)?;
-    let method: Method = args.method.into();
+    let method: Method = args.method.engine()?;
     match method {
         Method::Scm if !(2..=8).contains(&args.order) => {
             return Err(InputError(format!(

@@ -4,7 +4,12 @@ use super::ParamArgs;
 use super::choices::{MethodArg, PresetArg};
 use super::input::{EvaluationArgs, InputError, check_output_path};
 use super::output::write_output;
+use crate::plot::multi_element::multi_element_svg;
 use crate::studies::inputs::{Preset, RandomInputs};
+use crate::studies::multi_element::{
+    LocatedBoundary, MultiElementOptions, MultiElementResult, check_multi_element,
+    figure as multi_element_figure, run_multi_element,
+};
 use crate::studies::shard::{ShardPart, eval_shard, merge, parse_shard};
 use crate::studies::study::{
     Method, Moments, StudyOptions, StudyPlan, StudyResult, plan_study, run_adaptive, run_plan,
@@ -46,6 +51,14 @@ pub struct Args {
     /// Record every finished point in DIR; a rerun of the same command resumes from it.
     #[arg(long, value_name = "DIR")]
     checkpoint: Option<PathBuf>,
+    /// multi-element with one input: the figure (v_NL against the input by element, and
+    /// its density), with its numbers in FILE.json beside it.
+    #[arg(long, value_name = "FILE.svg")]
+    out: Option<PathBuf>,
+    /// multi-element: a `bifur uq --method mc --json` result of the same input, whose
+    /// values the figure's histogram shows.
+    #[arg(long, value_name = "MC.json")]
+    compare: Option<PathBuf>,
 }
 
 /// Sharded evaluation for clusters.
@@ -98,9 +111,14 @@ pub struct StudyArgs {
     /// power of two unless --scrambles 0).
     #[arg(long)]
     samples: Option<usize>,
-    /// Tolerance of the adaptive grid's error estimate (adaptive).
-    #[arg(long, default_value_t = uq::adaptive::AdaptiveOptions::default().tolerance, allow_negative_numbers = true)]
-    tolerance: f64,
+    /// Tolerance of the adaptive grid's error estimate (adaptive; default 1e-2), or the
+    /// relative change of the moments that ends a multi-element study (default 1e-5).
+    #[arg(long, allow_negative_numbers = true)]
+    tolerance: Option<f64>,
+    /// The input a multi-element study resolves along lines (default: the first bounded
+    /// input, else the first).
+    #[arg(long, value_name = "NAME")]
+    split: Option<String>,
     /// Node budget of the adaptive grid (adaptive).
     #[arg(long = "max-nodes", default_value_t = uq::adaptive::AdaptiveOptions::default().max_nodes)]
     max_nodes: usize,
@@ -289,7 +307,96 @@ pub fn summary(r: &StudyResult) -> String {
     s
 }
 
+/// The multi-element result for people: the moments with their error estimates, the
+/// boundaries, the quantiles.
+fn multi_element_summary(r: &MultiElementResult) -> String {
+    let m = &r.v_nonlinear;
+    let mut s = format!(
+        "multi-element over {} (split {}, outer order {}): {} analyses in {:.2} s, {} elements, {} boundaries\n",
+        r.inputs.names().join(", "),
+        r.split,
+        r.outer_order,
+        r.evaluations,
+        r.wall_time_s,
+        r.elements.len(),
+        r.boundaries.len()
+    );
+    let _ = writeln!(
+        s,
+        "v_NL   mean {:>14.8} m/s (+- {:.1e})   variance {:>14.8} (m/s)^2 (+- {:.1e})   P(Hopf point in the window) {:.6}",
+        m.mean, m.error_mean, m.variance, m.error_variance, m.defined_probability
+    );
+    let mut kinds: Vec<(String, String)> = r
+        .boundaries
+        .iter()
+        .map(|b| (b.below.clone(), b.above.clone()))
+        .collect();
+    kinds.dedup();
+    for (below, above) in kinds.iter().take(6) {
+        let at: Vec<&LocatedBoundary> = r
+            .boundaries
+            .iter()
+            .filter(|b| &b.below == below && &b.above == above)
+            .collect();
+        let first = at[0];
+        let _ = writeln!(
+            s,
+            "  boundary {below} -> {above}: {} = {:.10} (+- {:.1e}){}",
+            r.split,
+            first.location,
+            first.uncertainty,
+            if at.len() > 1 {
+                format!(" on the first of {} lines", at.len())
+            } else {
+                String::new()
+            }
+        );
+    }
+    let q: Vec<String> = r
+        .quantiles
+        .iter()
+        .map(|(q, v)| format!("{:.0} % {v:.4}", 100.0 * q))
+        .collect();
+    let _ = writeln!(s, "  quantiles of v_NL [m/s]: {}", q.join(", "));
+    s
+}
+
 impl StudyArgs {
+    /// The inputs, base parameters and options of a multi-element study.
+    fn multi_element(
+        &self,
+    ) -> Result<(RandomInputs, crate::model::BogieParams, MultiElementOptions)> {
+        let base = self.params.resolve()?;
+        let inputs = resolve_inputs(
+            &self.uncertain,
+            self.preset.into(),
+            self.inputs.as_ref(),
+            self.relative_std,
+            &base,
+        )?;
+        let tolerance = self
+            .tolerance
+            .unwrap_or(MultiElementOptions::default().tolerance);
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(InputError(format!(
+                "--tolerance {tolerance} must be finite and positive"
+            ))
+            .into());
+        }
+        let mut opts = MultiElementOptions {
+            split: self.split.clone(),
+            tolerance,
+            ..MultiElementOptions::default()
+        };
+        // Each piece's rule to a tenth of the tolerance, each boundary to a hundredth of it
+        // in probability (a jump of J then moves the mean by at most J tolerance / 100).
+        opts.line.tolerance = tolerance / 10.0;
+        opts.line.location_tolerance = tolerance / 100.0;
+        opts.line.max_evaluations = self.max_nodes;
+        check_multi_element(&inputs, &opts).map_err(InputError)?;
+        Ok((inputs, base, opts))
+    }
+
     /// The plan this study evaluates.
     fn plan(&self) -> Result<StudyPlan> {
         let (inputs, base, opts) = self.study()?;
@@ -312,18 +419,21 @@ impl StudyArgs {
             self.relative_std,
             &base,
         )?;
+        let method = self.method.engine()?;
         let opts = StudyOptions {
-            method: self.method.into(),
+            method,
             order: self.order,
             samples: self
                 .samples
-                .unwrap_or(StudyOptions::default_samples(self.method.into())),
+                .unwrap_or(StudyOptions::default_samples(method)),
             seed: self.seed,
             scrambles: self.scrambles,
             allow_failures: self.evaluation.allow_failures,
             warm_start: !self.evaluation.cold,
             adaptive: uq::adaptive::AdaptiveOptions {
-                tolerance: self.tolerance,
+                tolerance: self
+                    .tolerance
+                    .unwrap_or(uq::adaptive::AdaptiveOptions::default().tolerance),
                 max_nodes: self.max_nodes,
             },
             ..StudyOptions::default()
@@ -402,6 +512,9 @@ pub fn run(args: Args) -> Result<()> {
             if let Some(j) = &json_path {
                 check_output_path("--json", j, "json")?;
             }
+            if args.study.method == MethodArg::MultiElement {
+                return multi_element(&args, json_path);
+            }
             let result = if args.study.method == MethodArg::Adaptive {
                 if args.checkpoint.is_some() {
                     return Err(InputError(
@@ -421,4 +534,41 @@ pub fn run(args: Args) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// Runs `bifur uq --method multi-element`: the study, its summary, its JSON and, with
+/// --out, its figure.
+fn multi_element(args: &Args, json_path: Option<PathBuf>) -> Result<()> {
+    if args.checkpoint.is_some() {
+        return Err(InputError(
+            "--checkpoint does not apply to --method multi-element: it locates its boundaries as it goes".into(),
+        )
+        .into());
+    }
+    if let Some(o) = &args.out {
+        check_output_path("--out", o, "svg")?;
+    }
+    let mc: Option<Vec<f64>> = args
+        .compare
+        .as_ref()
+        .map(|p| -> Result<Vec<f64>> {
+            let r: StudyResult = read_json("--compare file", p)?;
+            Ok(r.nodes.iter().filter_map(|n| n.v_nonlinear).collect())
+        })
+        .transpose()?;
+    let (inputs, base, opts) = args.study.multi_element()?;
+    let result = run_multi_element(&inputs, &base, &opts)?;
+    print!("{}", multi_element_summary(&result));
+    if let Some(path) = json_path {
+        write_output(&path, serde_json::to_string_pretty(&result)?.as_bytes())?;
+    }
+    if let Some(out) = &args.out {
+        let fig = multi_element_figure(&result, mc.as_deref())?;
+        write_output(out, multi_element_svg(&fig)?.as_bytes())?;
+        write_output(
+            &out.with_extension("json"),
+            serde_json::to_string_pretty(&fig)?.as_bytes(),
+        )?;
+    }
+    Ok(())
 }

@@ -4,6 +4,7 @@
 pub mod curve;
 pub mod diagram;
 pub mod fig3;
+pub mod multi_element;
 pub mod reliability;
 pub mod risk;
 pub mod sensitivity;

@@ -95,6 +95,9 @@ pub enum StudyError {
     /// A reliability method's failure at a speed.
     #[error("{0}")]
     Reliability(String),
+    /// A multi-element study could not be resolved.
+    #[error("{0}")]
+    MultiElement(String),
     /// The plan's JSON, for its digest.
     #[error("the plan as JSON: {0}")]
     Json(#[from] serde_json::Error),

@@ -9,6 +9,7 @@ pub mod figures;
 pub mod galerkin;
 pub mod grids;
 pub mod inputs;
+pub mod multi_element;
 pub mod plan;
 pub mod quantity;
 pub mod reliability;

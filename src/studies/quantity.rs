@@ -8,10 +8,11 @@ pub use crate::critical::warm::SpeedPath;
 use crate::critical::warm::{FoldSeed, WarmOptions, seed_from_branch, warm_nonlinear};
 use crate::critical::{
     BranchOptions, CriticalAnalysis, CriticalError, CriticalOptions, CriticalResult, LinearOutcome,
-    analyze, linear_outcome,
+    NonlinearCase, analyze, linear_outcome,
 };
 use crate::model::BogieParams;
 use crate::studies::inputs::InputsError;
+use continuation::periodic::HopfKind;
 use serde::{Deserialize, Serialize};
 
 /// The critical speeds at one input point.
@@ -99,6 +100,49 @@ pub fn cold_speeds(
     opts: &BranchOptions,
     retry: &RetryPolicy,
 ) -> CriticalResult<(CriticalSpeeds, Option<FoldSeed>)> {
+    cold_analysis(params, copts, opts, retry).map(|(v, seed, _)| (v, seed))
+}
+
+/// What kind of v_NL a point has: its case, the Hopf point's kind and which fold of the
+/// branch (by position along it) v_NL is. Where it changes between two points, v_NL may
+/// have a kink (a fold handing over to the Hopf point) or a jump (another fold becoming
+/// the lowest) between them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Character {
+    /// The case of v_NL.
+    pub case: NonlinearCase,
+    /// The Hopf point's kind.
+    pub hopf_kind: HopfKind,
+    /// The position of v_NL's fold among the branch's folds below v_L, in the order along
+    /// the branch (case fold): where it changes, another fold has become the lowest.
+    pub fold_index: Option<usize>,
+}
+
+impl Character {
+    /// A short label: "fold/subcritical/0", "hopf_point/supercritical".
+    pub fn label(&self) -> String {
+        let case = serde_json::to_value(self.case)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        let kind = serde_json::to_value(self.hopf_kind)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        match self.fold_index {
+            Some(i) => format!("{case}/{kind}/{i}"),
+            None => format!("{case}/{kind}"),
+        }
+    }
+}
+
+/// [`cold_speeds`] with the point's [`Character`].
+pub fn cold_analysis(
+    params: &BogieParams,
+    copts: &CriticalOptions,
+    opts: &BranchOptions,
+    retry: &RetryPolicy,
+) -> CriticalResult<(CriticalSpeeds, Option<FoldSeed>, Character)> {
     let checked = |o: &BranchOptions| {
         let (lin, nl, branch) = match analyze(params, copts, o, None, &mut |_, _| {})? {
             CriticalAnalysis::NoHopf(n) => return Err(CriticalError::NoHopf { reason: n.reason }),
@@ -125,6 +169,21 @@ pub fn cold_speeds(
         let seed = seed_from_branch(params, o, &branch, &nl);
         Ok((lin, nl, seed))
     };
+    // The folds above v_L do not count: next to a generalized Hopf point a tiny fold
+    // pair sits just above v_L, which the continuation resolves at some points and
+    // steps over at others; v_NL's fold is below v_L.
+    let character = |nl: &crate::critical::NonlinearCritical, v_l: f64| Character {
+        case: nl.case,
+        hopf_kind: nl.hopf_kind,
+        fold_index: (nl.case == NonlinearCase::Fold)
+            .then(|| {
+                nl.folds
+                    .iter()
+                    .filter(|f| f.v < v_l)
+                    .position(|f| f.v == nl.v_nonlinear)
+            })
+            .flatten(),
+    };
     let (lin, nl, seed) = match checked(opts) {
         Ok(r) => r,
         Err(first) if first.retryable() && retry.enabled => {
@@ -134,11 +193,25 @@ pub fn cold_speeds(
             fine.continuation.ds_min /= retry.ds_min_divisor;
             fine.continuation.max_steps *= retry.budget_factor;
             fine.shooting.integrator.error_components = 0;
-            checked(&fine).map_err(|e| CriticalError::Retried {
-                first: Box::new(first),
-                retry: Box::new(e),
-                step_divisor: retry.step_divisor,
-            })?
+            // Last, `bifur critical`'s own (two-tier, accurate) options: next to a
+            // generalized Hopf point the branch leaves the Hopf point almost along it,
+            // which the one-tier options of the studies cannot follow at any step (21 of
+            // 20,000 samples of lambda ~ U(0.03, 0.40) within 1e-3 of it). Only points
+            // that failed both ways get here, so no other number changes.
+            let accurate = BranchOptions::default();
+            checked(&fine)
+                .or_else(|e| {
+                    if *opts != accurate {
+                        checked(&accurate).map_err(|_| e)
+                    } else {
+                        Err(e)
+                    }
+                })
+                .map_err(|e| CriticalError::Retried {
+                    first: Box::new(first),
+                    retry: Box::new(e),
+                    step_divisor: retry.step_divisor,
+                })?
         }
         Err(first) => return Err(first),
     };
@@ -149,6 +222,7 @@ pub fn cold_speeds(
             path: SpeedPath::Cold,
         },
         seed,
+        character(&nl, lin.v_linear),
     ))
 }
 

@@ -205,6 +205,15 @@ impl Distribution {
         }
     }
 
+    /// The quantile x = F^{-1}(u) for u in (0, 1): x has this distribution when u is
+    /// uniform (affine for the uniform family, through Phi^{-1} for the others).
+    pub fn from_uniform(&self, u: f64) -> f64 {
+        match *self {
+            Distribution::Uniform { lower, upper } => lower + (upper - lower) * u,
+            _ => self.from_standard_normal(phi_inv(u)),
+        }
+    }
+
     /// The value x = F^{-1}(Phi(z)) for a standard normal z: x has this distribution
     /// when z is standard normal. Monotone increasing in z.
     pub fn from_standard_normal(&self, z: f64) -> f64 {
