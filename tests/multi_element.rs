@@ -80,17 +80,20 @@ fn conicity_from_new_to_worn_wheels() {
         (gh.location - 0.147118372).abs() < gh.uncertainty + 3e-7,
         "{gh:?}"
     );
+    // The kink is located only as far as the moments need (the values meet there, so
+    // a bracket of width w moves the mean by about w^2 times the change of slope).
     let kink = &r.boundaries[1];
-    assert!(kink.uncertainty < 1e-6);
-    let (below, v_l, v_nl) = case_at(kink.location - 1e-5);
+    assert!(kink.uncertainty < 1e-3);
+    let (below, v_l, v_nl) = case_at(kink.location - kink.uncertainty);
     assert_eq!(below, NonlinearCase::Fold);
     assert!(v_nl < v_l);
-    let (above, v_l, v_nl) = case_at(kink.location + 1e-5);
+    let (above, v_l, v_nl) = case_at(kink.location + kink.uncertainty);
     assert_eq!(above, NonlinearCase::HopfPoint);
     assert_eq!(v_nl, v_l);
     // v_NL is continuous at the kink (a kink, not a jump): the two elements'
-    // interpolants meet there to 1e-3 m/s (each extrapolates from its open rule's last
-    // node to its end: 1.2e-4 m/s measured).
+    // interpolants, evaluated at the bracket's middle, differ by at most the slopes
+    // (below 200 m/s per unit of lambda on either side, `bifur curve`) times the
+    // bracket's half-width; a jump would be metres per second.
     let e = &r.elements;
     assert_eq!(e.len(), 3);
     assert!(e.iter().all(|e| e.converged));
@@ -99,8 +102,9 @@ fn conicity_from_new_to_worn_wheels() {
         uq::legendre::interpolate(&e.nodes, &v, x)
     };
     let (below, above) = (at(&e[1], kink.location), at(&e[2], kink.location));
-    assert!((below - above).abs() < 1e-3, "{below} {above}");
-    // ... and that is v_L there.
+    let slack = 200.0 * kink.uncertainty;
+    assert!((below - above).abs() < slack, "{below} {above}");
+    // ... and above it, v_NL is v_L.
     assert!((above - case_at(kink.location).1).abs() < 1e-3);
 }
 

@@ -30,7 +30,9 @@ pub struct Args {
     /// The risk whose speed to report (0 < R < 1), e.g. 1e-3.
     #[arg(long, value_name = "R", allow_negative_numbers = true)]
     risk: Option<f64>,
-    /// The surrogate: scm or sparse.
+    /// The surrogate: scm, sparse, or multi-element (for wide inputs: `bifur uq --method
+    /// multi-element`'s elements, P(v_NL <= v) with its error estimate, no Monte Carlo
+    /// check or figure).
     #[arg(long, value_enum, default_value = "scm")]
     method: MethodArg,
     /// Order (scm, 2-8) or level (sparse, 2-4) of the surrogate.
@@ -147,6 +149,9 @@ pub fn summary(r: &RiskResult) -> String {
 pub fn run(args: Args) -> Result<()> {
     let base = args.params.resolve()?;
     let speeds = speeds(&args.speeds)?;
+    if args.method == MethodArg::MultiElement {
+        return multi_element_risk(&args, &base, speeds);
+    }
     let method: Method = args.method.engine()?;
     match method {
         Method::Scm if !(2..=8).contains(&args.order) => {
@@ -232,5 +237,52 @@ pub fn run(args: Args) -> Result<()> {
     let r = risk(&inputs, &base, &opts)?;
     print!("{}", summary(&r));
     write_figure(&args.figure, &r, risk_svg)?;
+    Ok(())
+}
+
+/// `bifur risk --method multi-element`: P(v_NL <= v) at the speeds from the elements of
+/// a multi-element study (`--json` writes the study with its `risk`).
+fn multi_element_risk(
+    args: &Args,
+    base: &crate::model::BogieParams,
+    speeds: Vec<f64>,
+) -> Result<()> {
+    use crate::studies::multi_element::{
+        MultiElementOptions, check_multi_element, run_multi_element,
+    };
+    if args.figure.out.is_some() {
+        return Err(InputError(
+            "--out: the multi-element risk has no figure here (bifur uq --method multi-element --out draws the study)".into(),
+        )
+        .into());
+    }
+    args.figure.check()?;
+    let inputs = args.random.resolve(base)?;
+    let opts = MultiElementOptions {
+        risk_speeds: speeds,
+        ..MultiElementOptions::default()
+    };
+    check_multi_element(&inputs, &opts).map_err(InputError)?;
+    let r = run_multi_element(&inputs, base, &opts)?;
+    let mut out = format!(
+        "P(v_NL <= v) by multi-element collocation over {} ({} analyses, {:.1} s)\n{:>10} {:>14} {:>10}\n",
+        inputs.names().join(", "),
+        r.evaluations,
+        r.wall_time_s,
+        "v [m/s]",
+        "P(v_NL <= v)",
+        "+-"
+    );
+    for p in &r.risk {
+        let _ = writeln!(
+            out,
+            "{:>10.3} {:>14.6e} {:>10.1e}",
+            p.speed, p.probability, p.error
+        );
+    }
+    print!("{out}");
+    if let Some(path) = &args.figure.json {
+        super::output::write_output(path, serde_json::to_string_pretty(&r)?.as_bytes())?;
+    }
     Ok(())
 }

@@ -324,13 +324,25 @@ fn multi_element_summary(r: &MultiElementResult) -> String {
     let _ = writeln!(
         s,
         "v_NL   mean {:>14.8} m/s (+- {:.1e})   variance {:>14.8} (m/s)^2 (+- {:.1e})   P(Hopf point in the window) {:.6}",
-        m.mean, m.error_mean, m.variance, m.error_variance, m.defined_probability
+        m.mean,
+        m.error_mean,
+        m.variance,
+        m.error_variance,
+        m.defined_probability + m.failed_probability
     );
+    if m.failed_probability > 0.0 {
+        let _ = writeln!(
+            s,
+            "  the analysis failed on a set of probability {:.1e} (excluded; its largest effect is in the +-)",
+            m.failed_probability
+        );
+    }
     let mut kinds: Vec<(String, String)> = r
         .boundaries
         .iter()
         .map(|b| (b.below.clone(), b.above.clone()))
         .collect();
+    kinds.sort();
     kinds.dedup();
     for (below, above) in kinds.iter().take(6) {
         let at: Vec<&LocatedBoundary> = r
@@ -547,6 +559,14 @@ fn multi_element(args: &Args, json_path: Option<PathBuf>) -> Result<()> {
     }
     if let Some(o) = &args.out {
         check_output_path("--out", o, "svg")?;
+        if json_path.as_deref() == Some(o.with_extension("json").as_path()) {
+            return Err(InputError(format!(
+                "--json {} is where --out {} writes the figure's numbers: give the study's JSON another name",
+                o.with_extension("json").display(),
+                o.display()
+            ))
+            .into());
+        }
     }
     let mc: Option<Vec<f64>> = args
         .compare

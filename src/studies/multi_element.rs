@@ -25,6 +25,9 @@ use std::time::Instant;
 use uq::hermite::gauss_hermite;
 use uq::multi_element::{Line, LineError, LineOptions, Sample, resolve_line};
 
+/// The label prefix of a region where the analysis fails.
+pub const FAILED: &str = "failed:";
+
 /// Settings of a multi-element study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MultiElementOptions {
@@ -48,7 +51,7 @@ impl Default for MultiElementOptions {
         Self {
             split: None,
             line: LineOptions::default(),
-            outer_orders: vec![3, 5, 7, 9],
+            outer_orders: vec![1, 2, 3, 5, 7, 9],
             tolerance: 1e-5,
             risk_speeds: Vec::new(),
             study: StudyOptions::default(),
@@ -107,8 +110,11 @@ pub struct Moments {
     pub error_mean: f64,
     /// See `error_mean`.
     pub error_variance: f64,
-    /// P(a Hopf point in the window).
+    /// P(a Hopf point in the window and an analysis that succeeds there).
     pub defined_probability: f64,
+    /// P(the analysis fails): the regions labelled `failed:KIND`, excluded from the
+    /// moments; the error estimates include their largest possible effect.
+    pub failed_probability: f64,
 }
 
 /// P(v_NL <= v) at one speed.
@@ -235,7 +241,14 @@ pub fn run_multi_element(
                 value: None,
                 label: "no_hopf".into(),
             }),
-            Err(e) => Err(e),
+            // A point where even `bifur critical`'s options cannot trace the branch (at
+            // a generalized Hopf point the branch leaves the Hopf point along it) is a
+            // region of its own, located like any other; its probability is reported
+            // and bounds the error it can cause.
+            Err(e) => Ok(Sample {
+                value: None,
+                label: format!("{FAILED}{}", e.kind()),
+            }),
         }
     };
     let orders: Vec<usize> = if d == 1 {
@@ -243,7 +256,7 @@ pub fn run_multi_element(
     } else {
         opts.outer_orders.clone()
     };
-    let mut previous: Option<(Vec<OuterLine>, Summary)> = None;
+    let mut history: Vec<Summary> = Vec::new();
     for &order in &orders {
         let lines = resolve_outer(d - 1, order, &|z, u| f(z, u), &opts.line)?;
         let summary = summarize(&lines, &opts.risk_speeds);
@@ -254,12 +267,14 @@ pub fn run_multi_element(
             summary.mean,
             summary.variance
         );
-        let settled = previous.as_ref().is_some_and(|(_, p)| {
-            (summary.mean - p.mean).abs() <= opts.tolerance * summary.mean.abs()
-                && (summary.variance - p.variance).abs() <= opts.tolerance * summary.variance
+        history.push(summary.clone());
+        let outer = outer_error(&history);
+        let settled = outer.is_some_and(|[m, v]| {
+            m <= opts.tolerance * summary.mean.abs() && v <= opts.tolerance * summary.variance
         });
         let done = d == 1 || settled || order == *orders.last().unwrap_or(&order);
         if done {
+            let previous = history.len().checked_sub(2).map(|k| history[k].clone());
             return Ok(assemble(
                 inputs,
                 base,
@@ -268,14 +283,42 @@ pub fn run_multi_element(
                 order,
                 lines,
                 summary,
-                previous.map(|p| p.1),
+                (previous, outer.unwrap_or([0.0; 2])),
                 count.load(Ordering::Relaxed),
                 start.elapsed().as_secs_f64(),
             ));
         }
-        previous = Some((lines, summary));
     }
     unreachable!("the last order ends the loop")
+}
+
+/// The error estimate of the last outer order's mean and variance: the change from the
+/// order before, or, where the last two changes shrink (the outer integrand is smooth,
+/// so the rule converges geometrically), the last change times its ratio to the one
+/// before (Aitken's estimate of the remaining error); None with one order.
+fn outer_error(history: &[Summary]) -> Option<[f64; 2]> {
+    let n = history.len();
+    if n < 2 {
+        return None;
+    }
+    let change = |k: usize| {
+        [
+            (history[k].mean - history[k - 1].mean).abs(),
+            (history[k].variance - history[k - 1].variance).abs(),
+        ]
+    };
+    let last = change(n - 1);
+    if n < 3 {
+        return Some(last);
+    }
+    let before = change(n - 2);
+    Some([0, 1].map(|i| {
+        if last[i] < before[i] {
+            last[i] * last[i] / before[i]
+        } else {
+            last[i]
+        }
+    }))
 }
 
 /// The lines at the nodes of the tensor Gauss-Hermite rule of `order` in `dim`
@@ -338,7 +381,14 @@ fn summarize(lines: &[OuterLine], speeds: &[f64]) -> Summary {
         m[1] += l.weight * b;
         m[2] += l.weight * p;
         e[0] += l.weight * ea;
-        e[1] += l.weight * eb;
+        // the variance's error from the line's second moment about its center c and its
+        // mean's: d E[(v - c)^2] + 2 |E[v] - c| d E[v]
+        let off = if p > 0.0 {
+            (a / p - l.line.center).abs()
+        } else {
+            0.0
+        };
+        e[1] += l.weight * (eb + 2.0 * off * ea);
         if p > 0.0 {
             // Var(v | outer) p = E[v^2 1] - E[v 1]^2 / p
             within_num += l.weight * (b - a * a / p);
@@ -361,7 +411,7 @@ fn summarize(lines: &[OuterLine], speeds: &[f64]) -> Summary {
         mean,
         variance,
         error_mean: e[0] / defined,
-        error_variance: (e[1] + 2.0 * mean.abs() * e[0]) / defined,
+        error_variance: e[1] / defined,
         defined,
         within: within_num / defined,
         risk,
@@ -380,15 +430,20 @@ fn line_risk(line: &Line, v: f64) -> (f64, f64) {
         }
         let w = piece.upper - piece.lower;
         let tol = piece.error[0].max(1e-12) * 10.0;
+        let mut below_before: Option<bool> = None;
         for k in 0..GRID {
             let u = piece.lower + w * (k as f64 + 0.5) / GRID as f64;
             let x = piece.value_at(u);
             if x <= v {
                 p += w / GRID as f64;
             }
-            if (x - v).abs() <= tol {
+            // a cell where the interpolant is within its error of v, or crosses v (the
+            // grid resolves the crossing to a cell)
+            let crossed = below_before.is_some_and(|b| b != (x <= v));
+            if (x - v).abs() <= tol || crossed {
                 unsure += w / GRID as f64;
             }
+            below_before = Some(x <= v);
         }
     }
     (p, unsure)
@@ -411,26 +466,38 @@ fn assemble(
     order: usize,
     lines: Vec<OuterLine>,
     summary: Summary,
-    previous: Option<Summary>,
+    (previous, [dm, dv]): (Option<Summary>, [f64; 2]),
     evaluations: usize,
     wall_time_s: f64,
 ) -> MultiElementResult {
     let dist = inputs.inputs[s].distribution;
     let at = |u: f64| dist.from_uniform(u);
     let scale = |u: f64, h: f64| (at((u + h).min(1.0 - 1e-16)) - at((u - h).max(1e-16))) / 2.0;
-    let (dm, dv) = previous.as_ref().map_or((0.0, 0.0), |p| {
-        (
-            (summary.mean - p.mean).abs(),
-            (summary.variance - p.variance).abs(),
-        )
-    });
+
+    // The failed regions' mass, relative to the defined one, could move the mean by at
+    // most that times the range of v_NL, the variance by that times its square.
+    let failed: f64 = lines
+        .iter()
+        .map(|l| {
+            l.weight
+                * l.line
+                    .pieces
+                    .iter()
+                    .filter(|p| p.label.starts_with(FAILED))
+                    .map(|p| p.upper - p.lower)
+                    .sum::<f64>()
+        })
+        .sum();
+    let (lo, hi) = value_range(&lines);
+    let q = failed / summary.defined;
     let v_nonlinear = Moments {
         mean: summary.mean,
         variance: summary.variance,
         std: summary.variance.sqrt(),
-        error_mean: summary.error_mean + dm,
-        error_variance: summary.error_variance + dv,
+        error_mean: summary.error_mean + dm + q * (hi - lo),
+        error_variance: summary.error_variance + dv + q * (hi - lo).powi(2),
         defined_probability: summary.defined,
+        failed_probability: failed,
     };
     let risk = summary
         .risk
@@ -475,12 +542,7 @@ fn assemble(
 /// The quantiles of v_NL at 1, 5, 50, 95 and 99 % of the defined probability, by
 /// bisection on the lines' CDF.
 fn quantiles(lines: &[OuterLine], defined: f64) -> Vec<(f64, f64)> {
-    let (lo, hi) = lines
-        .iter()
-        .flat_map(|l| l.line.pieces.iter().flat_map(|p| p.values.iter().flatten()))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
+    let (lo, hi) = value_range(lines);
     [0.01, 0.05, 0.5, 0.95, 0.99]
         .iter()
         .map(|&q| {
@@ -497,6 +559,16 @@ fn quantiles(lines: &[OuterLine], defined: f64) -> Vec<(f64, f64)> {
             (q, 0.5 * (a + b))
         })
         .collect()
+}
+
+/// The smallest and largest v_NL at any node.
+fn value_range(lines: &[OuterLine]) -> (f64, f64) {
+    lines
+        .iter()
+        .flat_map(|l| l.line.pieces.iter().flat_map(|p| p.values.iter().flatten()))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        })
 }
 
 /// Every line's boundaries and elements in the split input's units (`at` maps u to the

@@ -104,7 +104,8 @@ pub struct Piece {
     pub mean: Option<f64>,
     /// The conditional mean square.
     pub mean_square: Option<f64>,
-    /// The change of the mean and of the mean square from the previous order.
+    /// The change of the mean and of the mean square about the line's center from the
+    /// previous order.
     pub error: [f64; 2],
     /// Whether the change fell below the tolerance.
     pub converged: bool,
@@ -119,6 +120,8 @@ pub struct Line {
     pub boundaries: Vec<Boundary>,
     /// Evaluations of the function.
     pub evaluations: usize,
+    /// The scan's mean value: the pieces' second-moment errors are of (f - center)^2.
+    pub center: f64,
 }
 
 /// Why a line could not be resolved.
@@ -142,9 +145,9 @@ impl Line {
             .sum()
     }
 
-    /// E[f 1_defined] and E[f^2 1_defined] over the line, and their error estimates
-    /// (the pieces' errors and, at each boundary, the jump of the one-sided values times
-    /// the location's uncertainty).
+    /// E[f 1_defined] and E[f^2 1_defined] over the line, and the error estimates of
+    /// the first and of E[(f - center)^2 1_defined] (the pieces' errors and, at each
+    /// boundary, the jump of the one-sided values times the location's uncertainty).
     pub fn moments(&self) -> ([f64; 2], [f64; 2]) {
         let mut m = [0.0; 2];
         let mut e = [0.0; 2];
@@ -164,8 +167,9 @@ impl Line {
                 side(&self.pieces[k + 1], b.location),
             );
             let (l, h) = (lo.unwrap_or(0.0), hi.unwrap_or(0.0));
+            let c = self.center;
             e[0] += (h - l).abs() * b.uncertainty;
-            e[1] += (h * h - l * l).abs() * b.uncertainty;
+            e[1] += ((h - c).powi(2) - (l - c).powi(2)).abs() * b.uncertainty;
         }
         (m, e)
     }
@@ -220,20 +224,36 @@ where
         .par_iter()
         .map(|&u| eval(u))
         .collect::<Result<_, _>>()?;
+    // A bracket is narrow enough once assigning it to the wrong side could move the
+    // line's integral by less than the tolerance times the scan's mean |value|.
+    let defined: Vec<f64> = scan.iter().filter_map(|s| s.value).collect();
+    let value_tolerance = options.tolerance * defined.iter().map(|v| v.abs()).sum::<f64>()
+        / defined.len().max(1) as f64;
+    // The pieces' second moments converge about the scan's mean, to the tolerance
+    // times the scan's spread: a variance small against the mean square still gets
+    // its digits.
+    let center = defined.iter().sum::<f64>() / defined.len().max(1) as f64;
+    let spread =
+        defined.iter().map(|v| (v - center).powi(2)).sum::<f64>() / defined.len().max(1) as f64;
+    let scale = Scale {
+        center,
+        spread: spread.max(f64::MIN_POSITIVE),
+    };
     let mut known: Vec<(f64, String)> = scan_u
         .iter()
         .zip(&scan)
         .map(|(u, s)| (*u, s.label.clone()))
         .collect();
     loop {
-        let boundaries = locate_all(&known, &eval, options.location_tolerance)?;
+        let boundaries = locate_all(&known, &eval, options.location_tolerance, value_tolerance)?;
         let pieces = pieces_between(&known, &boundaries);
-        match integrate_pieces(&pieces, &eval, options)? {
+        match integrate_pieces(&pieces, &eval, options, scale)? {
             Ok(pieces) => {
                 return Ok(Line {
                     pieces,
                     boundaries,
                     evaluations: count.load(std::sync::atomic::Ordering::SeqCst),
+                    center,
                 });
             }
             Err(stray) => {
@@ -250,26 +270,34 @@ fn locate_all<E: std::fmt::Display>(
     known: &[(f64, String)],
     eval: &(dyn Fn(f64) -> Result<Sample, LineError<E>> + Sync),
     tol: f64,
+    value_tol: f64,
 ) -> Result<Vec<Boundary>, LineError<E>> {
     let mut out = Vec::new();
     for w in known.windows(2) {
         if w[0].1 != w[1].1 {
-            out.extend(locate(eval, w[0].0, &w[0].1, w[1].0, &w[1].1, tol)?);
+            let tols = [tol, value_tol];
+            out.extend(locate(eval, w[0].0, &w[0].1, w[1].0, &w[1].1, tols)?);
         }
     }
     Ok(out)
 }
 
 /// The boundaries in (a, b) between label `la` at a and `lb` at b, by bisection on the
-/// label (a third label at a midpoint splits the search).
+/// label (a third label at a midpoint splits the search), until the bracket is
+/// narrower than `tol[0]` or, where both ends have values, its width times the values'
+/// difference is below `tol[1]` (a kink needs far fewer steps than a jump).
 fn locate<E: std::fmt::Display>(
     eval: &(dyn Fn(f64) -> Result<Sample, LineError<E>> + Sync),
     a: f64,
     la: &str,
     b: f64,
     lb: &str,
-    tol: f64,
+    tols: [f64; 2],
 ) -> Result<Vec<Boundary>, LineError<E>> {
+    let tol = tols[0];
+    // Both ends were evaluated before: their values come from the memo.
+    let (va, vb) = (eval(a)?.value, eval(b)?.value);
+    let small = matches!((va, vb), (Some(x), Some(y)) if (b - a) * (x - y).abs() <= tols[1]);
     let boundary = |limited: Option<String>| Boundary {
         location: 0.5 * (a + b),
         uncertainty: 0.5 * (b - a),
@@ -277,7 +305,7 @@ fn locate<E: std::fmt::Display>(
         above: lb.to_string(),
         limited,
     };
-    if b - a <= tol {
+    if b - a <= tol || small {
         return Ok(vec![boundary(None)]);
     }
     // The midpoint, or where the function fails there, a point off the middle: the
@@ -299,12 +327,12 @@ fn locate<E: std::fmt::Display>(
         return Ok(vec![boundary(failure)]);
     };
     if lm == la {
-        locate(eval, m, la, b, lb, tol)
+        locate(eval, m, la, b, lb, tols)
     } else if lm == lb {
-        locate(eval, a, la, m, lb, tol)
+        locate(eval, a, la, m, lb, tols)
     } else {
-        let mut left = locate(eval, a, la, m, &lm, tol)?;
-        left.extend(locate(eval, m, &lm, b, lb, tol)?);
+        let mut left = locate(eval, a, la, m, &lm, tols)?;
+        left.extend(locate(eval, m, &lm, b, lb, tols)?);
         Ok(left)
     }
 }
@@ -327,19 +355,28 @@ fn pieces_between(known: &[(f64, String)], boundaries: &[Boundary]) -> Vec<(f64,
 /// A stray node: (u, its label) where a piece's rule met another label.
 type Stray = (f64, String);
 
+/// The scale of a line's values: the center the second moments are taken about, and the
+/// spread their tolerance is relative to.
+#[derive(Debug, Clone, Copy)]
+struct Scale {
+    center: f64,
+    spread: f64,
+}
+
 /// Each piece by rules of increasing order; Err(stray) where a node's label is not the
 /// piece's.
 fn integrate_pieces<E>(
     pieces: &[(f64, f64, String)],
     eval: &(dyn Fn(f64) -> Result<Sample, LineError<E>> + Sync),
     options: &LineOptions,
+    scale: Scale,
 ) -> Result<Result<Vec<Piece>, Stray>, LineError<E>>
 where
     E: Send,
 {
     let mut out = Vec::with_capacity(pieces.len());
     for (lower, upper, label) in pieces {
-        match integrate_piece(*lower, *upper, label, eval, options)? {
+        match integrate_piece((*lower, *upper), label, eval, options, scale)? {
             Ok(p) => out.push(p),
             Err(stray) => return Ok(Err(stray)),
         }
@@ -348,15 +385,16 @@ where
 }
 
 fn integrate_piece<E>(
-    lower: f64,
-    upper: f64,
+    (lower, upper): (f64, f64),
     label: &str,
     eval: &(dyn Fn(f64) -> Result<Sample, LineError<E>> + Sync),
     options: &LineOptions,
+    scale: Scale,
 ) -> Result<Result<Piece, Stray>, LineError<E>>
 where
     E: Send,
 {
+    let c = scale.center;
     let mut last: Option<Piece> = None;
     for &order in &options.orders {
         let rule: Rule1d = fejer2(order);
@@ -388,20 +426,22 @@ where
         } else {
             (None, None)
         };
+        // E[(f - c)^2] = E[f^2] - 2 c E[f] + c^2: its change from the previous order
+        let centered = |m: f64, q: f64| q - 2.0 * c * m;
         let error = match (&last, mean, mean_square) {
-            (Some(p), Some(m), Some(q)) => [
-                (m - p.mean.unwrap_or(m)).abs(),
-                (q - p.mean_square.unwrap_or(q)).abs(),
-            ],
+            (Some(p), Some(m), Some(q)) => {
+                let (pm, pq) = (p.mean.unwrap_or(m), p.mean_square.unwrap_or(q));
+                [(m - pm).abs(), (centered(m, q) - centered(pm, pq)).abs()]
+            }
             (None, Some(_), Some(_)) => [f64::INFINITY; 2],
             _ => [0.0; 2],
         };
-        let converged = match (mean, mean_square) {
-            (Some(m), Some(q)) => {
-                error[0] <= options.tolerance * m.abs().max(f64::MIN_POSITIVE)
-                    && error[1] <= options.tolerance * q.abs().max(f64::MIN_POSITIVE)
+        let converged = match mean {
+            Some(m) => {
+                error[0] <= options.tolerance * m.abs().max(scale.spread.sqrt())
+                    && error[1] <= options.tolerance * scale.spread
             }
-            _ => true,
+            None => true,
         };
         let piece = Piece {
             lower,
@@ -427,8 +467,9 @@ where
 mod tests {
     use super::*;
 
-    /// A kink and a jump at known places: located to the tolerance, moments exact to
-    /// 1e-12 (each piece a polynomial of low degree).
+    /// A kink and a jump at known places: each located within its bracket, the moments
+    /// within their error estimate, below 1e-5 (each piece a polynomial of low degree;
+    /// the estimate bounds what the brackets can cause).
     #[test]
     fn kink_and_jump_are_located_and_integrated() {
         let (k, j) = (0.3141592653589793, 0.7182818284590452);
@@ -447,15 +488,22 @@ mod tests {
         };
         let line = resolve_line(&f, &LineOptions::default()).unwrap();
         assert_eq!(line.boundaries.len(), 2);
-        assert!((line.boundaries[0].location - k).abs() < 1e-8);
-        assert!((line.boundaries[1].location - j).abs() < 1e-8);
+        // Each within its bracket; the kink's bracket wider (its values meet there).
+        let (bk, bj) = (&line.boundaries[0], &line.boundaries[1]);
+        assert!((bk.location - k).abs() <= bk.uncertainty && bk.uncertainty < 1e-3);
+        assert!((bj.location - j).abs() <= bj.uncertainty && bj.uncertainty < 1e-6);
         // exact: int_0^k (1+u) + int_k^j (1+k+2(u-k)) + int_j^1 (5-u^2)
         let exact = (k + k * k / 2.0)
             + ((1.0 + k) * (j - k) + (j - k).powi(2))
             + (5.0 * (1.0 - j) - (1.0 - j.powi(3)) / 3.0);
         let (m, e) = line.moments();
-        assert!((m[0] - exact).abs() < 1e-7, "{} vs {exact}", m[0]);
-        assert!(e[0] < 1e-6);
+        assert!(
+            (m[0] - exact).abs() <= e[0],
+            "{} vs {exact} (+- {})",
+            m[0],
+            e[0]
+        );
+        assert!(e[0] < 1e-5);
         assert!(line.evaluations < 150, "{}", line.evaluations);
     }
 
@@ -473,9 +521,13 @@ mod tests {
         };
         let line = resolve_line(&f, &LineOptions::default()).unwrap();
         assert_eq!(line.boundaries.len(), 2, "{:?}", line.boundaries);
-        let (m, _) = line.moments();
+        let (m, e) = line.moments();
         let exact = 0.5 - (0.70f64.powi(2) - 0.68f64.powi(2)) / 2.0 + 10.0 * 0.02;
-        assert!((m[0] - exact).abs() < 1e-7, "{} vs {exact}", m[0]);
+        assert!(
+            (m[0] - exact).abs() <= e[0] && e[0] < 1e-5,
+            "{} vs {exact}",
+            m[0]
+        );
     }
 
     /// An undefined piece counts in no moment, and its probability is reported.
