@@ -76,7 +76,7 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         (vec!["simulate"], "--v <V> --t-end <T_END>"),
         (
             vec!["uq", "--method", "foo"],
-            "[possible values: scm, sparse, mc, qmc, adaptive]",
+            "[possible values: scm, sparse, mc, qmc, adaptive, multi-element]",
         ),
         (vec!["uq", "--json", &png], "give it a .json name"),
         (vec!["critical", "--segments", "65"], "--segments 65"),
@@ -256,6 +256,45 @@ fn every_bad_input_is_one_line_naming_it_with_exit_code_2() {
         (
             vec!["uq", "--method", "adaptive", "--checkpoint", "/tmp/x"],
             "--checkpoint",
+        ),
+        (
+            vec!["uq", "--method", "multi-element", "--checkpoint", "/tmp/x"],
+            "--checkpoint does not apply to --method multi-element",
+        ),
+        (
+            vec!["uq", "--method", "multi-element", "--tolerance", "-1"],
+            "--tolerance -1 must be finite and positive",
+        ),
+        (
+            vec!["uq", "--method", "multi-element", "--split", "lambda"],
+            "--split lambda is not an uncertain input (they are k6, k4, D2)",
+        ),
+        (
+            vec![
+                "uq",
+                "plan",
+                "--method",
+                "multi-element",
+                "--out",
+                "/tmp/p.json",
+            ],
+            "--method multi-element has no plan of nodes",
+        ),
+        (
+            vec![
+                "uq",
+                "--method",
+                "multi-element",
+                "--json",
+                "/tmp/f.json",
+                "--out",
+                "/tmp/f.svg",
+            ],
+            "is where --out /tmp/f.svg writes the figure's numbers",
+        ),
+        (
+            vec!["risk", "--method", "multi-element", "--out", "/tmp/r.svg"],
+            "the multi-element risk has no figure here",
         ),
         (
             vec!["risk", "--method", "adaptive"],

@@ -4,6 +4,9 @@
 //! sides); its moments agree with 20,000 Monte Carlo samples within their standard
 //! errors, and its own error estimates meet the 1e-4 target within 200 analyses.
 
+#[allow(dead_code)] // the helpers this file does not use
+mod common;
+
 use bifur::critical::{BranchOptions, CriticalAnalysis, CriticalOptions, NonlinearCase, analyze};
 use bifur::model::BogieParams;
 use bifur::studies::inputs::RandomInputs;
@@ -117,4 +120,39 @@ fn bad_options_are_refused_with_the_value() {
     };
     let e = check_multi_element(&conicity(), &opts).unwrap_err();
     assert!(e.contains("--split k6 is not an uncertain input"), "{e}");
+}
+
+/// Case 0 of the wide box (three folds) under lambda ~ U(0.036, 0.065): the lowest fold
+/// switches from the branch's third fold to its first (the one where the stable orbits
+/// begin first) near lambda = 0.055, a kink of v_NL = min of two folds. 20,000 Monte
+/// Carlo samples (seed 1): mean 59.7426 +- 0.0147 m/s, variance 4.3081 +- 0.0390.
+#[test]
+fn the_lowest_fold_switches() {
+    let mut base = BogieParams::default();
+    for (name, value) in common::CASE_ZERO.iter().filter(|(n, _)| *n != "lambda") {
+        base.set(name, *value).unwrap();
+    }
+    let inputs = RandomInputs::from_toml(
+        "[lambda]\ndistribution = \"uniform\"\nlower = 0.036\nupper = 0.065\n",
+    )
+    .unwrap();
+    let mut opts = MultiElementOptions {
+        tolerance: 1e-4,
+        ..MultiElementOptions::default()
+    };
+    opts.line.tolerance = 1e-5;
+    opts.line.location_tolerance = 1e-6;
+    let r = run_multi_element(&inputs, &base, &opts).unwrap();
+    let m = &r.v_nonlinear;
+    assert!(r.evaluations <= 200, "{}", r.evaluations);
+    assert!(m.error_mean <= 1e-4 * m.mean && m.error_variance <= 1e-4 * m.variance);
+    assert!((m.mean - 59.7426).abs() < 3.0 * 0.0147, "{}", m.mean);
+    assert!((m.variance - 4.3081).abs() < 3.0 * 0.0390, "{}", m.variance);
+    assert_eq!(r.boundaries.len(), 1);
+    let b = &r.boundaries[0];
+    assert_eq!(
+        (b.below.as_str(), b.above.as_str()),
+        ("fold/subcritical/1", "fold/subcritical/0")
+    );
+    assert!((b.location - 0.055).abs() < 0.001, "{b:?}");
 }

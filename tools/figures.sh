@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates every figure in figures/ with its data file (about 4 minutes on two
-# cores, most of it the bistable Fig. 3 and the grids table):
+# Regenerates every figure in figures/ with its data file (about 7 minutes on two
+# cores, most of it the bistable Fig. 3, the grids table and the Monte Carlo run of the
+# multi-element figure):
 #
 #   bash tools/figures.sh
 set -euo pipefail
@@ -20,3 +21,7 @@ $b risk --risk 1e-3 --json figures/risk.json --out figures/risk.svg
 $b reliability --speeds 56:62:0.5 --risk 1e-6 --compare --json figures/reliability.json --out figures/reliability.svg
 $b sensitivity --json figures/sensitivity.json --out figures/sensitivity.svg
 $b grids --out-dir figures
+# The multi-element study of a wide conicity against 20,000 direct Monte Carlo samples
+# (the Monte Carlo run takes about 3 minutes of the total).
+$b uq --method mc --samples 20000 --uncertain lambda --inputs examples/inputs/conicity.toml --json target/conicity_mc.json
+$b uq --method multi-element --uncertain lambda --inputs examples/inputs/conicity.toml --tolerance 1e-4 --json target/conicity_me.json --out figures/multi_element.svg --compare target/conicity_mc.json
