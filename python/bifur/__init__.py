@@ -200,8 +200,10 @@ def uq(
     """One UQ study of v_L and v_NL: ``bifur uq --json``'s record as a dict.
 
     method: "scm" (tensor collocation of ``order``), "sparse" (Smolyak level ``order``),
-    "mc" / "qmc" (``samples``; qmc with ``scrambles`` replicates) or "adaptive"
-    (``tolerance``, ``max_nodes``). uncertain: from k6, k4, D2 with the paper's Gaussian
+    "mc" / "qmc" (``samples``; qmc with ``scrambles`` replicates), "adaptive"
+    (``tolerance``, ``max_nodes``) or "multi-element" (wide inputs: elements split where
+    v_NL's character changes; ``tolerance`` default 1e-5, the record's ``elements`` and
+    ``boundaries``). uncertain: from k6, k4, D2 with the paper's Gaussian
     presets, any parameters with ``relative_std`` (lognormal), or the distributions as
     the text of an inputs TOML file in ``inputs``. Progress goes to stderr.
 
@@ -216,7 +218,7 @@ def uq(
         None if samples is None else int(samples),
         int(seed),
         int(scrambles),
-        None if tolerance is None else float(tolerance),
+        (1e-5 if method == "multi-element" else None) if tolerance is None else float(tolerance),
         None if max_nodes is None else int(max_nodes),
         None if relative_std is None else float(relative_std),
         str(preset),

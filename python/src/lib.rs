@@ -8,7 +8,7 @@
 use bifur::api::batch::{BatchOptions, critical_many as batch};
 use bifur::api::critical::{CriticalRequest, critical_record};
 use bifur::api::params::{parameter_table, params_with, window};
-use bifur::api::study::{StudyRequest, run_study};
+use bifur::api::study::{StudyRequest, study_record};
 use bifur::api::{ApiError, ApiResult};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
@@ -223,8 +223,8 @@ fn uq_json(
         warm,
         allow_failures,
     };
-    let result = interruptible(py, |_| run_study(&base, &request))?;
-    serde_json::to_string(&result).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    let record = interruptible(py, |_| study_record(&base, &request))?;
+    Ok(record.to_string())
 }
 
 /// The extension module.

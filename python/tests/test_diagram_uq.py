@@ -64,3 +64,15 @@ def test_uq_bad_method():
 
     with pytest.raises(ValueError, match="method 'nope'"):
         bifur.uq(method="nope")
+
+
+def test_uq_multi_element_for_a_wide_input():
+    """A wide conicity: the multi-element record, with its boundaries, and the mean of
+    the 1-D study in docs/method.md (35.43483 m/s, within 1.2 standard errors of 20,000
+    Monte Carlo samples)."""
+    toml = '[lambda]\ndistribution = "uniform"\nlower = 0.03\nupper = 0.40\n'
+    r = bifur.uq(method="multi-element", uncertain=("lambda",), inputs=toml, tolerance=1e-4)
+    assert r["method"] == "multi-element"
+    assert len(r["boundaries"]) == 2
+    assert abs(r["v_nonlinear"]["mean"] - 35.434828) < 1e-4
+    assert r["evaluations"] <= 200

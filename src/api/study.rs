@@ -3,6 +3,7 @@
 use super::{ApiError, ApiResult};
 use crate::model::BogieParams;
 use crate::studies::inputs::{Preset, RandomInputs};
+use crate::studies::multi_element::{MultiElementOptions, check_multi_element, run_multi_element};
 use crate::studies::study::{
     Method, StudyOptions, StudyResult, plan_study, run_adaptive, run_plan,
 };
@@ -10,7 +11,7 @@ use crate::studies::study::{
 /// What to study and how: `bifur uq`'s options.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyRequest {
-    /// "scm", "sparse", "mc", "qmc" or "adaptive".
+    /// "scm", "sparse", "mc", "qmc", "adaptive" or "multi-element".
     pub method: String,
     /// Order (scm) or level (sparse).
     pub order: usize,
@@ -20,7 +21,8 @@ pub struct StudyRequest {
     pub seed: u64,
     /// Owen-scrambled QMC replicates (0: the plain sequence).
     pub scrambles: usize,
-    /// Tolerance and node budget of the adaptive grid.
+    /// Tolerance and node budget of the adaptive grid (multi-element: the relative change
+    /// of the moments that ends it, and the analyses of one line).
     pub tolerance: f64,
     /// See `tolerance`.
     pub max_nodes: usize,
@@ -95,6 +97,27 @@ fn inputs(request: &StudyRequest, base: &BogieParams) -> ApiResult<RandomInputs>
         )));
     }
     Ok(inputs)
+}
+
+/// The record `bifur uq --json` writes for `request` around `base`: a study's, or with
+/// method "multi-element" the multi-element study's (its elements and boundaries).
+pub fn study_record(base: &BogieParams, request: &StudyRequest) -> ApiResult<serde_json::Value> {
+    let json = |e: serde_json::Error| ApiError::Input(format!("the study's record: {e}"));
+    if request.method == "multi-element" {
+        let inputs = inputs(request, base)?;
+        let opts = MultiElementOptions {
+            tolerance: request.tolerance,
+            ..MultiElementOptions::default()
+        };
+        let mut opts = opts;
+        opts.line.tolerance = request.tolerance / 10.0;
+        opts.line.location_tolerance = request.tolerance / 100.0;
+        opts.line.max_evaluations = request.max_nodes;
+        check_multi_element(&inputs, &opts).map_err(ApiError::Input)?;
+        let r = run_multi_element(&inputs, base, &opts)?;
+        return serde_json::to_value(r).map_err(json);
+    }
+    serde_json::to_value(run_study(base, request)?).map_err(json)
 }
 
 /// Runs the study of `request` around `base` (progress on stderr, as `bifur uq`).
