@@ -128,6 +128,9 @@ pub fn critical_many(
     if options.threads == Some(0) {
         return Err(ApiError::Input("threads = 0: needs at least 1".into()));
     }
+    if rows.is_empty() {
+        return Ok(Vec::new());
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads.unwrap_or(0))
         .build()
