@@ -289,7 +289,9 @@ pub fn run_multi_element(
             ));
         }
     }
-    unreachable!("the last order ends the loop")
+    Err(StudyError::MultiElement(
+        "multi-element: no outer order to run (outer_orders is empty)".into(),
+    ))
 }
 
 /// The error estimate of the last outer order's mean and variance: the change from the
