@@ -127,3 +127,37 @@ fn scm_order_4_warm_and_cold_agree_at_every_node() {
     assert!(worst < 1e-8, "{worst:e}");
     assert!(warm_nodes >= 100, "{warm_nodes}");
 }
+
+/// After a supercritical neighbour the point is traced first at the two-tier options:
+/// the same numbers, bit for bit, as the study's own cold trace, both where it stays
+/// supercritical (lambda 0.30 -> 0.31) and where it has a fold again (0.19 -> 0.18, past
+/// the kink at 0.188, where the study's options trace it again).
+#[test]
+fn after_a_supercritical_neighbour_the_same_numbers() {
+    use bifur::studies::quantity::chained_speeds;
+    let o = StudyOptions::default();
+    let inputs = RandomInputs::from_toml(
+        "[lambda]\ndistribution = \"uniform\"\nlower = 0.03\nupper = 0.40\n",
+    )
+    .unwrap();
+    let base = BogieParams::default();
+    let params_at = |z: &[f64]| inputs.params_at(&base, z);
+    // the standard normal coordinate of a lambda
+    let z_of = |lambda: f64| {
+        use statrs::distribution::{ContinuousCDF, Normal};
+        vec![Normal::standard().inverse_cdf((lambda - 0.03) / 0.37)]
+    };
+    for (from, to) in [(0.30, 0.31), (0.19, 0.18)] {
+        let chain =
+            |z: &[f64], prev| chained_speeds(z, prev, &params_at, &o.critical, &o.branch, &o.retry);
+        let (_, first) = chain(&z_of(from), None);
+        let first = first.unwrap();
+        assert!(first.supercritical, "lambda {from} is supercritical");
+        let (after, state) = chain(&z_of(to), Some(&first));
+        let (cold, _) = chain(&z_of(to), None);
+        let (after, cold) = (after.unwrap(), cold.unwrap());
+        assert_eq!(after.v_linear, cold.v_linear);
+        assert_eq!(after.v_nonlinear, cold.v_nonlinear, "lambda {to}");
+        assert_eq!(state.unwrap().supercritical, to > 0.188);
+    }
+}

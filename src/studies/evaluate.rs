@@ -160,6 +160,7 @@ fn centre_state(
         path: SpeedPath::Cold,
         refusal: None,
         seed,
+        supercritical: false,
     })
 }
 

@@ -39,6 +39,9 @@ pub struct NodeState {
     pub refusal: Option<String>,
     /// Its folds (None when v_NL is not a fold a warm start can follow).
     pub seed: Option<FoldSeed>,
+    /// v_NL = v_L there (a supercritical Hopf point without a stable orbit below it).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub supercritical: bool,
 }
 
 /// The largest backward error of the trivial eigenpair (`HuntingOrbit::trivial_defect`,
@@ -252,6 +255,7 @@ pub fn chained_speeds(
                     path: SpeedPath::Warm,
                     refusal: None,
                     seed: Some(next),
+                    supercritical: false,
                 };
                 return (Ok(speeds), Some(state));
             }
@@ -263,18 +267,58 @@ pub fn chained_speeds(
     } else {
         SpeedPath::Cold
     };
-    match cold_speeds(&params, copts, opts, retry) {
-        Ok((speeds, seed)) => (
+    if prev.is_some_and(|s| s.supercritical) {
+        if let Some(done) = supercritical_again(&params, z, copts) {
+            return done;
+        }
+    }
+    match cold_analysis(&params, copts, opts, retry) {
+        Ok((speeds, seed, character)) => (
             Ok(CriticalSpeeds { path, ..speeds }),
             Some(NodeState {
                 z: z.to_vec(),
                 path,
                 refusal,
                 seed,
+                supercritical: character.case == NonlinearCase::HopfPoint,
             }),
         ),
         Err(e) => (Err(ChainError::Critical(e)), None),
     }
+}
+
+/// After a supercritical neighbour (v_NL = v_L, no fold to follow), the branch traced
+/// first with `bifur critical`'s two-tier options, half the work of the studies'
+/// one-tier trace for such a branch (7.9 against 16 ms of CPU on lambda ~ U(0.25, 0.40)):
+/// where the point is still supercritical, v_NL = v_L, which no branch option changes
+/// (the same number, bit for bit). Anything else (a fold, a failure) returns None, and
+/// the point is traced at the study's own options, so every fold is the study's.
+fn supercritical_again(
+    params: &BogieParams,
+    z: &[f64],
+    copts: &CriticalOptions,
+) -> Option<(Result<CriticalSpeeds, ChainError>, Option<NodeState>)> {
+    let once = RetryPolicy {
+        enabled: false,
+        ..RetryPolicy::default()
+    };
+    let (speeds, seed, character) =
+        cold_analysis(params, copts, &supercritical_options(), &once).ok()?;
+    (character.case == NonlinearCase::HopfPoint).then(|| {
+        (
+            Ok(CriticalSpeeds {
+                path: SpeedPath::Cold,
+                ..speeds
+            }),
+            Some(NodeState {
+                z: z.to_vec(),
+                path: SpeedPath::Cold,
+                refusal: None,
+                seed,
+                supercritical: true,
+            }),
+        )
+    })
 }
 
 /// The warm path of [`chained_speeds`].
@@ -342,5 +386,14 @@ impl uq::engine::NodeError for ChainError {
 impl uq::engine::NodeError for CriticalError {
     fn kind(&self) -> String {
         CriticalError::kind(self).into()
+    }
+}
+
+/// `bifur critical`'s two-tier options without the stretch traced down from the top on a
+/// second thread (in a study every core already has its points).
+fn supercritical_options() -> BranchOptions {
+    BranchOptions {
+        upper_split: None,
+        ..BranchOptions::default()
     }
 }
