@@ -22,16 +22,21 @@ pub struct CriticalRequest {
     pub gradient: bool,
 }
 
-/// The record `bifur critical --json` prints for `params` (with `--gradient` when
-/// `request.gradient`): the same analysis, the same keys, the same numbers.
-pub fn critical_record(params: &BogieParams, request: &CriticalRequest) -> ApiResult<Value> {
-    match analyze(
+/// `bifur critical`'s analysis of `params` with the request's window and options.
+fn analysis(params: &BogieParams, request: &CriticalRequest) -> ApiResult<CriticalAnalysis> {
+    Ok(analyze(
         params,
         &request.window,
         &request.branch,
         None,
         &mut |_, _| {},
-    )? {
+    )?)
+}
+
+/// The record `bifur critical --json` prints for `params` (with `--gradient` when
+/// `request.gradient`): the same analysis, the same keys, the same numbers.
+pub fn critical_record(params: &BogieParams, request: &CriticalRequest) -> ApiResult<Value> {
+    match analysis(params, request)? {
         CriticalAnalysis::NoHopf(none) => Ok(no_hopf_report(&none, params)),
         CriticalAnalysis::Found {
             linear,
@@ -73,13 +78,7 @@ pub fn speeds_and_gradient(
     request: &CriticalRequest,
     wrt: Option<&[&str]>,
 ) -> ApiResult<([f64; 2], Option<SpeedGradients>)> {
-    let (lin, nl) = match analyze(
-        params,
-        &request.window,
-        &request.branch,
-        None,
-        &mut |_, _| {},
-    )? {
+    let (lin, nl) = match analysis(params, request)? {
         CriticalAnalysis::NoHopf(n) => {
             return Err(CriticalError::NoHopf { reason: n.reason }.into());
         }

@@ -105,14 +105,8 @@ pub fn study_record(base: &BogieParams, request: &StudyRequest) -> ApiResult<ser
     let json = |e: serde_json::Error| ApiError::Input(format!("the study's record: {e}"));
     if request.method == "multi-element" {
         let inputs = inputs(request, base)?;
-        let opts = MultiElementOptions {
-            tolerance: request.tolerance,
-            ..MultiElementOptions::default()
-        };
-        let mut opts = opts;
-        opts.line.tolerance = request.tolerance / 10.0;
-        opts.line.location_tolerance = request.tolerance / 100.0;
-        opts.line.max_evaluations = request.max_nodes;
+        let opts = MultiElementOptions::with_tolerance(request.tolerance, request.max_nodes)
+            .map_err(|e| ApiError::Input(e.replace("--tolerance", "tolerance")))?;
         check_multi_element(&inputs, &opts).map_err(ApiError::Input)?;
         let r = run_multi_element(&inputs, base, &opts)?;
         return serde_json::to_value(r).map_err(json);

@@ -106,6 +106,16 @@ pub fn apply_toml(p: &mut BogieParams, text: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// A checked `--risk R`: a probability strictly between 0 and 1 (or none).
+pub fn risk_level(risk: Option<f64>) -> Result<Option<f64>, InputError> {
+    match risk {
+        Some(r) if !(r > 0.0 && r < 1.0) => Err(InputError(format!(
+            "--risk {r} is invalid: it must lie strictly between 0 and 1"
+        ))),
+        r => Ok(r),
+    }
+}
+
 /// A checked positive, finite number for a flag (`--v`, `--t-end`, ...).
 pub fn positive(flag: &str, value: f64) -> Result<f64, InputError> {
     if value.is_finite() && value > 0.0 {

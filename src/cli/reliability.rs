@@ -157,14 +157,7 @@ pub fn run(args: Args) -> Result<()> {
         ))
         .into());
     }
-    if let Some(r) = args.risk
-        && !(r > 0.0 && r < 1.0)
-    {
-        return Err(InputError(format!(
-            "--risk {r} is invalid: it must lie strictly between 0 and 1"
-        ))
-        .into());
-    }
+    super::input::risk_level(args.risk)?;
     args.figure.check()?;
     let inputs = args.random.resolve(&base)?;
     let mut opts = ReliabilityOptions {

@@ -191,14 +191,7 @@ pub fn run(args: Args) -> Result<()> {
         ))
         .into());
     }
-    if let Some(r) = args.risk
-        && !(r > 0.0 && r < 1.0)
-    {
-        return Err(InputError(format!(
-            "--risk {r} is invalid: it must lie strictly between 0 and 1"
-        ))
-        .into());
-    }
+    super::input::risk_level(args.risk)?;
     let check_speeds = match &args.check_speeds {
         None => Vec::new(),
         Some(list) => list

@@ -330,6 +330,14 @@ fn multi_element_summary(r: &MultiElementResult) -> String {
         m.error_variance,
         m.defined_probability + m.failed_probability
     );
+    let unconverged = r.elements.iter().filter(|e| !e.converged).count();
+    if unconverged > 0 {
+        let _ = writeln!(
+            s,
+            "  {unconverged} of {} elements did not converge by their largest rule (a boundary the scan missed, or too few nodes): their last change is in the +-",
+            r.elements.len()
+        );
+    }
     if m.failed_probability > 0.0 {
         let _ = writeln!(
             s,
@@ -374,10 +382,8 @@ fn multi_element_summary(r: &MultiElementResult) -> String {
 }
 
 impl StudyArgs {
-    /// The inputs, base parameters and options of a multi-element study.
-    fn multi_element(
-        &self,
-    ) -> Result<(RandomInputs, crate::model::BogieParams, MultiElementOptions)> {
+    /// The uncertain inputs and the parameters they vary around.
+    fn inputs_and_base(&self) -> Result<(RandomInputs, crate::model::BogieParams), InputError> {
         let base = self.params.resolve()?;
         let inputs = resolve_inputs(
             &self.uncertain,
@@ -386,25 +392,20 @@ impl StudyArgs {
             self.relative_std,
             &base,
         )?;
+        Ok((inputs, base))
+    }
+
+    /// The inputs, base parameters and options of a multi-element study.
+    fn multi_element(
+        &self,
+    ) -> Result<(RandomInputs, crate::model::BogieParams, MultiElementOptions)> {
+        let (inputs, base) = self.inputs_and_base()?;
         let tolerance = self
             .tolerance
             .unwrap_or(MultiElementOptions::default().tolerance);
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(InputError(format!(
-                "--tolerance {tolerance} must be finite and positive"
-            ))
-            .into());
-        }
-        let mut opts = MultiElementOptions {
-            split: self.split.clone(),
-            tolerance,
-            ..MultiElementOptions::default()
-        };
-        // Each piece's rule to a tenth of the tolerance, each boundary to a hundredth of it
-        // in probability (a jump of J then moves the mean by at most J tolerance / 100).
-        opts.line.tolerance = tolerance / 10.0;
-        opts.line.location_tolerance = tolerance / 100.0;
-        opts.line.max_evaluations = self.max_nodes;
+        let mut opts =
+            MultiElementOptions::with_tolerance(tolerance, self.max_nodes).map_err(InputError)?;
+        opts.split = self.split.clone();
         check_multi_element(&inputs, &opts).map_err(InputError)?;
         Ok((inputs, base, opts))
     }
@@ -423,14 +424,7 @@ impl StudyArgs {
 
     /// The inputs, base parameters and checked options of the study.
     fn study(&self) -> Result<(RandomInputs, crate::model::BogieParams, StudyOptions)> {
-        let base = self.params.resolve()?;
-        let inputs = resolve_inputs(
-            &self.uncertain,
-            self.preset.into(),
-            self.inputs.as_ref(),
-            self.relative_std,
-            &base,
-        )?;
+        let (inputs, base) = self.inputs_and_base()?;
         let method = self.method.engine()?;
         let opts = StudyOptions {
             method,

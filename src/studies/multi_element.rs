@@ -59,6 +59,29 @@ impl Default for MultiElementOptions {
     }
 }
 
+impl MultiElementOptions {
+    /// The options of a study to `tolerance` (the relative change of the moments that
+    /// ends it) with at most `max_nodes` analyses on one line: each piece's rule to a
+    /// tenth of the tolerance, each boundary to a hundredth of it in probability (a jump
+    /// of J then moves the mean by at most J tolerance / 100). The message names a bad
+    /// tolerance.
+    pub fn with_tolerance(tolerance: f64, max_nodes: usize) -> std::result::Result<Self, String> {
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(format!(
+                "--tolerance {tolerance} must be finite and positive"
+            ));
+        }
+        let mut o = Self {
+            tolerance,
+            ..Self::default()
+        };
+        o.line.tolerance = tolerance / 10.0;
+        o.line.location_tolerance = tolerance / 100.0;
+        o.line.max_evaluations = max_nodes;
+        Ok(o)
+    }
+}
+
 /// A located boundary in the parameter's own units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LocatedBoundary {
@@ -399,15 +422,12 @@ fn summarize(lines: &[OuterLine], speeds: &[f64]) -> Summary {
     let defined = m[2];
     let mean = m[0] / defined;
     let variance = m[1] / defined - mean * mean;
+    let sampled = (!speeds.is_empty()).then(|| Sampled::new(lines));
     let risk = speeds
         .iter()
-        .map(|&v| {
-            let (p, err) = lines.iter().fold((0.0, 0.0), |(p, err), l| {
-                let (q, qe) = line_risk(&l.line, v);
-                (p + l.weight * q, err + l.weight * qe)
-            });
-            (v, p, err)
-        })
+        .zip(std::iter::repeat(&sampled))
+        .filter_map(|(&v, s)| s.as_ref().map(|s| (v, s.risk(v))))
+        .map(|(v, (p, err))| (v, p, err))
         .collect();
     Summary {
         mean,
@@ -420,43 +440,82 @@ fn summarize(lines: &[OuterLine], speeds: &[f64]) -> Summary {
     }
 }
 
-/// P(v_NL <= v) along a line, from each piece's interpolant on a fine grid, and the
-/// share of grid cells where the interpolant's indicator could flip within its error.
-fn line_risk(line: &Line, v: f64) -> (f64, f64) {
-    const GRID: usize = 4000;
-    let mut p = 0.0;
-    let mut unsure = 0.0;
-    for piece in &line.pieces {
-        if piece.mean.is_none() {
-            continue;
-        }
-        let w = piece.upper - piece.lower;
-        let tol = piece.error[0].max(1e-12) * 10.0;
-        let mut below_before: Option<bool> = None;
-        for k in 0..GRID {
-            let u = piece.lower + w * (k as f64 + 0.5) / GRID as f64;
-            let x = piece.value_at(u);
-            if x <= v {
-                p += w / GRID as f64;
-            }
-            // a cell where the interpolant is within its error of v, or crosses v (the
-            // grid resolves the crossing to a cell)
-            let crossed = below_before.is_some_and(|b| b != (x <= v));
-            if (x - v).abs() <= tol || crossed {
-                unsure += w / GRID as f64;
-            }
-            below_before = Some(x <= v);
-        }
-    }
-    (p, unsure)
+/// Every defined piece of every line sampled once on a fine grid: what the risk and the
+/// quantiles read (an interpolant evaluated per speed and per bisection step was the
+/// bulk of a 3-D study's time).
+struct Sampled {
+    /// Per piece: the probability of one cell, the piece's error tolerance on v, and
+    /// the interpolant at the cells' midpoints.
+    pieces: Vec<(f64, f64, Vec<f64>)>,
 }
 
-/// The surrogate's CDF at v (the risk of the finest lines).
-fn cdf(lines: &[OuterLine], v: f64) -> f64 {
-    lines
-        .iter()
-        .map(|l| l.weight * line_risk(&l.line, v).0)
-        .sum::<f64>()
+impl Sampled {
+    const GRID: usize = 4000;
+
+    fn new(lines: &[OuterLine]) -> Self {
+        let pieces = lines
+            .iter()
+            .flat_map(|l| {
+                l.line
+                    .pieces
+                    .iter()
+                    .filter(|p| p.mean.is_some())
+                    .map(move |p| {
+                        let cell = l.weight * (p.upper - p.lower) / Self::GRID as f64;
+                        (cell, p.error[0].max(1e-12) * 10.0, p.grid(Self::GRID))
+                    })
+            })
+            .collect();
+        Self { pieces }
+    }
+
+    /// P(v_NL <= v), and the probability of the cells where the interpolant's indicator
+    /// could flip within its error or crosses v (the grid resolves a crossing to a cell).
+    fn risk(&self, v: f64) -> (f64, f64) {
+        let mut p = 0.0;
+        let mut unsure = 0.0;
+        for (cell, tol, values) in &self.pieces {
+            let mut below_before: Option<bool> = None;
+            for &x in values {
+                if x <= v {
+                    p += cell;
+                }
+                let crossed = below_before.is_some_and(|b| b != (x <= v));
+                if (x - v).abs() <= *tol || crossed {
+                    unsure += cell;
+                }
+                below_before = Some(x <= v);
+            }
+        }
+        (p, unsure)
+    }
+
+    /// The quantiles of v_NL at 1, 5, 50, 95 and 99 % of the defined probability: the
+    /// cells sorted by value, read off their cumulative probability.
+    fn quantiles(&self, defined: f64) -> Vec<(f64, f64)> {
+        let mut cells: Vec<(f64, f64)> = self
+            .pieces
+            .iter()
+            .flat_map(|(cell, _, values)| values.iter().map(move |&v| (v, *cell)))
+            .collect();
+        cells.sort_by(|a, b| a.0.total_cmp(&b.0));
+        [0.01, 0.05, 0.5, 0.95, 0.99]
+            .iter()
+            .map(|&q| {
+                let target = q * defined;
+                let mut sum = 0.0;
+                let v = cells
+                    .iter()
+                    .find(|(_, c)| {
+                        sum += c;
+                        sum >= target
+                    })
+                    .or(cells.last())
+                    .map_or(f64::NAN, |c| c.0);
+                (q, v)
+            })
+            .collect()
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -514,7 +573,7 @@ fn assemble(
                     .map_or(0.0, |p| (p.risk[k].1 - probability).abs()),
         })
         .collect();
-    let quantiles = quantiles(&lines, summary.defined);
+    let quantiles = Sampled::new(&lines).quantiles(summary.defined);
     let (boundaries, elements) = located(&lines, &at, &scale);
     let total = summary.variance;
     let sobol_split_total = if inputs.dim() == 1 {
@@ -539,28 +598,6 @@ fn assemble(
         options: opts.clone(),
         params: base.clone(),
     }
-}
-
-/// The quantiles of v_NL at 1, 5, 50, 95 and 99 % of the defined probability, by
-/// bisection on the lines' CDF.
-fn quantiles(lines: &[OuterLine], defined: f64) -> Vec<(f64, f64)> {
-    let (lo, hi) = value_range(lines);
-    [0.01, 0.05, 0.5, 0.95, 0.99]
-        .iter()
-        .map(|&q| {
-            let target = q * defined;
-            let (mut a, mut b) = (lo - 1.0, hi + 1.0);
-            for _ in 0..60 {
-                let m = 0.5 * (a + b);
-                if cdf(lines, m) < target {
-                    a = m;
-                } else {
-                    b = m;
-                }
-            }
-            (q, 0.5 * (a + b))
-        })
-        .collect()
 }
 
 /// The smallest and largest v_NL at any node.

@@ -107,12 +107,7 @@ mod tests {
             assert!(r.nodes.windows(2).all(|w| w[0] < w[1]));
             let deg = degree(level);
             for k in 0..=deg + 1 {
-                let q: f64 = r
-                    .nodes
-                    .iter()
-                    .zip(&r.weights)
-                    .map(|(x, w)| w * x.powi(k as i32))
-                    .sum();
+                let q: f64 = r.integrate(|x| x.powi(k as i32));
                 let scale: f64 = r
                     .nodes
                     .iter()

@@ -56,6 +56,17 @@ pub struct Rule1d {
     pub weights: Vec<f64>,
 }
 
+impl Rule1d {
+    /// The rule applied to `f`: sum of w_i f(x_i).
+    pub fn integrate(&self, f: impl Fn(f64) -> f64) -> f64 {
+        self.nodes
+            .iter()
+            .zip(&self.weights)
+            .map(|(x, w)| w * f(*x))
+            .sum()
+    }
+}
+
 /// The n-point Gauss-Hermite rule for the standard normal weight, exact for polynomials of
 /// degree 2n - 1. Golub-Welsch: the nodes are the eigenvalues of the symmetric Jacobi
 /// matrix of the recurrence (zero diagonal, off-diagonal sqrt(k)), the weights the squared
@@ -105,19 +116,9 @@ mod tests {
             let r = gauss_hermite(n);
             assert!((r.weights.iter().sum::<f64>() - 1.0).abs() < 1e-14);
             for k in 0..2 * n {
-                let q: f64 = r
-                    .nodes
-                    .iter()
-                    .zip(&r.weights)
-                    .map(|(x, w)| w * x.powi(k as i32))
-                    .sum();
+                let q: f64 = r.integrate(|x| x.powi(k as i32));
                 // round-off is relative to the sum of |terms|, which odd moments cancel
-                let scale: f64 = r
-                    .nodes
-                    .iter()
-                    .zip(&r.weights)
-                    .map(|(x, w)| w * x.abs().powi(k as i32))
-                    .sum();
+                let scale: f64 = r.integrate(|x| x.abs().powi(k as i32));
                 let exact = normal_moment(k);
                 assert!(
                     (q - exact).abs() <= 1e-11 * scale.max(1.0),
@@ -126,12 +127,7 @@ mod tests {
             }
             // and not beyond: degree 2n is off (for the even case it must differ)
             let k = 2 * n;
-            let q: f64 = r
-                .nodes
-                .iter()
-                .zip(&r.weights)
-                .map(|(x, w)| w * x.powi(k as i32))
-                .sum();
+            let q: f64 = r.integrate(|x| x.powi(k as i32));
             assert!(
                 (q - normal_moment(k)).abs() > 1e-6 * normal_moment(k),
                 "n = {n} should not be exact at degree {k}"

@@ -87,28 +87,54 @@ fn legendre_and_derivative(n: usize, x: f64) -> (f64, f64) {
     (p1, d)
 }
 
-/// The value at `x` of the polynomial through (nodes, values) (barycentric Lagrange
-/// interpolation; exact at the nodes).
-pub fn interpolate(nodes: &[f64], values: &[f64], x: f64) -> f64 {
-    let n = nodes.len();
-    let mut num = 0.0;
-    let mut den = 0.0;
-    for j in 0..n {
-        let d = x - nodes[j];
-        if d == 0.0 {
-            return values[j];
+/// The polynomial through given nodes, by barycentric Lagrange interpolation: its
+/// weights are computed once (O(n^2)), each value then costs O(n).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Barycentric {
+    nodes: Vec<f64>,
+    weights: Vec<f64>,
+}
+
+impl Barycentric {
+    /// The interpolant on `nodes` (distinct).
+    pub fn new(nodes: &[f64]) -> Self {
+        let weights = nodes
+            .iter()
+            .enumerate()
+            .map(|(j, xj)| {
+                nodes
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| *k != j)
+                    .fold(1.0, |w, (_, xk)| w / (xj - xk))
+            })
+            .collect();
+        Self {
+            nodes: nodes.to_vec(),
+            weights,
         }
-        let mut w = 1.0;
-        for (k, xk) in nodes.iter().enumerate() {
-            if k != j {
-                w /= nodes[j] - xk;
-            }
-        }
-        let t = w / d;
-        num += t * values[j];
-        den += t;
     }
-    num / den
+
+    /// The value at `x` of the polynomial through (nodes, `values`): exact at the nodes.
+    pub fn eval(&self, values: &[f64], x: f64) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for ((xj, wj), vj) in self.nodes.iter().zip(&self.weights).zip(values) {
+            let d = x - xj;
+            if d == 0.0 {
+                return *vj;
+            }
+            let t = wj / d;
+            num += t * vj;
+            den += t;
+        }
+        num / den
+    }
+}
+
+/// The value at `x` of the polynomial through (nodes, values) (one-off: a
+/// [`Barycentric`] built and evaluated once).
+pub fn interpolate(nodes: &[f64], values: &[f64], x: f64) -> f64 {
+    Barycentric::new(nodes).eval(values, x)
 }
 
 #[cfg(test)]
@@ -123,12 +149,7 @@ mod tests {
             let r = gauss_legendre(n);
             assert!((r.weights.iter().sum::<f64>() - 1.0).abs() < 1e-14);
             for k in 0..2 * n {
-                let q: f64 = r
-                    .nodes
-                    .iter()
-                    .zip(&r.weights)
-                    .map(|(x, w)| w * x.powi(k as i32))
-                    .sum();
+                let q: f64 = r.integrate(|x| x.powi(k as i32));
                 assert!(
                     (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-13,
                     "n {n} k {k}: {q}"
@@ -151,12 +172,7 @@ mod tests {
             let n = (1 << k) - 1;
             let r = fejer2(n);
             for d in 0..n {
-                let q: f64 = r
-                    .nodes
-                    .iter()
-                    .zip(&r.weights)
-                    .map(|(x, w)| w * x.powi(d as i32))
-                    .sum();
+                let q: f64 = r.integrate(|x| x.powi(d as i32));
                 assert!(
                     (q - 1.0 / (d as f64 + 1.0)).abs() < 1e-13,
                     "n {n} degree {d}: {q}"
@@ -168,12 +184,7 @@ mod tests {
             }
         }
         let r = fejer2(15);
-        let q: f64 = r
-            .nodes
-            .iter()
-            .zip(&r.weights)
-            .map(|(x, w)| w * x.exp())
-            .sum();
+        let q: f64 = r.integrate(|x| x.exp());
         assert!((q - (1f64.exp() - 1.0)).abs() < 1e-14);
     }
 

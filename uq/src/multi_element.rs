@@ -24,7 +24,7 @@
 //! moments) stays smooth as long as the sequence of labels is the same on every line.
 
 use crate::hermite::Rule1d;
-use crate::legendre::{fejer2, interpolate};
+use crate::legendre::{Barycentric, fejer2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -188,8 +188,25 @@ impl Line {
 impl Piece {
     /// The piece's polynomial at u (its nodes' interpolant; defined pieces only).
     pub fn value_at(&self, u: f64) -> f64 {
+        self.grid_at(&[u])[0]
+    }
+
+    /// The piece's polynomial at the midpoints of `cells` equal cells of its interval
+    /// (its interpolant built once).
+    pub fn grid(&self, cells: usize) -> Vec<f64> {
+        let w = self.upper - self.lower;
+        let us: Vec<f64> = (0..cells)
+            .map(|k| self.lower + w * (k as f64 + 0.5) / cells as f64)
+            .collect();
+        self.grid_at(&us)
+    }
+
+    fn grid_at(&self, us: &[f64]) -> Vec<f64> {
         let v: Vec<f64> = self.values.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
-        interpolate(&self.nodes, &v, u.clamp(self.lower, self.upper))
+        let poly = Barycentric::new(&self.nodes);
+        us.iter()
+            .map(|u| poly.eval(&v, u.clamp(self.lower, self.upper)))
+            .collect()
     }
 }
 
