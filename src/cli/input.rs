@@ -106,6 +106,25 @@ pub fn apply_toml(p: &mut BogieParams, text: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// A comma-separated list of positive speeds for `flag` (`--speed 58,60`), naming the
+/// first entry that is none.
+pub fn positive_speeds(flag: &str, list: &str) -> Result<Vec<f64>, InputError> {
+    list.split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .ok_or_else(|| {
+                    InputError(format!(
+                        "{flag} '{list}': '{}' is not a positive speed",
+                        s.trim()
+                    ))
+                })
+        })
+        .collect()
+}
+
 /// A checked `--risk R`: a probability strictly between 0 and 1 (or none).
 pub fn risk_level(risk: Option<f64>) -> Result<Option<f64>, InputError> {
     match risk {

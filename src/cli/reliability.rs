@@ -71,21 +71,7 @@ pub struct Args {
 /// The speeds of --speed or --speeds.
 fn speed_list(args: &Args) -> Result<Vec<f64>, InputError> {
     match (&args.speed, &args.speeds) {
-        (Some(list), None) => list
-            .split(',')
-            .map(|s| {
-                s.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite() && *v > 0.0)
-                    .ok_or_else(|| {
-                        InputError(format!(
-                            "--speed '{list}': '{}' is not a positive speed",
-                            s.trim()
-                        ))
-                    })
-            })
-            .collect(),
+        (Some(list), None) => super::input::positive_speeds("--speed", list),
         (None, Some(spec)) => super::risk::speeds(spec),
         _ => Err(InputError(
             "give the speeds with --speed V1,V2,... or --speeds FROM:TO:STEP".into(),

@@ -194,21 +194,7 @@ pub fn run(args: Args) -> Result<()> {
     super::input::risk_level(args.risk)?;
     let check_speeds = match &args.check_speeds {
         None => Vec::new(),
-        Some(list) => list
-            .split(',')
-            .map(|s| {
-                s.trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite() && *v > 0.0)
-                    .ok_or_else(|| {
-                        InputError(format!(
-                            "--check-speeds '{list}': '{}' is not a positive speed",
-                            s.trim()
-                        ))
-                    })
-            })
-            .collect::<Result<_, _>>()?,
+        Some(list) => super::input::positive_speeds("--check-speeds", list)?,
     };
     args.figure.check()?;
     let inputs = args.random.resolve(&base)?;
