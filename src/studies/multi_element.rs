@@ -422,13 +422,18 @@ fn summarize(lines: &[OuterLine], speeds: &[f64]) -> Summary {
     let defined = m[2];
     let mean = m[0] / defined;
     let variance = m[1] / defined - mean * mean;
-    let sampled = (!speeds.is_empty()).then(|| Sampled::new(lines));
-    let risk = speeds
-        .iter()
-        .zip(std::iter::repeat(&sampled))
-        .filter_map(|(&v, s)| s.as_ref().map(|s| (v, s.risk(v))))
-        .map(|(v, (p, err))| (v, p, err))
-        .collect();
+    let risk = if speeds.is_empty() {
+        Vec::new()
+    } else {
+        let sampled = Sampled::new(lines);
+        speeds
+            .iter()
+            .map(|&v| {
+                let (p, err) = sampled.risk(v);
+                (v, p, err)
+            })
+            .collect()
+    };
     Summary {
         mean,
         variance,
